@@ -1,0 +1,147 @@
+//! NID rules (noisy indeterministic deictic rules) and rule sets.
+
+use relkin_engine::{Atom, Literal, SymbolId, Term, VarId};
+use std::collections::BTreeMap;
+
+/// One non-noise outcome of a rule: the literals that change (an empty list
+/// is the no-change outcome), its probability, and optionally a reward used
+/// for action selection.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Changed literals over the rule's variables: positive/negated primitive
+    /// predicates, function `=v` literals and `+=d` offsets.
+    pub literals: Vec<Literal>,
+    /// Probability.
+    pub probability: f64,
+    /// Optional reward attached to the outcome.
+    pub reward: Option<f64>,
+}
+
+/// A non-default NID rule. Every argument of the action, the context and the
+/// outcomes is a variable; the action variables come first (`0..k`), the
+/// deictic references after them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rule {
+    /// The action pattern, e.g. `pushRight(X)`.
+    pub action: Atom,
+    /// The context (conjunction of literals).
+    pub context: Vec<Literal>,
+    /// The non-noise outcomes.
+    pub outcomes: Vec<Outcome>,
+    /// Probability of the noise outcome.
+    pub noise: f64,
+    /// Optional reward attached to the noise outcome.
+    pub noise_reward: Option<f64>,
+}
+
+impl Rule {
+    /// Number of variables (one more than the highest variable id used).
+    pub fn num_vars(&self) -> usize {
+        let act = self.action.vars();
+        let ctx = self.context.iter().flat_map(|l| l.vars());
+        let out = self
+            .outcomes
+            .iter()
+            .flat_map(|o| o.literals.iter().flat_map(|l| l.vars()));
+        act.chain(ctx)
+            .chain(out)
+            .map(|v| v.index() + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The action variables, in argument order, each once.
+    pub fn action_vars(&self) -> Vec<VarId> {
+        let mut out: Vec<VarId> = Vec::new();
+        for v in self.action.vars() {
+            if !out.contains(&v) {
+                out.push(v);
+            }
+        }
+        out
+    }
+
+    /// The deictic references: context variables that are not action
+    /// variables, in order of first occurrence.
+    pub fn deictic_vars(&self) -> Vec<VarId> {
+        let act = self.action_vars();
+        let mut out: Vec<VarId> = Vec::new();
+        for l in &self.context {
+            for v in l.vars() {
+                if !act.contains(&v) && !out.contains(&v) {
+                    out.push(v);
+                }
+            }
+        }
+        out
+    }
+
+    /// Pasula's penalty: context literals plus outcome literals.
+    pub fn penalty(&self) -> usize {
+        self.context.len() + self.outcomes.iter().map(|o| o.literals.len()).sum::<usize>()
+    }
+
+    /// A rule with no context and only the noise outcome.
+    pub fn empty(action: Atom) -> Rule {
+        Rule {
+            action,
+            context: Vec::new(),
+            outcomes: Vec::new(),
+            noise: 1.0,
+            noise_reward: None,
+        }
+    }
+
+    /// The action pattern `symbol(X, Y, …)` with fresh variables.
+    pub fn action_pattern(symbol: SymbolId, arity: usize) -> Atom {
+        Atom::new(symbol, (0..arity as u32).map(|i| Term::var(VarId(i))))
+    }
+}
+
+/// The default rule: empty context, a no-change outcome and the noise outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DefaultRule {
+    /// Probability of the no-change outcome.
+    pub no_change: f64,
+    /// Probability of the noise outcome.
+    pub noise: f64,
+    /// Optional rewards attached to the two outcomes (no-change, noise).
+    pub rewards: (Option<f64>, Option<f64>),
+}
+
+impl Default for DefaultRule {
+    fn default() -> Self {
+        DefaultRule {
+            no_change: 0.5,
+            noise: 0.5,
+            rewards: (None, None),
+        }
+    }
+}
+
+/// A rule set: non-default rules plus default rules, one per action symbol
+/// where the model was learned per action (as the reference's per-action
+/// learner does), and a global one for every other action.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct RuleSet {
+    /// The default rule for actions without their own.
+    pub default: DefaultRule,
+    /// Per-action default rules.
+    pub action_defaults: BTreeMap<SymbolId, DefaultRule>,
+    /// The non-default rules.
+    pub rules: Vec<Rule>,
+}
+
+impl RuleSet {
+    /// The default rule that explains experiences of action `a`.
+    pub fn default_for(&self, a: SymbolId) -> &DefaultRule {
+        self.action_defaults.get(&a).unwrap_or(&self.default)
+    }
+    /// The non-default rules for action `a`, with their indices.
+    pub fn rules_for(&self, a: SymbolId) -> impl Iterator<Item = (usize, &Rule)> {
+        self.rules
+            .iter()
+            .enumerate()
+            .filter(move |(_, r)| r.action.symbol == a)
+    }
+}
