@@ -1,0 +1,539 @@
+//! Closed-world states stored contiguously in a pool and indexed for the
+//! matcher.
+//!
+//! A [`StatePool`] keeps every state of an experience set in a handful of flat
+//! arrays. For each state and symbol it stores the true tuples sorted
+//! lexicographically (so "all `attached(o3, _)`" is a binary-searched slice of
+//! the first argument), a permutation sorted by every later argument position
+//! (so "all `attached(_, o3)`" is a slice too), and a value per fact for
+//! functions. [`StateView`] is the borrowed, copyable view the matcher reads.
+
+use crate::ids::{ObjectId, StateId, SymbolId};
+use crate::literal::{Fact, GroundAtom};
+use crate::value::Value;
+use std::ops::Range;
+use thiserror::Error;
+
+/// Errors building a state.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum StateError {
+    /// Facts of one symbol with different numbers of arguments.
+    #[error("symbol id {symbol} used with {a} and {b} arguments in one state")]
+    ArityMismatch {
+        /// The symbol id.
+        symbol: u32,
+        /// One arity.
+        a: usize,
+        /// The other arity.
+        b: usize,
+    },
+    /// Two different values for one function atom.
+    #[error("two values ({a} and {b}) for one function atom of symbol id {symbol}")]
+    ConflictingValues {
+        /// The symbol id.
+        symbol: u32,
+        /// The first value.
+        a: Value,
+        /// The second value.
+        b: Value,
+    },
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Meta {
+    objects: u32,
+    num_objects: u32,
+    offsets: u32,
+    num_symbols: u32,
+    facts: u32,
+    args: u32,
+    perm: u32,
+}
+
+/// All states of a data set in flat arrays (an arena of states).
+#[derive(Clone, Debug, Default)]
+pub struct StatePool {
+    metas: Vec<Meta>,
+    objects: Vec<ObjectId>,
+    sym_off: Vec<u32>,
+    arg_off: Vec<u32>,
+    perm_off: Vec<u32>,
+    args: Vec<ObjectId>,
+    values: Vec<Value>,
+    perm: Vec<u32>,
+}
+
+/// Sort and deduplicate facts: identical atoms merge, different values for
+/// one atom are an error.
+pub fn normalize_facts(facts: &mut Vec<Fact>) -> Result<(), StateError> {
+    facts.sort();
+    let mut err = None;
+    facts.dedup_by(|b, a| {
+        if a.atom == b.atom {
+            if a.value != b.value && err.is_none() {
+                err = Some(StateError::ConflictingValues {
+                    symbol: a.atom.symbol.0,
+                    a: a.value,
+                    b: b.value,
+                });
+            }
+            true
+        } else {
+            false
+        }
+    });
+    match err {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+impl StatePool {
+    /// An empty pool.
+    pub fn new() -> StatePool {
+        StatePool::default()
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.metas.len()
+    }
+
+    /// Is the pool empty?
+    pub fn is_empty(&self) -> bool {
+        self.metas.is_empty()
+    }
+
+    /// Store a state given by its facts (any order; duplicates merged).
+    pub fn push(&mut self, mut facts: Vec<Fact>) -> Result<StateId, StateError> {
+        normalize_facts(&mut facts)?;
+        self.push_sorted(&facts)
+    }
+
+    /// Store a state from facts already sorted and deduplicated
+    /// (see [`normalize_facts`]).
+    pub fn push_sorted(&mut self, facts: &[Fact]) -> Result<StateId, StateError> {
+        debug_assert!(facts.windows(2).all(|w| w[0].atom < w[1].atom));
+        let num_symbols = facts.last().map_or(0, |f| f.atom.symbol.index() + 1);
+        let meta = Meta {
+            objects: self.objects.len() as u32,
+            num_objects: 0,
+            offsets: self.sym_off.len() as u32,
+            num_symbols: num_symbols as u32,
+            facts: self.values.len() as u32,
+            args: self.args.len() as u32,
+            perm: self.perm.len() as u32,
+        };
+        // Objects.
+        let obj_start = self.objects.len();
+        for f in facts {
+            self.objects.extend_from_slice(&f.atom.args);
+        }
+        let objs = &mut self.objects[obj_start..];
+        objs.sort_unstable();
+        let mut k = 0;
+        for i in 0..objs.len() {
+            if i == 0 || objs[i] != objs[k - 1] {
+                objs[k] = objs[i];
+                k += 1;
+            }
+        }
+        self.objects.truncate(obj_start + k);
+        // Facts, grouped by symbol.
+        let mut i = 0;
+        let mut local_fact = 0u32;
+        let mut local_arg = 0u32;
+        let mut local_perm = 0u32;
+        for s in 0..num_symbols {
+            self.sym_off.push(local_fact);
+            self.arg_off.push(local_arg);
+            self.perm_off.push(local_perm);
+            let start = i;
+            while i < facts.len() && facts[i].atom.symbol.index() == s {
+                i += 1;
+            }
+            let block = &facts[start..i];
+            let Some(first) = block.first() else {
+                continue;
+            };
+            let arity = first.atom.args.len();
+            for f in block {
+                if f.atom.args.len() != arity {
+                    self.rollback(meta);
+                    return Err(StateError::ArityMismatch {
+                        symbol: s as u32,
+                        a: arity,
+                        b: f.atom.args.len(),
+                    });
+                }
+                self.args.extend_from_slice(&f.atom.args);
+                self.values.push(f.value);
+            }
+            let n = block.len() as u32;
+            for p in 1..arity {
+                let base = self.perm.len();
+                self.perm.extend(0..n);
+                self.perm[base..].sort_by_key(|&j| (block[j as usize].atom.args[p], j));
+            }
+            local_fact += n;
+            local_arg += n * arity as u32;
+            local_perm += n * arity.saturating_sub(1) as u32;
+        }
+        self.sym_off.push(local_fact);
+        self.arg_off.push(local_arg);
+        self.perm_off.push(local_perm);
+        let id = StateId::from(self.metas.len());
+        self.metas.push(Meta {
+            num_objects: k as u32,
+            ..meta
+        });
+        Ok(id)
+    }
+
+    fn rollback(&mut self, m: Meta) {
+        self.objects.truncate(m.objects as usize);
+        self.sym_off.truncate(m.offsets as usize);
+        self.arg_off.truncate(m.offsets as usize);
+        self.perm_off.truncate(m.offsets as usize);
+        self.values.truncate(m.facts as usize);
+        self.args.truncate(m.args as usize);
+        self.perm.truncate(m.perm as usize);
+    }
+
+    /// The view of a state.
+    #[inline]
+    pub fn view(&self, id: StateId) -> StateView<'_> {
+        let m = self.metas[id.index()];
+        let o = m.offsets as usize;
+        let ns = m.num_symbols as usize;
+        let (sym_off, arg_off, perm_off) = (
+            &self.sym_off[o..o + ns + 1],
+            &self.arg_off[o..o + ns + 1],
+            &self.perm_off[o..o + ns + 1],
+        );
+        let nf = sym_off[ns] as usize;
+        let na = arg_off[ns] as usize;
+        let np = perm_off[ns] as usize;
+        StateView {
+            objects: &self.objects[m.objects as usize..(m.objects + m.num_objects) as usize],
+            sym_off,
+            arg_off,
+            perm_off,
+            args: &self.args[m.args as usize..m.args as usize + na],
+            values: &self.values[m.facts as usize..m.facts as usize + nf],
+            perm: &self.perm[m.perm as usize..m.perm as usize + np],
+        }
+    }
+
+    /// Ids of all states.
+    pub fn ids(&self) -> impl Iterator<Item = StateId> + use<> {
+        (0..self.metas.len()).map(StateId::from)
+    }
+
+    /// Approximate heap bytes used.
+    pub fn heap_bytes(&self) -> usize {
+        self.metas.capacity() * std::mem::size_of::<Meta>()
+            + self.objects.capacity() * 4
+            + (self.sym_off.capacity() + self.arg_off.capacity() + self.perm_off.capacity()) * 4
+            + self.args.capacity() * 4
+            + self.values.capacity() * 8
+            + self.perm.capacity() * 4
+    }
+}
+
+/// One state owned on its own (a pool of one).
+#[derive(Clone, Debug)]
+pub struct State {
+    pool: StatePool,
+}
+
+impl State {
+    /// Build a state from facts (any order; duplicates merged).
+    pub fn new(facts: Vec<Fact>) -> Result<State, StateError> {
+        let mut pool = StatePool::new();
+        pool.push(facts)?;
+        Ok(State { pool })
+    }
+    /// The empty state.
+    pub fn empty() -> State {
+        State::new(Vec::new()).expect("empty state")
+    }
+    /// Its view.
+    #[inline]
+    pub fn view(&self) -> StateView<'_> {
+        self.pool.view(StateId(0))
+    }
+}
+
+impl PartialEq for State {
+    fn eq(&self, other: &Self) -> bool {
+        self.view() == other.view()
+    }
+}
+
+/// A borrowed, indexed state.
+#[derive(Clone, Copy, Debug)]
+pub struct StateView<'a> {
+    objects: &'a [ObjectId],
+    sym_off: &'a [u32],
+    arg_off: &'a [u32],
+    perm_off: &'a [u32],
+    args: &'a [ObjectId],
+    values: &'a [Value],
+    perm: &'a [u32],
+}
+
+/// The tuples of one symbol in one state, sorted lexicographically.
+#[derive(Clone, Copy, Debug)]
+pub struct Tuples<'a> {
+    args: &'a [ObjectId],
+    values: &'a [Value],
+    perm: &'a [u32],
+    arity: usize,
+    len: usize,
+}
+
+impl<'a> Tuples<'a> {
+    /// Number of tuples.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Is it empty?
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// The arguments of tuple `i`.
+    #[inline]
+    pub fn get(&self, i: usize) -> &'a [ObjectId] {
+        &self.args[i * self.arity..(i + 1) * self.arity]
+    }
+    /// The value of tuple `i` (1 for predicates).
+    #[inline]
+    pub fn value(&self, i: usize) -> Value {
+        self.values[i]
+    }
+    /// Arity of the tuples.
+    #[inline]
+    pub fn arity(&self) -> usize {
+        self.arity
+    }
+    /// The index range of the tuples whose first argument is `o`.
+    #[inline]
+    pub fn with_first(&self, o: ObjectId) -> Range<usize> {
+        let a = self.arity;
+        let args = self.args;
+        let lo = partition(self.len, |i| args[i * a] < o);
+        let hi = lo + partition(self.len - lo, |i| args[(lo + i) * a] <= o);
+        lo..hi
+    }
+    /// The tuple indices whose argument at `pos ≥ 1` is `o`.
+    #[inline]
+    pub fn with_arg(&self, pos: usize, o: ObjectId) -> &'a [u32] {
+        debug_assert!(pos >= 1 && pos < self.arity);
+        let block = &self.perm[(pos - 1) * self.len..pos * self.len];
+        let a = self.arity;
+        let args = self.args;
+        let lo = block.partition_point(|&j| args[j as usize * a + pos] < o);
+        let hi = lo + block[lo..].partition_point(|&j| args[j as usize * a + pos] <= o);
+        &block[lo..hi]
+    }
+    /// The index of the tuple equal to `key`, if present.
+    #[inline]
+    pub fn find(&self, key: &[ObjectId]) -> Option<usize> {
+        debug_assert_eq!(key.len(), self.arity);
+        if self.arity == 0 {
+            return (self.len > 0).then_some(0);
+        }
+        let r = self.with_first(key[0]);
+        if self.arity == 1 {
+            return (!r.is_empty()).then_some(r.start);
+        }
+        let a = self.arity;
+        let args = self.args;
+        let base = r.start;
+        let k = partition(r.len(), |i| &args[(base + i) * a..(base + i + 1) * a] < key);
+        let i = base + k;
+        (i < r.end && &args[i * a..(i + 1) * a] == key).then_some(i)
+    }
+}
+
+#[inline]
+fn partition(n: usize, mut pred: impl FnMut(usize) -> bool) -> usize {
+    // Branch-light binary search over 0..n for the first index where pred fails.
+    let (mut lo, mut len) = (0usize, n);
+    while len > 0 {
+        let half = len / 2;
+        if pred(lo + half) {
+            lo += half + 1;
+            len -= half + 1;
+        } else {
+            len = half;
+        }
+    }
+    lo
+}
+
+impl<'a> StateView<'a> {
+    /// The objects that occur in the state, sorted.
+    #[inline]
+    pub fn objects(&self) -> &'a [ObjectId] {
+        self.objects
+    }
+
+    /// Number of facts.
+    pub fn num_facts(&self) -> usize {
+        self.values.len()
+    }
+
+    /// The tuples of `symbol`, given its arity.
+    #[inline]
+    pub fn tuples(&self, symbol: SymbolId, arity: usize) -> Tuples<'a> {
+        let s = symbol.index();
+        if s + 1 >= self.sym_off.len() {
+            return Tuples {
+                args: &[],
+                values: &[],
+                perm: &[],
+                arity,
+                len: 0,
+            };
+        }
+        let (f0, f1) = (self.sym_off[s] as usize, self.sym_off[s + 1] as usize);
+        let (a0, a1) = (self.arg_off[s] as usize, self.arg_off[s + 1] as usize);
+        let (p0, p1) = (self.perm_off[s] as usize, self.perm_off[s + 1] as usize);
+        let len = f1 - f0;
+        debug_assert!(len == 0 || a1 - a0 == len * arity, "arity mismatch");
+        if len > 0 && a1 - a0 != len * arity {
+            return Tuples {
+                args: &[],
+                values: &[],
+                perm: &[],
+                arity,
+                len: 0,
+            };
+        }
+        Tuples {
+            args: &self.args[a0..a1],
+            values: &self.values[f0..f1],
+            perm: &self.perm[p0..p1],
+            arity,
+            len,
+        }
+    }
+
+    /// Number of facts of a symbol.
+    #[inline]
+    pub fn count(&self, symbol: SymbolId) -> usize {
+        let s = symbol.index();
+        if s + 1 >= self.sym_off.len() {
+            0
+        } else {
+            (self.sym_off[s + 1] - self.sym_off[s]) as usize
+        }
+    }
+
+    /// Does the ground atom hold (is it listed)?
+    #[inline]
+    pub fn contains(&self, symbol: SymbolId, args: &[ObjectId]) -> bool {
+        self.tuples(symbol, args.len()).find(args).is_some()
+    }
+
+    /// The value of a function atom, if defined.
+    #[inline]
+    pub fn value(&self, symbol: SymbolId, args: &[ObjectId]) -> Option<Value> {
+        let t = self.tuples(symbol, args.len());
+        t.find(args).map(|i| t.value(i))
+    }
+
+    /// All facts in (symbol, arguments) order.
+    pub fn facts(&self) -> impl Iterator<Item = Fact> + '_ {
+        let ns = self.sym_off.len().saturating_sub(1);
+        (0..ns).flat_map(move |s| {
+            let n = (self.sym_off[s + 1] - self.sym_off[s]) as usize;
+            let na = (self.arg_off[s + 1] - self.arg_off[s]) as usize;
+            let arity = na.checked_div(n).unwrap_or(0);
+            let t = self.tuples(SymbolId::from(s), arity);
+            (0..n).map(move |i| Fact {
+                atom: GroundAtom::new(SymbolId::from(s), t.get(i).iter().copied()),
+                value: t.value(i),
+            })
+        })
+    }
+
+    /// The symbols with at least one fact.
+    pub fn symbols(&self) -> impl Iterator<Item = SymbolId> + '_ {
+        let ns = self.sym_off.len().saturating_sub(1);
+        (0..ns)
+            .filter(move |&s| self.sym_off[s + 1] > self.sym_off[s])
+            .map(SymbolId::from)
+    }
+}
+
+impl PartialEq for StateView<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.num_facts() == other.num_facts() && self.facts().eq(other.facts())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn o(i: u32) -> ObjectId {
+        ObjectId(i)
+    }
+
+    #[test]
+    fn index_slices_by_first_and_later_arguments() {
+        let on = SymbolId(1);
+        let size = SymbolId(3);
+        let facts = vec![
+            Fact::pred(on, [o(5), o(2)]),
+            Fact::pred(on, [o(1), o(2)]),
+            Fact::pred(on, [o(2), o(9)]),
+            Fact::pred(on, [o(1), o(3)]),
+            Fact::pred(SymbolId(0), []),
+            Fact::func(size, [o(1)], 4i64),
+            Fact::pred(on, [o(1), o(2)]),
+        ];
+        let mut pool = StatePool::new();
+        let id = pool.push(facts).unwrap();
+        let s = pool.view(id);
+        assert_eq!(s.objects(), &[o(1), o(2), o(3), o(5), o(9)]);
+        assert_eq!(s.num_facts(), 6);
+        let t = s.tuples(on, 2);
+        assert_eq!(t.len(), 4);
+        let r = t.with_first(o(1));
+        let firsts: Vec<_> = r.map(|i| t.get(i).to_vec()).collect();
+        assert_eq!(firsts, vec![vec![o(1), o(2)], vec![o(1), o(3)]]);
+        let seconds: Vec<_> = t.with_arg(1, o(2)).iter().map(|&i| t.get(i as usize)[0]).collect();
+        assert_eq!(seconds, vec![o(1), o(5)]);
+        assert!(s.contains(on, &[o(2), o(9)]));
+        assert!(!s.contains(on, &[o(9), o(2)]));
+        assert!(s.contains(SymbolId(0), &[]));
+        assert!(!s.contains(SymbolId(2), &[o(1)]));
+        assert!(!s.contains(SymbolId(77), &[o(1)]));
+        assert_eq!(s.value(size, &[o(1)]), Some(Value(4.0)));
+        assert_eq!(s.value(size, &[o(2)]), None);
+        assert_eq!(s.facts().count(), 6);
+    }
+
+    #[test]
+    fn conflicting_values_and_arities_are_errors_and_leave_the_pool_intact() {
+        let f = SymbolId(0);
+        let mut pool = StatePool::new();
+        assert!(matches!(
+            pool.push(vec![Fact::func(f, [o(1)], 1i64), Fact::func(f, [o(1)], 2i64)]),
+            Err(StateError::ConflictingValues { .. })
+        ));
+        assert!(matches!(
+            pool.push(vec![Fact::pred(f, [o(1)]), Fact::pred(f, [o(1), o(2)])]),
+            Err(StateError::ArityMismatch { .. })
+        ));
+        assert!(pool.is_empty());
+        let id = pool.push(vec![Fact::pred(f, [o(1)])]).unwrap();
+        assert!(pool.view(id).contains(f, &[o(1)]));
+    }
+}
