@@ -1,0 +1,47 @@
+//! Subcommands of the `relkin` tool. Each module has an `…Args` struct
+//! (clap) and a `run` function.
+
+pub mod check;
+pub mod convert;
+
+use std::fmt;
+
+/// An error of a subcommand: one readable line, and an exit status
+/// (2 for bad input, 1 for other failures).
+#[derive(Debug)]
+pub struct CliError {
+    /// The message (one line, names the file and position where known).
+    pub message: String,
+    /// Exit status.
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input (exit status 2).
+    pub fn input(message: impl fmt::Display) -> CliError {
+        CliError {
+            message: message.to_string(),
+            code: 2,
+        }
+    }
+    /// Another failure (exit status 1).
+    pub fn other(message: impl fmt::Display) -> CliError {
+        CliError {
+            message: message.to_string(),
+            code: 1,
+        }
+    }
+    /// The exit status.
+    pub fn exit_code(&self) -> u8 {
+        self.code
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// Result of a subcommand.
+pub type CliResult = Result<(), CliError>;
