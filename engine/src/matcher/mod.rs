@@ -16,6 +16,7 @@ use crate::ids::{ObjectId, SymbolId, VarId};
 use crate::literal::{Literal, Term};
 use crate::state::StateView;
 use crate::value::{Cmp, Value};
+use crate::vocab::MAX_ARITY;
 use smallvec::SmallVec;
 use thiserror::Error;
 
@@ -422,16 +423,16 @@ impl Query {
                 args,
                 positive,
             } => {
-                let key = ground(args, b);
-                if state.contains(*symbol, &key) == *positive {
+                let (key, n) = ground(args, b);
+                if state.contains(*symbol, &key[..n]) == *positive {
                     self.run(step + 1, state, b, f)
                 } else {
                     true
                 }
             }
             Step::CheckFunc { symbol, args, cmp } => {
-                let key = ground(args, b);
-                let ok = match (state.value(*symbol, &key), cmp) {
+                let (key, n) = ground(args, b);
+                let ok = match (state.value(*symbol, &key[..n]), cmp) {
                     (None, _) => false,
                     (Some(_), None) => true,
                     (Some(v), Some((c, r))) => c.holds(v, *r),
@@ -570,9 +571,14 @@ fn resolve(a: Arg, b: &[ObjectId]) -> ObjectId {
     }
 }
 
+/// The ground key of a fully bound literal, on the stack.
 #[inline]
-fn ground(args: &[Arg], b: &[ObjectId]) -> SmallVec<[ObjectId; 4]> {
-    args.iter().map(|&a| resolve(a, b)).collect()
+fn ground(args: &[Arg], b: &[ObjectId]) -> ([ObjectId; MAX_ARITY as usize], usize) {
+    let mut key = [ObjectId::NONE; MAX_ARITY as usize];
+    for (k, &a) in key.iter_mut().zip(args) {
+        *k = resolve(a, b);
+    }
+    (key, args.len())
 }
 
 fn term_arg(t: Term, is_bound: &[bool]) -> Arg {
