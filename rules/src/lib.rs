@@ -3,8 +3,32 @@
 //! NID rules, their scores (Pasula's and the task-sensitive one), outcome
 //! learning, the search operators and the hill-climbing learner, plus rule
 //! file I/O.
+//!
+//! The learner follows `docs/algorithm.md` §2–8 (shared docs): per action
+//! symbol a rule set is searched by hill climbing over the operators of
+//! [`operators`]; candidates are scored by decomposition ([`state`]) from
+//! rule evaluations cached by canonical rule ([`eval`]). Entry points:
+//! [`learner::learn`], [`score::score_rules`], [`coverage::cover`],
+//! [`model::Model`] and [`ppddl::to_ppddl`].
 #![warn(missing_docs)]
 
+pub mod bits;
+pub mod canon;
+pub mod coverage;
+pub mod data;
+pub mod eval;
+pub mod ids;
+pub mod learner;
+pub mod outcomes;
+pub mod operators;
 pub mod rule;
+pub mod score;
+pub mod search;
+pub mod state;
 
+pub use coverage::{Cover, cover};
+pub use learner::{ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn};
+pub use operators::{OperatorKind, OperatorWeights};
 pub use rule::{DefaultRule, Outcome, Rule, RuleSet};
+pub use score::{Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance, score_rules};
+pub use search::{StopReason, Strategy};

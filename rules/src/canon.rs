@@ -1,0 +1,212 @@
+//! Canonical rule forms, admissibility and small literal utilities
+//! (algorithm.md §2.1–2.2, §8.2 "rules canonicalised and hashed").
+
+use crate::rule::Rule;
+use relkin_engine::{Atom, Literal, Term, VarId};
+
+/// The context group of a literal: positive predicates, then function
+/// literals, then negated predicates (REF's ordering invariant).
+pub fn group(l: &Literal) -> u8 {
+    match l {
+        Literal::Pred { positive: true, .. } => 0,
+        Literal::Pred {
+            positive: false, ..
+        } => 2,
+        Literal::Distinct(..) => 3,
+        _ => 1,
+    }
+}
+
+/// Sort a context by group, then literal order.
+pub fn sort_context(ctx: &mut [Literal]) {
+    ctx.sort_by(|a, b| (group(a), a).cmp(&(group(b), b)));
+}
+
+/// Number of variables of the action and context (one more than the highest id).
+pub fn num_vars(action: &Atom, context: &[Literal]) -> usize {
+    action
+        .vars()
+        .chain(context.iter().flat_map(|l| l.vars()))
+        .map(|v| v.index() + 1)
+        .max()
+        .unwrap_or(0)
+}
+
+/// Do two literals contradict: same atom, different truth value / value?
+pub fn contradicts(a: &Literal, b: &Literal) -> bool {
+    match (a, b) {
+        (
+            Literal::Pred {
+                atom: x,
+                positive: p,
+            },
+            Literal::Pred {
+                atom: y,
+                positive: q,
+            },
+        ) => x == y && p != q,
+        (
+            Literal::Cmp {
+                atom: x, value: u, ..
+            },
+            Literal::Cmp {
+                atom: y, value: v, ..
+            },
+        ) => x == y && u != v,
+        (Literal::Offset { atom: x, delta: u }, Literal::Offset { atom: y, delta: v }) => {
+            x == y && u != v
+        }
+        (Literal::Cmp { atom: x, .. }, Literal::Offset { atom: y, .. })
+        | (Literal::Offset { atom: x, .. }, Literal::Cmp { atom: y, .. }) => x == y,
+        _ => false,
+    }
+}
+
+/// Does literal `l` contradict some literal of `list`?
+pub fn contradicts_any(l: &Literal, list: &[Literal]) -> bool {
+    list.iter().any(|m| contradicts(l, m))
+}
+
+/// Is the rule admissible: action arguments are variables, every deictic
+/// reference occurs in a positive predicate literal, the context holds no
+/// offsets or inequality constraints?
+pub fn admissible(action: &Atom, context: &[Literal]) -> bool {
+    if !action.args.iter().all(|t| t.is_var()) {
+        return false;
+    }
+    let nv = num_vars(action, context);
+    let mut positive = vec![false; nv];
+    for v in action.vars() {
+        positive[v.index()] = true;
+    }
+    for l in context {
+        match l {
+            Literal::Offset { .. } | Literal::Distinct(..) => return false,
+            Literal::Pred { positive: true, atom } => {
+                if !atom.args.iter().all(|t| t.is_var()) {
+                    return false;
+                }
+                for v in atom.vars() {
+                    positive[v.index()] = true;
+                }
+            }
+            _ => {
+                if let Some(a) = l.atom()
+                    && !a.args.iter().all(|t| t.is_var())
+                {
+                    return false;
+                }
+            }
+        }
+    }
+    context.iter().all(|l| l.vars().iter().all(|v| positive[v.index()]))
+}
+
+/// Canonical form of a rule's action and context: action variables keep their
+/// numbers (`0..k` in argument order), deictic references are renumbered by
+/// first occurrence in a context sorted with references anonymised, and the
+/// context is sorted. Returns the context and the renaming `perm` (old
+/// variable index → new variable).
+pub fn canonicalize(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Vec<VarId>) {
+    let nv = num_vars(action, context);
+    let mut is_act = vec![false; nv];
+    for v in action.vars() {
+        is_act[v.index()] = true;
+    }
+    let anon = |l: &Literal| {
+        l.map_terms(|t| match t.as_var() {
+            Some(v) if !is_act[v.index()] => Term::var(VarId(u32::MAX >> 1)),
+            _ => t,
+        })
+    };
+    let mut keyed: Vec<(u8, Literal, &Literal)> =
+        context.iter().map(|l| (group(l), anon(l), l)).collect();
+    keyed.sort();
+    let mut perm: Vec<Option<VarId>> = vec![None; nv];
+    let mut next = 0u32;
+    for v in action.vars() {
+        perm[v.index()] = Some(v);
+        next = next.max(v.0 + 1);
+    }
+    for (_, _, l) in &keyed {
+        for v in l.vars() {
+            if perm[v.index()].is_none() {
+                perm[v.index()] = Some(VarId(next));
+                next += 1;
+            }
+        }
+    }
+    let perm: Vec<VarId> = perm
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| p.unwrap_or(VarId(i as u32)))
+        .collect();
+    let mut ctx: Vec<Literal> = context
+        .iter()
+        .map(|l| {
+            l.map_terms(|t| match t.as_var() {
+                Some(v) => Term::var(perm[v.index()]),
+                None => t,
+            })
+        })
+        .collect();
+    sort_context(&mut ctx);
+    ctx.dedup();
+    (ctx, perm)
+}
+
+/// Rename the variables of a literal.
+pub fn rename(l: &Literal, perm: &[VarId]) -> Literal {
+    l.map_terms(|t| match t.as_var() {
+        Some(v) if v.index() < perm.len() => Term::var(perm[v.index()]),
+        _ => t,
+    })
+}
+
+/// The canonical identity of a rule: action pattern plus canonical context.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RuleKey {
+    /// The action pattern.
+    pub action: Atom,
+    /// The canonical context.
+    pub context: Vec<Literal>,
+}
+
+impl RuleKey {
+    /// The key of a rule (canonicalising its context).
+    pub fn of(rule: &Rule) -> RuleKey {
+        RuleKey {
+            action: rule.action.clone(),
+            context: canonicalize(&rule.action, &rule.context).0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use relkin_engine::SymbolId;
+
+    fn v(i: u32) -> Term {
+        Term::var(VarId(i))
+    }
+
+    #[test]
+    fn canonical_form_ignores_dref_numbering_and_order() {
+        let a = Atom::new(SymbolId(0), [v(0)]);
+        let on = SymbolId(1);
+        let red = SymbolId(2);
+        let c1 = vec![
+            Literal::pos(Atom::new(red, [v(2)])),
+            Literal::pos(Atom::new(on, [v(0), v(2)])),
+        ];
+        let c2 = vec![
+            Literal::pos(Atom::new(on, [v(0), v(1)])),
+            Literal::pos(Atom::new(red, [v(1)])),
+        ];
+        assert_eq!(canonicalize(&a, &c1).0, canonicalize(&a, &c2).0);
+        assert!(admissible(&a, &c1));
+        let neg_only = vec![Literal::neg(Atom::new(on, [v(0), v(1)]))];
+        assert!(!admissible(&a, &neg_only));
+    }
+}

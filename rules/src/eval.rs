@@ -1,0 +1,511 @@
+//! Evaluating a candidate rule: its coverage (from scratch, or incrementally
+//! from a parent rule it refines), its outcomes and probabilities, and its
+//! score term (algorithm.md §5.0, §8.2).
+//!
+//! A [`RuleEval`] is a pure function of the rule and the data, so it is
+//! cached by canonical rule ([`RuleKey`]) for the whole run. It stores, for
+//! every experience with at least one admissible substitution, the number of
+//! substitutions (capped at [`SOL_CAP`] + 1) and up to [`SOL_CAP`] of them:
+//! the substitutions of a refinement `r + L` are a subset of `r`'s, so a
+//! refinement's coverage is computed by filtering its parent's stored
+//! solutions (re-searching only experiences where the parent overflowed the
+//! cap).
+
+use crate::canon::{self, RuleKey};
+use crate::coverage::RuleQuery;
+use crate::data::ActionData;
+use crate::ids::ExpId;
+use crate::outcomes::{self, OutcomeParams, Sample};
+use crate::rule::{Outcome, Rule};
+use crate::score::{Moments, OutcomeTerm, RuleTerm, Score, ScoreParams, ScoreParts};
+use relkin_engine::{Atom, Literal, ObjectId, StateView, VarId};
+use smallvec::SmallVec;
+use std::sync::Arc;
+
+/// Number of substitutions stored per experience.
+pub const SOL_CAP: usize = 8;
+
+/// The substitutions of a rule in one experience.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Match {
+    /// The experience.
+    pub exp: ExpId,
+    /// Number of substitutions, 1 ..= SOL_CAP + 1 (SOL_CAP + 1: more than
+    /// SOL_CAP, and the stored ones are incomplete).
+    pub count: u32,
+    /// Offset of the stored substitutions in [`RuleEval::sols`].
+    pub start: u32,
+}
+
+/// An evaluated rule.
+#[derive(Clone, Debug)]
+pub struct RuleEval {
+    /// The rule in canonical form, with learned outcomes and probabilities
+    /// (each outcome's `reward` = mean first reward of the experiences it
+    /// covers; the noise reward likewise over those no other outcome covers).
+    pub rule: Rule,
+    /// Its key.
+    pub key: RuleKey,
+    /// Number of variables.
+    pub nv: usize,
+    /// Experiences with at least one substitution, by experience id.
+    pub matches: Vec<Match>,
+    /// Stored substitutions (`nv` objects each).
+    pub sols: Vec<ObjectId>,
+    /// Experiences covered uniquely (E_r), sorted.
+    pub covered: Vec<ExpId>,
+    /// Index into `matches` of each covered experience.
+    pub covered_match: Vec<u32>,
+    /// Does some experience have two or more substitutions?
+    pub ambiguous: bool,
+    /// Per non-noise outcome, which covered experiences (positions in
+    /// `covered`) it covers.
+    pub rows: Vec<crate::bits::Bits>,
+    /// The rule's score term.
+    pub term: ScoreParts,
+    /// Per reward function, the moments of E_r (shifted).
+    pub moments: SmallVec<[Moments; 2]>,
+}
+
+impl RuleEval {
+    /// The stored substitutions of a match.
+    pub fn solutions(&self, m: &Match) -> impl Iterator<Item = &[ObjectId]> {
+        let n = (m.count as usize).min(SOL_CAP);
+        let s = m.start as usize;
+        self.sols[s..s + n * self.nv].chunks(self.nv.max(1)).take(n)
+    }
+    /// The unique substitution of the `i`-th covered experience.
+    pub fn binding(&self, i: usize) -> &[ObjectId] {
+        let m = &self.matches[self.covered_match[i] as usize];
+        let s = m.start as usize;
+        &self.sols[s..s + self.nv]
+    }
+}
+
+/// How a candidate rule was built.
+#[derive(Clone, Debug)]
+pub enum Origin {
+    /// Compute coverage over all experiences.
+    Scratch,
+    /// `parent` plus `added` literals (in the parent's numbering, a fresh
+    /// variable numbered `parent.nv`), renumbered by `perm` (pre-canonical →
+    /// canonical).
+    Refine {
+        /// The refined rule.
+        parent: Arc<RuleEval>,
+        /// The literals added (positive ones first).
+        added: Vec<Literal>,
+        /// Renaming to canonical numbering.
+        perm: Vec<VarId>,
+    },
+}
+
+/// A candidate rule before evaluation (canonical, admissible).
+#[derive(Clone, Debug)]
+pub struct RuleSpec {
+    /// Canonical identity.
+    pub key: RuleKey,
+    /// How to compute coverage.
+    pub origin: Origin,
+}
+
+impl RuleSpec {
+    /// A rule evaluated from scratch; `None` if inadmissible.
+    pub fn scratch(action: Atom, context: Vec<Literal>) -> Option<RuleSpec> {
+        if !canon::admissible(&action, &context) {
+            return None;
+        }
+        let (context, _) = canon::canonicalize(&action, &context);
+        Some(RuleSpec {
+            key: RuleKey { action, context },
+            origin: Origin::Scratch,
+        })
+    }
+
+    /// `parent` plus `added`; `None` if inadmissible, or if a literal is
+    /// already there or contradicts the context.
+    pub fn refine(parent: &Arc<RuleEval>, mut added: Vec<Literal>) -> Option<RuleSpec> {
+        let ctx = &parent.rule.context;
+        for (i, l) in added.iter().enumerate() {
+            if ctx.contains(l) || canon::contradicts_any(l, ctx) || added[..i].contains(l) {
+                return None;
+            }
+        }
+        added.sort_by_key(|l| canon::group(l));
+        let mut pre: Vec<Literal> = ctx.clone();
+        pre.extend(added.iter().cloned());
+        let action = parent.rule.action.clone();
+        if !canon::admissible(&action, &pre) {
+            return None;
+        }
+        let (context, perm) = canon::canonicalize(&action, &pre);
+        let simple = added.iter().all(|l| matches!(l, Literal::Pred { .. }));
+        let origin = if simple {
+            Origin::Refine {
+                parent: parent.clone(),
+                added,
+                perm,
+            }
+        } else {
+            Origin::Scratch
+        };
+        Some(RuleSpec {
+            key: RuleKey { action, context },
+            origin,
+        })
+    }
+}
+
+/// The result of evaluating a spec.
+#[derive(Clone, Debug)]
+pub enum Evaluated {
+    /// The rule covers at least one experience.
+    Rule(Arc<RuleEval>),
+    /// It covers none (or its term is not finite).
+    Nothing,
+    /// A refinement with exactly its parent's coverage: never an improvement
+    /// (one more literal, same outcomes); not cached.
+    Pruned,
+}
+
+/// Evaluates rules of one action.
+pub struct Evaluator<'a> {
+    /// The data.
+    pub data: &'a ActionData<'a>,
+    /// Score parameters.
+    pub params: ScoreParams,
+    /// The score function.
+    pub scorer: Arc<dyn Score>,
+    /// The §2.4 function-literal gate.
+    pub gate: bool,
+    /// Outcome learning parameters.
+    pub outcome: OutcomeParams,
+}
+
+impl<'a> Evaluator<'a> {
+    /// A new evaluator.
+    pub fn new(data: &'a ActionData<'a>, params: &ScoreParams, gate: bool) -> Evaluator<'a> {
+        Evaluator {
+            data,
+            scorer: params.scorer(),
+            params: params.clone(),
+            gate,
+            outcome: OutcomeParams {
+                alpha: params.alpha,
+                p_min: params.p_min,
+                max_initial: 64,
+            },
+        }
+    }
+
+    /// Evaluate a candidate rule.
+    pub fn evaluate(&self, spec: &RuleSpec) -> Evaluated {
+        let (matches, sols, nv) = match &spec.origin {
+            Origin::Refine {
+                parent,
+                added,
+                perm,
+            } if !self.gate => match self.refine_matches(spec, parent, added, perm) {
+                Some(x) => x,
+                None => return Evaluated::Nothing,
+            },
+            _ => match self.full_matches(&spec.key) {
+                Some(x) => x,
+                None => return Evaluated::Nothing,
+            },
+        };
+        if let Origin::Refine { parent, added, .. } = &spec.origin {
+            let fresh = added.iter().flat_map(|l| l.vars()).any(|v| v.index() >= parent.nv);
+            if !fresh {
+                let same = matches.len() == parent.matches.len()
+                    && matches.iter().zip(&parent.matches).all(|(a, b)| a.exp == b.exp && a.count == b.count);
+                if same {
+                    return Evaluated::Pruned;
+                }
+            }
+        }
+        match self.finish(&spec.key, matches, sols, nv) {
+            Some(e) => Evaluated::Rule(Arc::new(e)),
+            None => Evaluated::Nothing,
+        }
+    }
+
+    fn full_matches(&self, key: &RuleKey) -> Option<(Vec<Match>, Vec<ObjectId>, usize)> {
+        let q = RuleQuery::from_parts(&key.action.args, &key.context, self.gate, &self.data.stats)?;
+        let nv = q.num_vars();
+        let mut matches = Vec::new();
+        let mut sols = Vec::new();
+        for e in self.data.ids() {
+            let start = sols.len();
+            let mut n = 0u32;
+            q.for_each(self.data.pre(e), self.data.action_of(e), |b| {
+                n += 1;
+                if n as usize <= SOL_CAP {
+                    sols.extend_from_slice(&b[..nv]);
+                }
+                (n as usize) <= SOL_CAP
+            });
+            if n > 0 {
+                matches.push(Match {
+                    exp: e,
+                    count: n,
+                    start: start as u32,
+                });
+            }
+        }
+        Some((matches, sols, nv))
+    }
+
+    fn refine_matches(
+        &self,
+        spec: &RuleSpec,
+        parent: &RuleEval,
+        added: &[Literal],
+        perm: &[VarId],
+    ) -> Option<(Vec<Match>, Vec<ObjectId>, usize)> {
+        let nv = canon::num_vars(&spec.key.action, &spec.key.context);
+        let pre_nv = perm.len().max(parent.nv);
+        let mut full: Option<RuleQuery> = None;
+        let mut matches = Vec::new();
+        let mut sols: Vec<ObjectId> = Vec::new();
+        let mut b = vec![ObjectId::NONE; pre_nv];
+        let mut found: Vec<ObjectId> = Vec::new();
+        for m in &parent.matches {
+            let e = m.exp;
+            let state = self.data.pre(e);
+            let action = self.data.action_of(e);
+            let start = sols.len();
+            let mut n = 0u32;
+            if m.count as usize > SOL_CAP {
+                if full.is_none() {
+                    full = Some(RuleQuery::from_parts(
+                        &spec.key.action.args,
+                        &spec.key.context,
+                        false,
+                        &self.data.stats,
+                    )?);
+                }
+                let q = full.as_ref().expect("compiled");
+                q.for_each(state, action, |x| {
+                    n += 1;
+                    if n as usize <= SOL_CAP {
+                        sols.extend_from_slice(&x[..nv]);
+                    }
+                    (n as usize) <= SOL_CAP
+                });
+            } else {
+                found.clear();
+                let mut total = 0usize;
+                for s in parent.solutions(m) {
+                    b.iter_mut().for_each(|x| *x = ObjectId::NONE);
+                    b[..parent.nv].copy_from_slice(s);
+                    extend(state, action, added, 0, &mut b, &mut |x| {
+                        total += 1;
+                        if total <= SOL_CAP {
+                            found.extend_from_slice(x);
+                        }
+                        total <= SOL_CAP
+                    });
+                    if total > SOL_CAP {
+                        break;
+                    }
+                }
+                n = total.min(SOL_CAP + 1) as u32;
+                for x in found.chunks(pre_nv).take(SOL_CAP) {
+                    let base = sols.len();
+                    sols.resize(base + nv, ObjectId::NONE);
+                    for (v, &o) in x.iter().enumerate() {
+                        let t = perm.get(v).map_or(v, |p| p.index());
+                        if t < nv {
+                            sols[base + t] = o;
+                        }
+                    }
+                }
+            }
+            if n > 0 {
+                matches.push(Match {
+                    exp: e,
+                    count: n,
+                    start: start as u32,
+                });
+            }
+        }
+        Some((matches, sols, nv))
+    }
+
+    fn finish(&self, key: &RuleKey, matches: Vec<Match>, sols: Vec<ObjectId>, nv: usize) -> Option<RuleEval> {
+        let data = self.data;
+        let mut covered = Vec::new();
+        let mut covered_match = Vec::new();
+        let mut ambiguous = false;
+        for (i, m) in matches.iter().enumerate() {
+            if m.count == 1 {
+                covered.push(m.exp);
+                covered_match.push(i as u32);
+            } else {
+                ambiguous = true;
+            }
+        }
+        if covered.is_empty() {
+            return None;
+        }
+        let binding = |i: usize| {
+            let s = matches[covered_match[i] as usize].start as usize;
+            &sols[s..s + nv]
+        };
+        let samples: Vec<Sample> = covered
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| {
+                let x = data.exp(e);
+                Sample {
+                    pre: data.pre(e),
+                    post: data.post(e),
+                    delta: &x.delta,
+                    binding: binding(i),
+                    weight: x.weight,
+                }
+            })
+            .collect();
+        let any_value: Vec<Atom> = key
+            .context
+            .iter()
+            .filter_map(|l| match l {
+                Literal::AnyValue { atom } => Some(atom.clone()),
+                _ => None,
+            })
+            .collect();
+        let learned = outcomes::learn(data.vocab, &samples, &any_value, &self.outcome);
+        // Likelihood, moments.
+        let nr = data.num_rewards;
+        let k = learned.outcomes.len();
+        let mut ll = 0.0;
+        let mut moments: SmallVec<[Moments; 2]> = smallvec::smallvec![Moments::default(); nr];
+        let mut out_m: Vec<SmallVec<[Moments; 2]>> = vec![smallvec::smallvec![Moments::default(); nr]; k + 1];
+        for (i, &e) in covered.iter().enumerate() {
+            let x = data.exp(e);
+            let mut l = self.params.p_min * learned.noise;
+            let mut any = false;
+            for (o, row) in learned.rows.iter().enumerate() {
+                if row.get(i) {
+                    l += learned.probs[o];
+                    any = true;
+                    for r in 0..nr {
+                        out_m[o][r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
+                    }
+                }
+            }
+            if !any {
+                for r in 0..nr {
+                    out_m[k][r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
+                }
+            }
+            ll += x.weight * l.ln();
+            for r in 0..nr {
+                moments[r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
+            }
+        }
+        let mean = |m: &SmallVec<[Moments; 2]>| (m[0].w > 0.0).then(|| m[0].mean() + data.reward_shift[0]);
+        let rule = Rule {
+            action: key.action.clone(),
+            context: key.context.clone(),
+            outcomes: learned
+                .outcomes
+                .iter()
+                .zip(&learned.probs)
+                .enumerate()
+                .map(|(o, (lits, &p))| Outcome {
+                    literals: lits.clone(),
+                    probability: p,
+                    reward: mean(&out_m[o]),
+                })
+                .collect(),
+            noise: learned.noise,
+            noise_reward: mean(&out_m[k]),
+        };
+        let want = self.scorer.needs_outcome_rewards();
+        let outs: Vec<OutcomeTerm> = (0..=k)
+            .map(|o| OutcomeTerm {
+                probability: if o < k { learned.probs[o] } else { learned.noise },
+                rewards: if want { &out_m[o][..] } else { &[] },
+            })
+            .collect();
+        let shift: Vec<f64> = data.reward_shift.to_vec();
+        let range: Vec<(f64, f64)> = data.reward_range.to_vec();
+        let term = self.scorer.rule(&RuleTerm {
+            literals: rule.penalty(),
+            log_likelihood: ll,
+            rewards: &moments,
+            outcomes: &outs,
+            reward_shift: &shift,
+            reward_range: &range,
+        });
+        if !term.score.is_finite() {
+            return None;
+        }
+        Some(RuleEval {
+            rule,
+            key: key.clone(),
+            nv,
+            matches,
+            sols,
+            covered,
+            covered_match,
+            ambiguous,
+            rows: learned.rows,
+            term,
+            moments,
+        })
+    }
+}
+
+/// Extend binding `b` through `lits[i..]` (predicate literals; at most one
+/// unbound variable per literal, bound to a non-action object), calling `f`
+/// with each complete extension; `f` returns `false` to stop.
+fn extend(
+    state: StateView<'_>,
+    action: &relkin_engine::GroundAtom,
+    lits: &[Literal],
+    i: usize,
+    b: &mut [ObjectId],
+    f: &mut dyn FnMut(&[ObjectId]) -> bool,
+) -> bool {
+    let Some(l) = lits.get(i) else {
+        return f(b);
+    };
+    let Literal::Pred { atom, positive } = l else {
+        return true;
+    };
+    let free: Option<VarId> = atom.vars().find(|v| b[v.index()] == ObjectId::NONE);
+    let test = |b: &[ObjectId]| -> bool {
+        let args: SmallVec<[ObjectId; 4]> = atom
+            .args
+            .iter()
+            .map(|t| t.as_var().map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()]))
+            .collect();
+        state.contains(atom.symbol, &args) == *positive
+    };
+    match free {
+        None => {
+            if test(b) {
+                extend(state, action, lits, i + 1, b, f)
+            } else {
+                true
+            }
+        }
+        Some(v) => {
+            for &o in state.objects() {
+                if action.args.contains(&o) {
+                    continue;
+                }
+                b[v.index()] = o;
+                if test(b) && !extend(state, action, lits, i + 1, b, f) {
+                    b[v.index()] = ObjectId::NONE;
+                    return false;
+                }
+            }
+            b[v.index()] = ObjectId::NONE;
+            true
+        }
+    }
+}

@@ -1,0 +1,509 @@
+//! The learner: one rule set per action symbol, learned by hill climbing with
+//! parallel restarts, merged into one [`RuleSet`] (algorithm.md §6).
+//!
+//! Determinism: every (action, restart) run draws from its own ChaCha8
+//! stream seeded from the user seed, the action's name and the restart
+//! number; candidate evaluation is a pure function of the rule and consumes
+//! no randomness; the best restart is chosen by score with ties to the lowest
+//! restart index. The result is therefore identical for identical input and
+//! seed whatever the number of threads (round-log timings aside).
+
+use crate::data::{ActionData, DataError, by_action};
+use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
+use crate::operators::OperatorWeights;
+use crate::rule::{Rule, RuleSet};
+use crate::score::{ScoreKind, ScoreParams, ScoreParts};
+use crate::search::{self, RoundRow, SearchSettings, StopReason, Strategy};
+use crate::state::SearchState;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use relkin_engine::{ExperienceSet, SymbolId, Vocabulary};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Format of the per-round log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum LogFormat {
+    /// Comma-separated values with a header line.
+    #[default]
+    Csv,
+    /// One JSON object per line.
+    Jsonl,
+}
+
+/// Where the per-round log goes.
+#[derive(Clone)]
+pub enum LogTarget {
+    /// A file (created or truncated).
+    Path(PathBuf),
+    /// A writer.
+    Writer(Arc<Mutex<dyn Write + Send>>),
+}
+
+impl fmt::Debug for LogTarget {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LogTarget::Path(p) => write!(f, "Path({p:?})"),
+            LogTarget::Writer(_) => f.write_str("Writer(..)"),
+        }
+    }
+}
+
+/// The per-round log: one row per search round of every (action, restart)
+/// run, written after learning in (action, restart, round) order. Columns:
+/// `action, restart, round, operator, candidates, best_candidate, score,
+/// improved, rules, seconds`.
+#[derive(Clone, Debug)]
+pub struct RoundLog {
+    /// Format.
+    pub format: LogFormat,
+    /// Target.
+    pub target: LogTarget,
+}
+
+impl RoundLog {
+    /// A log file; the format is JSONL for `.jsonl`/`.json` names, else CSV.
+    pub fn file(path: impl Into<PathBuf>) -> RoundLog {
+        let path = path.into();
+        let format = match path.extension().and_then(|e| e.to_str()) {
+            Some("jsonl") | Some("json") => LogFormat::Jsonl,
+            _ => LogFormat::Csv,
+        };
+        RoundLog {
+            format,
+            target: LogTarget::Path(path),
+        }
+    }
+}
+
+/// Learner configuration. [`LearnConfig::default`] is the paper's
+/// task-sensitive setting with our default search.
+#[derive(Clone, Debug)]
+pub struct LearnConfig {
+    /// The score.
+    pub score: ScoreParams,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Independent runs per action (run in parallel); the best is kept.
+    pub restarts: usize,
+    /// Wall-time limit for the whole call.
+    pub time_limit: Option<Duration>,
+    /// Round limit per (action, restart) run (default 100 000, REF's cap).
+    pub max_rounds: Option<usize>,
+    /// Search strategy.
+    pub strategy: Strategy,
+    /// Operator weights.
+    pub weights: OperatorWeights,
+    /// Show a progress bar (only when stderr is a terminal).
+    pub progress: bool,
+    /// Per-round log.
+    pub log: Option<RoundLog>,
+    /// Number of threads (`None`: rayon's global pool).
+    pub threads: Option<usize>,
+    /// Merge identical experiences into weights.
+    pub compress: bool,
+    /// The §2.4 gate: function literals may not make a deictic reference
+    /// unique (REF macro; off by default as measured).
+    pub function_gate: bool,
+    /// REF's quirk: no success-history bonus before 20 successes.
+    pub compat_history: bool,
+    /// Cap on ExplainExperiences candidates per application (0 = all).
+    pub explain_limit: usize,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        LearnConfig {
+            score: ScoreParams::paper_ts(),
+            seed: 0,
+            restarts: 1,
+            time_limit: None,
+            max_rounds: None,
+            strategy: Strategy::Libprada,
+            weights: OperatorWeights::improved(),
+            progress: false,
+            log: None,
+            threads: None,
+            compress: true,
+            function_gate: false,
+            compat_history: false,
+            explain_limit: 0,
+        }
+    }
+}
+
+impl LearnConfig {
+    /// The default configuration with this score.
+    pub fn with_score(score: ScoreParams) -> LearnConfig {
+        LearnConfig {
+            score,
+            ..LearnConfig::default()
+        }
+    }
+    /// REF's search: mbrrl2's operator weights (no MergeRules), one run.
+    pub fn reference(score: ScoreParams) -> LearnConfig {
+        LearnConfig {
+            score,
+            weights: OperatorWeights::reference(),
+            ..LearnConfig::default()
+        }
+    }
+}
+
+/// Errors of [`learn`].
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    /// Bad experience data.
+    #[error(transparent)]
+    Data(#[from] DataError),
+    /// Bad parameters.
+    #[error("invalid parameter: {0}")]
+    Params(String),
+    /// Writing the round log failed.
+    #[error("round log: {0}")]
+    Log(#[from] std::io::Error),
+    /// The thread pool could not be built.
+    #[error("thread pool: {0}")]
+    Threads(String),
+}
+
+/// What learning one action produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActionReport {
+    /// The action symbol.
+    pub action: SymbolId,
+    /// Its name.
+    pub name: String,
+    /// Experiences of the action (positive weight).
+    pub experiences: usize,
+    /// Distinct experiences after compression.
+    pub distinct: usize,
+    /// Non-default rules learned.
+    pub rules: usize,
+    /// The score of the action's rule set.
+    pub parts: ScoreParts,
+    /// Why the winning run stopped.
+    pub stop_reason: StopReason,
+    /// Rounds of the winning run.
+    pub rounds: usize,
+    /// The winning restart.
+    pub restart: usize,
+    /// Rounds summed over all restarts.
+    pub total_rounds: usize,
+}
+
+/// The result of [`learn`].
+#[derive(Clone, Debug)]
+pub struct LearnReport {
+    /// The learned rules of every action, with per-action default rules.
+    pub rules: RuleSet,
+    /// The score, summed over actions.
+    pub parts: ScoreParts,
+    /// `TimeLimit` if some run hit the time limit, else `RoundLimit` if some
+    /// hit the round limit, else `LocalOptimum`.
+    pub stop_reason: StopReason,
+    /// Rounds of the winning runs, summed over actions.
+    pub rounds: usize,
+    /// Wall time.
+    pub seconds: f64,
+    /// Per action.
+    pub per_action: Vec<ActionReport>,
+}
+
+fn fnv(s: &str) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in s.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
+}
+
+/// The random stream of run `restart` of action `name`.
+pub fn run_seed(seed: u64, name: &str, restart: usize) -> u64 {
+    let mut z = seed ^ fnv(name).rotate_left(17) ^ (restart as u64).wrapping_mul(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+    z ^ (z >> 31)
+}
+
+pub(crate) fn check_params(cfg: &LearnConfig) -> Result<(), LearnError> {
+    let s = &cfg.score;
+    let bad = |m: String| Err(LearnError::Params(m));
+    if !(s.alpha >= 0.0 && s.alpha.is_finite()) {
+        return bad(format!("alpha must be finite and ≥ 0, got {}", s.alpha));
+    }
+    for (n, p) in [("p_min", s.p_min), ("p_min_nid", s.p_min_nid)] {
+        if !(0.0..=1.0).contains(&p) {
+            return bad(format!("{n} must be in [0, 1], got {p}"));
+        }
+    }
+    if let ScoreKind::TaskSensitive(t) = &s.kind {
+        let all = t.betas.iter().chain([&t.nid_factor, &t.beta_outcome, &t.beta_negrew]);
+        for &b in all {
+            if !(b >= 0.0 && b.is_finite()) {
+                return bad(format!("task-sensitive weights must be finite and ≥ 0, got {b}"));
+            }
+        }
+    }
+    if cfg.threads == Some(0) {
+        return bad("threads must be ≥ 1".into());
+    }
+    Ok(())
+}
+
+/// One (action, restart) job's input.
+pub(crate) struct Job<'a> {
+    pub data: &'a ActionData<'a>,
+    pub restart: usize,
+    pub init: &'a [Rule],
+}
+
+pub(crate) struct JobResult {
+    pub rules: Vec<Arc<RuleEval>>,
+    pub state: SearchState,
+    pub rounds: usize,
+    pub stop: StopReason,
+    pub rows: Vec<RoundRow>,
+}
+
+/// Evaluate `init` rules on the data and keep a disjoint subset (in order);
+/// returns the rules and the experiences of the dropped ones.
+pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, Vec<bool>) {
+    let n = ev.data.len();
+    let mut taken = vec![false; n];
+    let mut orphan = vec![false; n];
+    let mut out = Vec::new();
+    for r in init {
+        if r.action.symbol != ev.data.action {
+            continue;
+        }
+        let Some(spec) = RuleSpec::scratch(r.action.clone(), r.context.clone()) else {
+            continue;
+        };
+        if let Evaluated::Rule(e) = ev.evaluate(&spec) {
+            if e.covered.iter().any(|x| taken[x.index()]) {
+                e.covered.iter().for_each(|x| orphan[x.index()] = true);
+                continue;
+            }
+            e.covered.iter().for_each(|x| taken[x.index()] = true);
+            out.push(e);
+        }
+    }
+    (out, orphan)
+}
+
+pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>, incremental: bool, pb: Option<&indicatif::ProgressBar>) -> JobResult {
+    let data = job.data;
+    let ev = Evaluator::new(data, &cfg.score, cfg.function_gate);
+    let (init, orphan) = warm_start(&ev, job.init);
+    let state = SearchState::new(data, &ev.params, ev.scorer.as_ref(), init);
+    let mask: Option<Vec<bool>> = incremental.then(|| {
+        data.exps
+            .iter()
+            .zip(&orphan)
+            .map(|(x, &o)| x.is_new || o)
+            .collect()
+    });
+    let settings = SearchSettings {
+        strategy: cfg.strategy,
+        weights: cfg.weights.clone(),
+        max_rounds: cfg.max_rounds.unwrap_or(100_000),
+        deadline,
+        compat_history: cfg.compat_history,
+        explain_limit: cfg.explain_limit,
+        log: cfg.log.is_some(),
+        parallel: true,
+    };
+    let name = &data.vocab.symbol(data.action).name;
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(cfg.seed, name, job.restart));
+    let r = search::run(data, &ev, state, mask.as_deref(), &settings, &mut rng, job.restart, pb);
+    JobResult {
+        rules: r.state.rules.clone(),
+        state: r.state,
+        rounds: r.rounds,
+        stop: r.stop,
+        rows: r.rows,
+    }
+}
+
+/// Learn a rule set for every action symbol of `data`.
+pub fn learn(vocab: &Vocabulary, data: &ExperienceSet, cfg: &LearnConfig) -> Result<LearnReport, LearnError> {
+    let init = BTreeMap::new();
+    learn_from(vocab, data, cfg, &init, None)
+}
+
+/// The per-action learning core shared by [`learn`] and the
+/// [`Model`](crate::model::Model): learn the actions in `init`'s keys (all
+/// actions of the data if `only` is `None`), warm-started from `init`'s
+/// rules; with `new_from`, only experiences with index ≥ it (and those of
+/// warm-start rules dropped for overlapping) are explained.
+pub(crate) fn learn_from(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    cfg: &LearnConfig,
+    init: &BTreeMap<SymbolId, Vec<Rule>>,
+    only: Option<(&[SymbolId], usize)>,
+) -> Result<LearnReport, LearnError> {
+    check_params(cfg)?;
+    let t0 = Instant::now();
+    let deadline = cfg.time_limit.map(|d| t0 + d);
+    let groups = by_action(data);
+    let (actions, new_from): (Vec<SymbolId>, Option<usize>) = match only {
+        Some((a, n)) => (a.to_vec(), Some(n)),
+        None => (groups.keys().copied().collect(), None),
+    };
+    let mut problems: Vec<ActionData> = Vec::new();
+    for a in &actions {
+        let idx = groups.get(a).map_or(&[][..], |v| &v[..]);
+        problems.push(ActionData::new(vocab, data, *a, idx, cfg.compress, new_from.unwrap_or(usize::MAX))?);
+    }
+    let restarts = cfg.restarts.max(1);
+    let empty: Vec<Rule> = Vec::new();
+    let jobs: Vec<Job> = problems
+        .iter()
+        .flat_map(|p| {
+            let init = init.get(&p.action).unwrap_or(&empty);
+            (0..restarts).map(move |restart| Job {
+                data: p,
+                restart,
+                init,
+            })
+        })
+        .collect();
+    let pb = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+        let pb = indicatif::ProgressBar::new(jobs.len() as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        pb
+    });
+    let incremental = new_from.is_some();
+    let exec = || -> Vec<JobResult> {
+        jobs.par_iter()
+            .map(|j| {
+                let r = run_job(j, cfg, deadline, incremental, pb.as_ref());
+                if let Some(pb) = &pb {
+                    pb.inc(1);
+                }
+                r
+            })
+            .collect()
+    };
+    let results = match cfg.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| LearnError::Threads(e.to_string()))?
+            .install(exec),
+        None => exec(),
+    };
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    // Best restart per action.
+    let mut rules = RuleSet::default();
+    let mut parts = ScoreParts::default();
+    let mut per_action = Vec::new();
+    let mut rows_all: Vec<RoundRow> = Vec::new();
+    let mut stop = StopReason::LocalOptimum;
+    let mut rounds = 0;
+    for (pi, p) in problems.iter().enumerate() {
+        let runs = &results[pi * restarts..(pi + 1) * restarts];
+        let mut best = 0;
+        for (k, r) in runs.iter().enumerate() {
+            if r.state.total.score > runs[best].state.total.score {
+                best = k;
+            }
+        }
+        for r in runs {
+            rows_all.extend(r.rows.iter().cloned());
+        }
+        let w = &runs[best];
+        stop = stop.max(runs.iter().map(|r| r.stop).max().unwrap_or(StopReason::LocalOptimum));
+        rounds += w.rounds;
+        let mut sorted: Vec<&Arc<RuleEval>> = w.rules.iter().collect();
+        sorted.sort_by(|a, b| {
+            b.covered
+                .len()
+                .cmp(&a.covered.len())
+                .then(a.covered.first().cmp(&b.covered.first()))
+        });
+        rules.rules.extend(sorted.iter().map(|r| r.rule.clone()));
+        rules.action_defaults.insert(p.action, w.state.default.clone());
+        parts += w.state.total;
+        per_action.push(ActionReport {
+            action: p.action,
+            name: vocab.symbol(p.action).name.clone(),
+            experiences: p.exps.iter().map(|x| x.members.len()).sum(),
+            distinct: p.len(),
+            rules: w.rules.len(),
+            parts: w.state.total,
+            stop_reason: w.stop,
+            rounds: w.rounds,
+            restart: best,
+            total_rounds: runs.iter().map(|r| r.rounds).sum(),
+        });
+    }
+    if let Some(log) = &cfg.log {
+        write_log(log, &rows_all)?;
+    }
+    Ok(LearnReport {
+        rules,
+        parts,
+        stop_reason: stop,
+        rounds,
+        seconds: t0.elapsed().as_secs_f64(),
+        per_action,
+    })
+}
+
+fn json_num(x: f64) -> String {
+    if x.is_finite() { format!("{x}") } else { "null".into() }
+}
+
+fn write_log(log: &RoundLog, rows: &[RoundRow]) -> Result<(), std::io::Error> {
+    let mut buf = String::new();
+    match log.format {
+        LogFormat::Csv => {
+            buf.push_str("action,restart,round,operator,candidates,best_candidate,score,improved,rules,seconds\n");
+            for r in rows {
+                buf.push_str(&format!(
+                    "{},{},{},{},{},{},{},{},{},{:.6}\n",
+                    r.action, r.restart, r.round, r.operator, r.candidates, r.best_candidate, r.score, r.improved, r.rules, r.seconds
+                ));
+            }
+        }
+        LogFormat::Jsonl => {
+            for r in rows {
+                buf.push_str(&format!(
+                    "{{\"action\":\"{}\",\"restart\":{},\"round\":{},\"operator\":\"{}\",\"candidates\":{},\"best_candidate\":{},\"score\":{},\"improved\":{},\"rules\":{},\"seconds\":{:.6}}}\n",
+                    r.action.replace('"', "\\\""),
+                    r.restart,
+                    r.round,
+                    r.operator,
+                    r.candidates,
+                    json_num(r.best_candidate),
+                    json_num(r.score),
+                    r.improved,
+                    r.rules,
+                    r.seconds
+                ));
+            }
+        }
+    }
+    match &log.target {
+        LogTarget::Path(p) => std::fs::write(p, buf),
+        LogTarget::Writer(w) => {
+            let mut g = w.lock().map_err(|_| std::io::Error::other("poisoned log writer"))?;
+            g.write_all(buf.as_bytes())?;
+            g.flush()
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! Operators on function literals (algorithm.md §5.10–5.12):
+//! AddAbstractEquality, AbstractEquality, SplitOnEqualities,
+//! SplitOnInequalities, GeneralizeEquality, ChangeRange, MakeInterval.
+
+use super::{BatchMode, Candidate, GenCtx, unary_functions};
+use crate::eval::{RuleEval, RuleSpec};
+use relkin_engine::{Atom, Cmp, Literal, Term, Value, VarId};
+
+fn uses(r: &RuleEval, f: relkin_engine::SymbolId, v: VarId) -> bool {
+    r.rule.context.iter().any(|l| {
+        l.is_function() && l.atom().is_some_and(|a| a.symbol == f && a.args.contains(&Term::var(v)))
+    })
+}
+
+fn with(r: &RuleEval, extra: Vec<Literal>) -> Option<RuleSpec> {
+    let mut ctx = r.rule.context.clone();
+    ctx.extend(extra);
+    RuleSpec::scratch(r.rule.action.clone(), ctx)
+}
+
+fn replaced(r: &RuleEval, i: usize, l: Literal) -> Option<RuleSpec> {
+    let mut ctx = r.rule.context.clone();
+    ctx[i] = l;
+    RuleSpec::scratch(r.rule.action.clone(), ctx)
+}
+
+fn batch(add: Vec<RuleSpec>, needs: Option<Atom>) -> Candidate {
+    Candidate {
+        remove: Vec::new(),
+        add,
+        reject_ambiguous: false,
+        must_cover: None,
+        mode: BatchMode::All,
+        needs_outcome: needs,
+    }
+}
+
+fn mentions(r: &RuleEval, a: &Atom) -> bool {
+    r.rule
+        .outcomes
+        .iter()
+        .any(|o| o.literals.iter().any(|l| l.atom() == Some(a)))
+}
+
+/// Every rule plus `f(v) =?` for each variable v and unary function f not yet
+/// used with v; kept if an outcome then mentions f(v) (as an offset).
+pub fn add_abstract_equality(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let fs = unary_functions(ctx.data);
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for v in 0..r.nv as u32 {
+            for &f in &fs {
+                if uses(r, f, VarId(v)) {
+                    continue;
+                }
+                let atom = Atom::new(f, [Term::var(VarId(v))]);
+                if let Some(s) = with(r, vec![Literal::AnyValue { atom: atom.clone() }]) {
+                    out.push(batch(vec![s], Some(atom)));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Every context literal `f(args) = c` on an atom some outcome mentions,
+/// replaced by `f(args) =?`; kept if an outcome still mentions it.
+pub fn abstract_equality(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for (i, l) in r.rule.context.iter().enumerate() {
+            if let Literal::Cmp {
+                atom,
+                cmp: Cmp::Eq,
+                value,
+            } = l
+                && value.as_int().is_some()
+                && mentions(r, atom)
+                && let Some(s) = replaced(r, i, Literal::AnyValue { atom: atom.clone() })
+            {
+                out.push(batch(vec![s], Some(atom.clone())));
+            }
+        }
+    }
+    out
+}
+
+fn values(ctx: &GenCtx, f: relkin_engine::SymbolId) -> Vec<f64> {
+    ctx.data.values.get(&f).cloned().unwrap_or_default()
+}
+
+/// For each rule, variable v and unary function f unused with v: the batch
+/// of `r + f(v)=c` for every observed value c.
+pub fn split_on_equalities(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let fs = unary_functions(ctx.data);
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for v in 0..r.nv as u32 {
+            for &f in &fs {
+                if uses(r, f, VarId(v)) {
+                    continue;
+                }
+                let atom = Atom::new(f, [Term::var(VarId(v))]);
+                let add: Vec<RuleSpec> = values(ctx, f)
+                    .into_iter()
+                    .filter_map(|c| {
+                        with(
+                            r,
+                            vec![Literal::Cmp {
+                                atom: atom.clone(),
+                                cmp: Cmp::Eq,
+                                value: Value(c),
+                            }],
+                        )
+                    })
+                    .collect();
+                if !add.is_empty() {
+                    out.push(batch(add, None));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// For each rule, variable v, unary function f unused with v and observed
+/// value c: the batch `r + f(v)<=c`, `r + f(v)>c`.
+pub fn split_on_inequalities(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let fs = unary_functions(ctx.data);
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for v in 0..r.nv as u32 {
+            for &f in &fs {
+                if uses(r, f, VarId(v)) {
+                    continue;
+                }
+                let atom = Atom::new(f, [Term::var(VarId(v))]);
+                for c in values(ctx, f) {
+                    let add: Vec<RuleSpec> = [Cmp::Le, Cmp::Gt]
+                        .into_iter()
+                        .filter_map(|cmp| {
+                            with(
+                                r,
+                                vec![Literal::Cmp {
+                                    atom: atom.clone(),
+                                    cmp,
+                                    value: Value(c),
+                                }],
+                            )
+                        })
+                        .collect();
+                    if !add.is_empty() {
+                        out.push(batch(add, None));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Each context literal `f(args)=c` replaced by `<=c` and by `>=c`.
+pub fn generalize_equality(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for (i, l) in r.rule.context.iter().enumerate() {
+            if let Literal::Cmp {
+                atom,
+                cmp: Cmp::Eq,
+                value,
+            } = l
+            {
+                for cmp in [Cmp::Le, Cmp::Ge] {
+                    let nl = Literal::Cmp {
+                        atom: atom.clone(),
+                        cmp,
+                        value: *value,
+                    };
+                    if let Some(s) = replaced(r, i, nl) {
+                        out.push(batch(vec![s], None));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Each integer-valued context comparison `f(args) ⊙ c` with every other
+/// observed value c'.
+pub fn change_range(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for (i, l) in r.rule.context.iter().enumerate() {
+            if let Literal::Cmp { atom, cmp, value } = l
+                && value.as_int().is_some()
+            {
+                for c in values(ctx, atom.symbol) {
+                    if Value(c) == *value {
+                        continue;
+                    }
+                    let nl = Literal::Cmp {
+                        atom: atom.clone(),
+                        cmp: *cmp,
+                        value: Value(c),
+                    };
+                    if let Some(s) = replaced(r, i, nl) {
+                        out.push(batch(vec![s], None));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// For `f(args) < / <= c`, add `f(args) >= c'` for each observed c' < c; for
+/// `> / >= c`, add `f(args) <= c'` for each c' > c.
+pub fn make_interval(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        for l in &r.rule.context {
+            if let Literal::Cmp { atom, cmp, value } = l {
+                let (upper, new_cmp) = match cmp {
+                    Cmp::Lt | Cmp::Le => (true, Cmp::Ge),
+                    Cmp::Gt | Cmp::Ge => (false, Cmp::Le),
+                    _ => continue,
+                };
+                for c in values(ctx, atom.symbol) {
+                    let ok = if upper { c < value.get() } else { c > value.get() };
+                    if !ok {
+                        continue;
+                    }
+                    let nl = Literal::Cmp {
+                        atom: atom.clone(),
+                        cmp: new_cmp,
+                        value: Value(c),
+                    };
+                    if let Some(s) = with(r, vec![nl]) {
+                        out.push(batch(vec![s], None));
+                    }
+                }
+            }
+        }
+    }
+    out
+}

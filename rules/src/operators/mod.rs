@@ -1,0 +1,346 @@
+//! Search operators (algorithm.md §5): each turns the current rule set into
+//! candidate rule sets, expressed as diffs ([`Candidate`]: rules to remove,
+//! rules to integrate).
+
+mod add;
+mod drop;
+mod explain;
+mod functions;
+mod merge;
+mod split;
+
+use crate::canon;
+use crate::data::ActionData;
+use crate::eval::{RuleEval, RuleSpec};
+use crate::ids::{ExpId, RuleIdx};
+use crate::state::SearchState;
+use hashbrown::HashSet;
+use rand_chacha::ChaCha8Rng;
+use relkin_engine::{Atom, Literal, SymbolId, Term, VarId};
+use std::fmt;
+use std::sync::Arc;
+
+/// The search operators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum OperatorKind {
+    /// ExplainExperiences (PZK ExplainExamples), §5.2: one over-fitted rule
+    /// per unexplained experience. REF's three aliases (#0–#2) are one
+    /// operator here.
+    ExplainExperiences,
+    /// DropContextLiterals, exhaustive (§5.3): every rule without each of its
+    /// literals.
+    DropLiterals,
+    /// DropContextLiterals_approximativeVersion (§5.3): up to 5 random
+    /// single-literal drops per application, biased to negated literals.
+    DropLiteralsApprox,
+    /// DropReferences (§5.4): every rule without all literals of each dref.
+    DropReferences,
+    /// DropRules (§5.5).
+    DropRules,
+    /// AddLiterals (§5.6).
+    AddLiterals,
+    /// AddReferences (§5.7).
+    AddReferences,
+    /// SplitOnLiterals (§5.8).
+    SplitOnLiterals,
+    /// SplitOnLiteralConjunctions (§5.9).
+    SplitOnLiteralConjunctions,
+    /// AddAbstractEquality (§5.10): `f(v) =?`.
+    AddAbstractEquality,
+    /// AbstractEquality (§5.11): `f(args)=c` → `f(args)=?`.
+    AbstractEquality,
+    /// SplitOnEqualities (§5.12).
+    SplitOnEqualities,
+    /// SplitOnInequalities (§5.12).
+    SplitOnInequalities,
+    /// GeneralizeEquality (§5.12).
+    GeneralizeEquality,
+    /// ChangeRange (§5.12).
+    ChangeRange,
+    /// MakeInterval (§5.12).
+    MakeInterval,
+    /// MergeRules (ours, not in REF): two rules of the action replaced by the
+    /// rule whose context is the intersection of theirs. Removes useless
+    /// splits such as `big(X) → ∅` next to `-big(X) → ∅` (baseline.md §7.13).
+    MergeRules,
+}
+
+impl OperatorKind {
+    /// Every operator, in list order.
+    pub const ALL: [OperatorKind; 17] = [
+        OperatorKind::ExplainExperiences,
+        OperatorKind::DropLiterals,
+        OperatorKind::DropLiteralsApprox,
+        OperatorKind::DropReferences,
+        OperatorKind::DropRules,
+        OperatorKind::SplitOnLiterals,
+        OperatorKind::AddLiterals,
+        OperatorKind::AddReferences,
+        OperatorKind::AddAbstractEquality,
+        OperatorKind::AbstractEquality,
+        OperatorKind::SplitOnLiteralConjunctions,
+        OperatorKind::SplitOnEqualities,
+        OperatorKind::SplitOnInequalities,
+        OperatorKind::GeneralizeEquality,
+        OperatorKind::ChangeRange,
+        OperatorKind::MakeInterval,
+        OperatorKind::MergeRules,
+    ];
+
+    /// Is the operator approximative (re-applied until it produces nothing)?
+    pub fn is_approximative(self) -> bool {
+        self == OperatorKind::DropLiteralsApprox
+    }
+
+    /// The operator's name (REF's where there is one).
+    pub fn name(self) -> &'static str {
+        match self {
+            OperatorKind::ExplainExperiences => "ExplainExperiences",
+            OperatorKind::DropLiterals => "DropContextLiterals",
+            OperatorKind::DropLiteralsApprox => "DropContextLiterals_approximativeVersion",
+            OperatorKind::DropReferences => "DropReferences",
+            OperatorKind::DropRules => "DropRules",
+            OperatorKind::AddLiterals => "AddLiterals",
+            OperatorKind::AddReferences => "AddReferences",
+            OperatorKind::SplitOnLiterals => "SplitOnLiterals",
+            OperatorKind::SplitOnLiteralConjunctions => "SplitOnLiteralConjunctions",
+            OperatorKind::AddAbstractEquality => "AddAbstractEquality",
+            OperatorKind::AbstractEquality => "AbstractEquality",
+            OperatorKind::SplitOnEqualities => "SplitOnEqualities",
+            OperatorKind::SplitOnInequalities => "SplitOnInequalities",
+            OperatorKind::GeneralizeEquality => "GeneralizeEquality",
+            OperatorKind::ChangeRange => "ChangeRange",
+            OperatorKind::MakeInterval => "MakeInterval",
+            OperatorKind::MergeRules => "MergeRules",
+        }
+    }
+}
+
+impl fmt::Display for OperatorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Operator weights (prior choice weights; 0 disables an operator).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatorWeights(pub Vec<(OperatorKind, f64)>);
+
+impl OperatorWeights {
+    /// mbrrl2's weights (algorithm.md §5.1; ExplainExperiences 8 = REF's #0 +
+    /// #1), no MergeRules.
+    pub fn reference() -> OperatorWeights {
+        use OperatorKind::*;
+        OperatorWeights(vec![
+            (ExplainExperiences, 8.0),
+            (DropLiteralsApprox, 100.0),
+            (DropReferences, 2.0),
+            (DropRules, 3.0),
+            (SplitOnLiterals, 3.0),
+            (AddLiterals, 2.0),
+            (AddReferences, 3.0),
+            (AddAbstractEquality, 3.0),
+            (AbstractEquality, 2.0),
+            (SplitOnLiteralConjunctions, 0.5),
+        ])
+    }
+    /// The reference weights plus MergeRules (3) and the exhaustive
+    /// DropLiterals (2): our default.
+    pub fn improved() -> OperatorWeights {
+        let mut w = OperatorWeights::reference();
+        w.0.push((OperatorKind::MergeRules, 3.0));
+        w.0.push((OperatorKind::DropLiterals, 2.0));
+        w
+    }
+    /// The weight of an operator.
+    pub fn get(&self, k: OperatorKind) -> f64 {
+        self.0.iter().filter(|(o, _)| *o == k).map(|(_, w)| *w).sum()
+    }
+    /// Set the weight of an operator.
+    pub fn set(&mut self, k: OperatorKind, w: f64) {
+        self.0.retain(|(o, _)| *o != k);
+        self.0.push((k, w));
+    }
+    /// The operators with positive weight, in [`OperatorKind::ALL`] order.
+    pub fn active(&self) -> Vec<(OperatorKind, f64)> {
+        OperatorKind::ALL
+            .iter()
+            .map(|&k| (k, self.get(k)))
+            .filter(|(_, w)| *w > 0.0 && w.is_finite())
+            .collect()
+    }
+}
+
+impl Default for OperatorWeights {
+    fn default() -> Self {
+        OperatorWeights::improved()
+    }
+}
+
+/// How the rules of a candidate's batch are kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BatchMode {
+    /// Every rule that covers something.
+    All,
+    /// SplitOnLiteralConjunctions: a rule is kept if it covers something
+    /// none of the earlier kept rules covers; the candidate needs two.
+    DisjointAtLeastTwo,
+}
+
+/// A candidate rule set as a diff.
+#[derive(Clone, Debug)]
+pub struct Candidate {
+    /// Rules removed explicitly.
+    pub remove: Vec<RuleIdx>,
+    /// Rules integrated in order.
+    pub add: Vec<RuleSpec>,
+    /// Reject the candidate if an added rule covers some experience with two
+    /// or more substitutions (the drop operators, §5.0).
+    pub reject_ambiguous: bool,
+    /// Keep only candidates whose (single) rule covers this experience
+    /// (ExplainExperiences).
+    pub must_cover: Option<ExpId>,
+    /// Batch handling.
+    pub mode: BatchMode,
+    /// Keep the candidate only if its added rule has an outcome mentioning
+    /// this atom (the equality operators, §5.10–5.11).
+    pub needs_outcome: Option<Atom>,
+}
+
+impl Candidate {
+    fn one(spec: RuleSpec) -> Candidate {
+        Candidate {
+            remove: Vec::new(),
+            add: vec![spec],
+            reject_ambiguous: false,
+            must_cover: None,
+            mode: BatchMode::All,
+            needs_outcome: None,
+        }
+    }
+}
+
+/// State of the approximative literal dropper: literals used since the
+/// operator was freshly selected, by (rule key, literal).
+#[derive(Clone, Debug, Default)]
+pub struct ApproxState {
+    used: HashSet<(canon::RuleKey, Literal)>,
+}
+
+impl ApproxState {
+    /// Forget the used literals.
+    pub fn reset(&mut self) {
+        self.used.clear();
+    }
+}
+
+/// What an operator reads.
+pub struct GenCtx<'a, 'b> {
+    /// The data.
+    pub data: &'b ActionData<'a>,
+    /// The current rule set.
+    pub state: &'b SearchState,
+    /// Random numbers (only the randomised operators draw).
+    pub rng: &'b mut ChaCha8Rng,
+    /// Incremental learning: ExplainExperiences only explains experiences
+    /// with this flag.
+    pub explain_only: Option<&'b [bool]>,
+    /// The approximative dropper's state.
+    pub approx: &'b mut ApproxState,
+    /// Cap on ExplainExperiences candidates per application (0 = all).
+    pub explain_limit: usize,
+}
+
+impl GenCtx<'_, '_> {
+    fn rules(&self) -> impl Iterator<Item = (RuleIdx, &Arc<RuleEval>)> {
+        self.state.rules.iter().enumerate().map(|(i, r)| (RuleIdx::from(i), r))
+    }
+}
+
+/// Generate the candidates of operator `k`.
+pub fn generate(k: OperatorKind, ctx: &mut GenCtx) -> Vec<Candidate> {
+    match k {
+        OperatorKind::ExplainExperiences => explain::explain(ctx),
+        OperatorKind::DropLiterals => drop::drop_literals(ctx),
+        OperatorKind::DropLiteralsApprox => drop::drop_literals_approx(ctx),
+        OperatorKind::DropReferences => drop::drop_references(ctx),
+        OperatorKind::DropRules => drop::drop_rules(ctx),
+        OperatorKind::AddLiterals => add::add_literals(ctx),
+        OperatorKind::AddReferences => add::add_references(ctx),
+        OperatorKind::SplitOnLiterals => split::split_on_literals(ctx),
+        OperatorKind::SplitOnLiteralConjunctions => split::split_on_conjunctions(ctx),
+        OperatorKind::AddAbstractEquality => functions::add_abstract_equality(ctx),
+        OperatorKind::AbstractEquality => functions::abstract_equality(ctx),
+        OperatorKind::SplitOnEqualities => functions::split_on_equalities(ctx),
+        OperatorKind::SplitOnInequalities => functions::split_on_inequalities(ctx),
+        OperatorKind::GeneralizeEquality => functions::generalize_equality(ctx),
+        OperatorKind::ChangeRange => functions::change_range(ctx),
+        OperatorKind::MakeInterval => functions::make_interval(ctx),
+        OperatorKind::MergeRules => merge::merge_rules(ctx),
+    }
+}
+
+/// All argument tuples of length `arity` over `vars` (with repetition).
+fn tuples(vars: &[Term], arity: usize) -> Vec<Vec<Term>> {
+    let mut out: Vec<Vec<Term>> = vec![Vec::new()];
+    for _ in 0..arity {
+        let mut next = Vec::with_capacity(out.len() * vars.len());
+        for t in &out {
+            for &v in vars {
+                let mut u = t.clone();
+                u.push(v);
+                next.push(u);
+            }
+        }
+        out = next;
+    }
+    out
+}
+
+fn var_terms(nv: usize) -> Vec<Term> {
+    (0..nv as u32).map(|i| Term::var(VarId(i))).collect()
+}
+
+/// Positive binary literals over the rule's variables (with repetition), for
+/// the predicates of the universe, that are not in the context.
+fn absent_positive(data: &ActionData, rule: &RuleEval) -> Vec<Literal> {
+    let vars = var_terms(rule.nv);
+    let mut out = Vec::new();
+    for &s in &data.predicates {
+        let arity = data.vocab.symbol(s).arity as usize;
+        for t in tuples(&vars, arity) {
+            let l = Literal::pos(Atom::new(s, t));
+            if !rule.rule.context.contains(&l) {
+                out.push(l);
+            }
+        }
+    }
+    out
+}
+
+/// Positive literals over the rule's variables plus the fresh variable that
+/// mention the fresh variable.
+fn restriction_literals(data: &ActionData, rule: &RuleEval) -> Vec<Literal> {
+    let fresh = Term::var(VarId(rule.nv as u32));
+    let mut vars = var_terms(rule.nv);
+    vars.push(fresh);
+    let mut out = Vec::new();
+    for &s in &data.predicates {
+        let arity = data.vocab.symbol(s).arity as usize;
+        for t in tuples(&vars, arity) {
+            if t.contains(&fresh) {
+                out.push(Literal::pos(Atom::new(s, t)));
+            }
+        }
+    }
+    out
+}
+
+/// Is `s` an integer-valued function symbol?
+fn unary_functions(data: &ActionData) -> Vec<SymbolId> {
+    data.functions
+        .iter()
+        .copied()
+        .filter(|&f| data.vocab.symbol(f).arity == 1)
+        .collect()
+}

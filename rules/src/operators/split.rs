@@ -1,0 +1,85 @@
+//! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9).
+
+use super::{BatchMode, Candidate, GenCtx, absent_positive, restriction_literals};
+use crate::eval::RuleSpec;
+use relkin_engine::{Literal, VarId};
+
+/// Every rule split on each absent positive literal L (and each restriction
+/// literal): the batch `r + L`, `r + ¬L` (the negation only when L has no
+/// fresh variable).
+pub fn split_on_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        let fresh = VarId(r.nv as u32);
+        let mut lits = absent_positive(ctx.data, r);
+        lits.extend(restriction_literals(ctx.data, r));
+        for l in lits {
+            let mut add = Vec::new();
+            if let Some(s) = RuleSpec::refine(r, vec![l.clone()]) {
+                add.push(s);
+            }
+            if !l.vars().contains(&fresh)
+                && let Some(s) = RuleSpec::refine(r, vec![l.negation().expect("predicate")])
+            {
+                add.push(s);
+            }
+            if !add.is_empty() {
+                out.push(Candidate {
+                    remove: Vec::new(),
+                    add,
+                    reject_ambiguous: false,
+                    must_cover: None,
+                    mode: BatchMode::All,
+        needs_outcome: None,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Every rule split three ways on each pair of unary literals (L1, L2) with
+/// different symbols and the same argument: `r + {L1, L2}`, `r + {L1, ¬L2}`,
+/// `r + {¬L1, L2}`; a rule is kept if it covers experiences none of the
+/// earlier kept ones covers, and a pair yields a candidate if two are kept.
+pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        let mut lits = absent_positive(ctx.data, r);
+        lits.extend(restriction_literals(ctx.data, r));
+        let unary: Vec<&Literal> = lits
+            .iter()
+            .filter(|l| l.atom().is_some_and(|a| a.args.len() == 1))
+            .collect();
+        for (i1, l1) in unary.iter().enumerate() {
+            for l2 in &unary[..i1] {
+                let (a1, a2) = (l1.atom().expect("atom"), l2.atom().expect("atom"));
+                if a1.symbol == a2.symbol || a1.args != a2.args {
+                    continue;
+                }
+                let n1 = l1.negation().expect("predicate");
+                let n2 = l2.negation().expect("predicate");
+                let mut combos = vec![vec![(*l1).clone(), (*l2).clone()]];
+                // A negated literal's fresh variable must be bound by its partner
+                // (both share the argument, so the partner binds it).
+                combos.push(vec![(*l1).clone(), n2]);
+                combos.push(vec![n1, (*l2).clone()]);
+                let add: Vec<RuleSpec> = combos
+                    .into_iter()
+                    .filter_map(|c| RuleSpec::refine(r, c))
+                    .collect();
+                if add.len() >= 2 {
+                    out.push(Candidate {
+                        remove: Vec::new(),
+                        add,
+                        reject_ambiguous: false,
+                        must_cover: None,
+                        mode: BatchMode::DisjointAtLeastTwo,
+        needs_outcome: None,
+                    });
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,408 @@
+//! The outer search loop of one action's learner (algorithm.md §6.1–6.2):
+//! REF's randomised operator-level hill climbing ("libprada"), or PZK's
+//! all-operators steepest ascent ("pzk").
+
+use crate::canon::RuleKey;
+use crate::data::ActionData;
+use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
+use crate::operators::{self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights};
+use crate::state::{Plan, SearchState};
+use hashbrown::HashMap;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The search strategy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Strategy {
+    /// REF: each round one operator, drawn with probability ∝ its weight
+    /// (+0.5 per appearance among the last 20 successes), its best candidate
+    /// accepted if strictly better; an operator that fails is disabled until
+    /// the next improvement (the approximative dropper is re-applied until it
+    /// runs dry). Stops when every operator with positive weight is disabled.
+    #[default]
+    Libprada,
+    /// PZK: each round the candidates of every operator with positive weight
+    /// (the approximative dropper replaced by the exhaustive one), the best
+    /// accepted if strictly better; stops at the first round without
+    /// improvement. Deterministic.
+    Pzk,
+}
+
+/// Why a search stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum StopReason {
+    /// No operator improves the score (a local optimum).
+    LocalOptimum,
+    /// The round limit was reached.
+    RoundLimit,
+    /// The time limit was reached.
+    TimeLimit,
+}
+
+impl StopReason {
+    /// The reason as a short string (`local_optimum`, `round_limit`,
+    /// `time_limit`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::LocalOptimum => "local_optimum",
+            StopReason::RoundLimit => "round_limit",
+            StopReason::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One search round, as logged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoundRow {
+    /// The action symbol's name.
+    pub action: String,
+    /// The restart.
+    pub restart: usize,
+    /// Round number (1-based).
+    pub round: usize,
+    /// The operator applied (`all` for the PZK strategy).
+    pub operator: &'static str,
+    /// Number of candidate rule sets scored.
+    pub candidates: usize,
+    /// Score of the best candidate (−∞ if none).
+    pub best_candidate: f64,
+    /// Score after the round.
+    pub score: f64,
+    /// Was the best candidate accepted?
+    pub improved: bool,
+    /// Number of rules after the round.
+    pub rules: usize,
+    /// Seconds since the run started.
+    pub seconds: f64,
+}
+
+/// Settings of one search run.
+#[derive(Clone, Debug)]
+pub struct SearchSettings {
+    /// Strategy.
+    pub strategy: Strategy,
+    /// Operator weights.
+    pub weights: OperatorWeights,
+    /// Round cap.
+    pub max_rounds: usize,
+    /// Deadline.
+    pub deadline: Option<Instant>,
+    /// REF's history quirk: no bonus until 20 successes.
+    pub compat_history: bool,
+    /// Cap on ExplainExperiences candidates (0 = all).
+    pub explain_limit: usize,
+    /// Record rows.
+    pub log: bool,
+    /// Evaluate candidates in parallel.
+    pub parallel: bool,
+}
+
+/// The result of one run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The final state.
+    pub state: SearchState,
+    /// Rounds done.
+    pub rounds: usize,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// Logged rows.
+    pub rows: Vec<RoundRow>,
+}
+
+/// Cache of evaluated rules, by canonical rule.
+#[derive(Default)]
+pub struct Cache {
+    map: HashMap<RuleKey, Option<Arc<RuleEval>>>,
+    bytes: usize,
+}
+
+const CACHE_BYTES: usize = 512 << 20;
+
+impl Cache {
+    fn insert(&mut self, k: RuleKey, v: Option<Arc<RuleEval>>) {
+        let sz = 64
+            + k.context.len() * 48
+            + v.as_ref().map_or(0, |e| e.matches.len() * 12 + e.sols.len() * 4 + e.covered.len() * 8);
+        if self.bytes + sz > CACHE_BYTES {
+            self.map.clear();
+            self.bytes = 0;
+        }
+        self.bytes += sz;
+        self.map.insert(k, v);
+    }
+}
+
+/// Evaluate candidates and return the scored plans, in candidate order.
+pub fn score_candidates(
+    data: &ActionData,
+    ev: &Evaluator,
+    state: &SearchState,
+    cands: &[Candidate],
+    cache: &mut Cache,
+    parallel: bool,
+) -> Vec<Plan> {
+    let mut pending: Vec<&RuleSpec> = Vec::new();
+    let mut pending_keys: hashbrown::HashSet<&RuleKey> = hashbrown::HashSet::new();
+    for c in cands {
+        for s in &c.add {
+            if !cache.map.contains_key(&s.key) && pending_keys.insert(&s.key) {
+                pending.push(s);
+            }
+        }
+    }
+    let results: Vec<Evaluated> = if parallel && pending.len() > 1 {
+        pending.par_iter().map(|s| ev.evaluate(s)).collect()
+    } else {
+        pending.iter().map(|s| ev.evaluate(s)).collect()
+    };
+    let mut local: HashMap<&RuleKey, Option<Arc<RuleEval>>> = HashMap::new();
+    for (s, r) in pending.iter().zip(results) {
+        match r {
+            Evaluated::Rule(e) => {
+                local.insert(&s.key, Some(e.clone()));
+                cache.insert(s.key.clone(), Some(e));
+            }
+            Evaluated::Nothing => {
+                local.insert(&s.key, None);
+                cache.insert(s.key.clone(), None);
+            }
+            Evaluated::Pruned => {
+                local.insert(&s.key, None);
+            }
+        }
+    }
+    let lookup = |k: &RuleKey| -> Option<Arc<RuleEval>> {
+        match local.get(k) {
+            Some(v) => v.clone(),
+            None => cache.map.get(k).cloned().flatten(),
+        }
+    };
+    let mut out = Vec::new();
+    for c in cands {
+        let mut add: Vec<Arc<RuleEval>> = c.add.iter().filter_map(|s| lookup(&s.key)).collect();
+        if c.reject_ambiguous && add.iter().any(|e| e.ambiguous) {
+            continue;
+        }
+        if let Some(e) = c.must_cover
+            && !add.iter().any(|r| r.covered.binary_search(&e).is_ok())
+        {
+            continue;
+        }
+        if let Some(a) = &c.needs_outcome
+            && !add
+                .iter()
+                .any(|r| r.rule.outcomes.iter().any(|o| o.literals.iter().any(|l| l.atom() == Some(a))))
+        {
+            continue;
+        }
+        if c.mode == BatchMode::DisjointAtLeastTwo {
+            let mut kept: Vec<Arc<RuleEval>> = Vec::new();
+            for r in add {
+                let disjoint = kept
+                    .iter()
+                    .all(|k| r.covered.iter().all(|e| k.covered.binary_search(e).is_err()));
+                if disjoint {
+                    kept.push(r);
+                }
+            }
+            if kept.len() < 2 {
+                continue;
+            }
+            add = kept;
+        }
+        if add.is_empty() && c.remove.is_empty() {
+            continue;
+        }
+        if let Some(p) = state.plan(data, &ev.params, ev.scorer.as_ref(), &c.remove, &add) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn better(a: f64, cur: f64) -> bool {
+    if !cur.is_finite() {
+        return a > cur;
+    }
+    a > cur + 1e-12 * cur.abs().max(1e-3)
+}
+
+/// Run the search from `state`.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    data: &ActionData,
+    ev: &Evaluator,
+    mut state: SearchState,
+    explain_only: Option<&[bool]>,
+    settings: &SearchSettings,
+    rng: &mut ChaCha8Rng,
+    restart: usize,
+    progress: Option<&indicatif::ProgressBar>,
+) -> RunResult {
+    let t0 = Instant::now();
+    let name = data.vocab.symbol(data.action).name.clone();
+    let mut cache = Cache::default();
+    let mut approx = ApproxState::default();
+    let ops = settings.weights.active();
+    let mut rows = Vec::new();
+    let mut applicable = vec![true; ops.len()];
+    let mut history: Vec<usize> = Vec::new();
+    let mut use_again: Option<usize> = None;
+    let mut rounds = 0;
+    let stop;
+    loop {
+        if settings.deadline.is_some_and(|d| Instant::now() >= d) {
+            stop = StopReason::TimeLimit;
+            break;
+        }
+        if rounds >= settings.max_rounds {
+            stop = StopReason::RoundLimit;
+            break;
+        }
+        let (op_name, op_index, cands) = match settings.strategy {
+            Strategy::Libprada => {
+                let i = match use_again {
+                    Some(i) => i,
+                    None => {
+                        let recent = &history[history.len().saturating_sub(20)..];
+                        let use_bonus = !settings.compat_history || history.len() >= 20;
+                        let w: Vec<f64> = ops
+                            .iter()
+                            .enumerate()
+                            .map(|(k, (_, w))| {
+                                if !applicable[k] {
+                                    0.0
+                                } else if use_bonus {
+                                    w + 0.5 * recent.iter().filter(|&&h| h == k).count() as f64
+                                } else {
+                                    *w
+                                }
+                            })
+                            .collect();
+                        let total: f64 = w.iter().sum();
+                        if total <= 0.0 {
+                            stop = StopReason::LocalOptimum;
+                            break;
+                        }
+                        let mut x = rng.random::<f64>() * total;
+                        let mut pick = w.iter().rposition(|&v| v > 0.0).expect("positive weight");
+                        for (k, &v) in w.iter().enumerate() {
+                            if v > 0.0 && x < v {
+                                pick = k;
+                                break;
+                            }
+                            x -= v;
+                        }
+                        if ops[pick].0.is_approximative() {
+                            approx.reset();
+                        }
+                        pick
+                    }
+                };
+                let mut ctx = GenCtx {
+                    data,
+                    state: &state,
+                    rng,
+                    explain_only,
+                    approx: &mut approx,
+                    explain_limit: settings.explain_limit,
+                };
+                (ops[i].0.name(), Some(i), operators::generate(ops[i].0, &mut ctx))
+            }
+            Strategy::Pzk => {
+                let mut all = Vec::new();
+                let mut kinds: Vec<OperatorKind> = ops
+                    .iter()
+                    .map(|(k, _)| if k.is_approximative() { OperatorKind::DropLiterals } else { *k })
+                    .collect();
+                kinds.dedup();
+                let mut seen = Vec::new();
+                for k in kinds {
+                    if seen.contains(&k) {
+                        continue;
+                    }
+                    seen.push(k);
+                    let mut ctx = GenCtx {
+                        data,
+                        state: &state,
+                        rng,
+                        explain_only,
+                        approx: &mut approx,
+                        explain_limit: settings.explain_limit,
+                    };
+                    all.extend(operators::generate(k, &mut ctx));
+                }
+                ("all", None, all)
+            }
+        };
+        rounds += 1;
+        let plans = score_candidates(data, ev, &state, &cands, &mut cache, settings.parallel);
+        let mut best: Option<Plan> = None;
+        for p in plans.iter() {
+            if best.as_ref().is_none_or(|b| p.score.score > b.score.score) {
+                best = Some(p.clone());
+            }
+        }
+        let n_cands = plans.len();
+        let best_score = best.as_ref().map_or(f64::NEG_INFINITY, |b| b.score.score);
+        let improved = best.as_ref().is_some_and(|b| better(b.score.score, state.total.score));
+        if improved {
+            state.apply(data, &ev.params, ev.scorer.as_ref(), best.expect("best"));
+        }
+        match (settings.strategy, op_index) {
+            (Strategy::Libprada, Some(i)) => {
+                if improved {
+                    applicable.iter_mut().for_each(|a| *a = true);
+                    history.push(i);
+                    use_again = None;
+                } else if cands.is_empty() {
+                    applicable[i] = false;
+                    use_again = None;
+                } else if ops[i].0.is_approximative() {
+                    use_again = Some(i);
+                } else {
+                    applicable[i] = false;
+                    use_again = None;
+                }
+            }
+            _ => {}
+        }
+        if settings.log {
+            rows.push(RoundRow {
+                action: name.clone(),
+                restart,
+                round: rounds,
+                operator: op_name,
+                candidates: n_cands,
+                best_candidate: best_score,
+                score: state.total.score,
+                improved,
+                rules: state.rules.len(),
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+        }
+        if let Some(pb) = progress {
+            pb.set_message(format!("{name}: round {rounds}, score {:.5}", state.total.score));
+        }
+        if settings.strategy == Strategy::Pzk && !improved {
+            stop = StopReason::LocalOptimum;
+            break;
+        }
+    }
+    RunResult {
+        state,
+        rounds,
+        stop,
+        rows,
+    }
+}
