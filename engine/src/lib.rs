@@ -11,6 +11,7 @@
 pub mod derive;
 pub mod experience;
 pub mod ids;
+pub mod io;
 pub mod literal;
 pub mod matcher;
 pub mod state;

@@ -1,0 +1,548 @@
+//! Lexical helpers shared by every reader: a line cursor (for libPRADA's
+//! line-oriented files), a tokenizer with line and column tracking (for the
+//! native syntax), and number scanning and formatting.
+//!
+//! Every scanning function consumes at least one character or returns, so the
+//! parsers built on them always make progress (no input can make them hang).
+
+use super::error::{ParseError, Pos};
+
+/// The physical lines of `text` with their 1-based numbers. A line ends at
+/// `\n`; a trailing `\r` is removed (CRLF files).
+pub fn lines(text: &str) -> impl Iterator<Item = (u32, &str)> {
+    text.split('\n').enumerate().map(|(i, l)| {
+        let l = l.strip_suffix('\r').unwrap_or(l);
+        (u32::try_from(i + 1).unwrap_or(u32::MAX), l)
+    })
+}
+
+/// The column (1-based, in characters) of byte `offset` of `line`.
+pub fn column_of(line: &str, offset: usize) -> u32 {
+    let mut off = offset.min(line.len());
+    while !line.is_char_boundary(off) {
+        off -= 1;
+    }
+    u32::try_from(line[..off].chars().count() + 1).unwrap_or(u32::MAX)
+}
+
+/// The text of the token starting at byte `offset` of `line`: up to the next
+/// whitespace (at least one character; `end of line` at the end).
+pub fn token_at(line: &str, offset: usize) -> &str {
+    let mut off = offset.min(line.len());
+    while !line.is_char_boundary(off) {
+        off -= 1;
+    }
+    let rest = &line[off..];
+    if rest.is_empty() {
+        return "end of line";
+    }
+    let end = rest
+        .char_indices()
+        .find(|&(i, c)| i > 0 && c.is_whitespace())
+        .map_or(rest.len(), |(i, _)| i);
+    &rest[..end]
+}
+
+/// A cursor over one line of text, for the line-oriented libPRADA formats.
+#[derive(Clone, Debug)]
+pub struct LineCursor<'a> {
+    text: &'a str,
+    line: u32,
+    pos: usize,
+}
+
+impl<'a> LineCursor<'a> {
+    /// A cursor at the start of `text`, which is line `line` of its file.
+    pub fn new(text: &'a str, line: u32) -> LineCursor<'a> {
+        LineCursor { text, line, pos: 0 }
+    }
+    /// The whole line.
+    pub fn text(&self) -> &'a str {
+        self.text
+    }
+    /// The line number.
+    pub fn line(&self) -> u32 {
+        self.line
+    }
+    /// The byte offset in the line.
+    pub fn offset(&self) -> usize {
+        self.pos
+    }
+    /// Move to byte `offset` (must be a character boundary of the line).
+    pub fn set_offset(&mut self, offset: usize) {
+        debug_assert!(self.text.is_char_boundary(offset));
+        self.pos = offset.min(self.text.len());
+    }
+    /// The position of byte `offset`.
+    pub fn pos_of(&self, offset: usize) -> Pos {
+        Pos::new(self.line, column_of(self.text, offset))
+    }
+    /// The current position.
+    pub fn pos(&self) -> Pos {
+        self.pos_of(self.pos)
+    }
+    /// The rest of the line.
+    pub fn rest(&self) -> &'a str {
+        &self.text[self.pos..]
+    }
+    /// The next character.
+    pub fn peek(&self) -> Option<char> {
+        self.rest().chars().next()
+    }
+    /// The character after the next one.
+    pub fn peek2(&self) -> Option<char> {
+        let mut it = self.rest().chars();
+        it.next();
+        it.next()
+    }
+    /// Consume and return the next character.
+    pub fn bump(&mut self) -> Option<char> {
+        let c = self.peek()?;
+        self.pos += c.len_utf8();
+        Some(c)
+    }
+    /// Consume `c` if it is next.
+    pub fn eat(&mut self, c: char) -> bool {
+        if self.peek() == Some(c) {
+            self.pos += c.len_utf8();
+            true
+        } else {
+            false
+        }
+    }
+    /// Consume `s` if it is next.
+    pub fn eat_str(&mut self, s: &str) -> bool {
+        if self.rest().starts_with(s) {
+            self.pos += s.len();
+            true
+        } else {
+            false
+        }
+    }
+    /// Skip whitespace.
+    pub fn skip_ws(&mut self) {
+        let rest = self.rest();
+        let n = rest.len() - rest.trim_start().len();
+        self.pos += n;
+    }
+    /// Is only whitespace left?
+    pub fn at_end(&self) -> bool {
+        self.rest().trim().is_empty()
+    }
+    /// Consume the longest prefix whose characters satisfy `f`.
+    pub fn take_while(&mut self, mut f: impl FnMut(char) -> bool) -> &'a str {
+        let rest = self.rest();
+        let n = rest
+            .char_indices()
+            .find(|&(_, c)| !f(c))
+            .map_or(rest.len(), |(i, _)| i);
+        self.pos += n;
+        &rest[..n]
+    }
+    /// The token at the cursor (for error messages).
+    pub fn token(&self) -> &'a str {
+        token_at(self.text, self.pos)
+    }
+    /// An error at the cursor naming the token there.
+    pub fn error(&self, message: impl Into<String>) -> ParseError {
+        ParseError::new(self.pos(), self.token(), message)
+    }
+    /// An error at byte `offset` about `token`.
+    pub fn error_at(&self, offset: usize, token: &str, message: impl Into<String>) -> ParseError {
+        ParseError::new(self.pos_of(offset), token, message)
+    }
+}
+
+/// Length in bytes of the number at the start of `s`, in the syntax
+/// `[+-]? (digits [. digits*] | . digits) ([eE] [+-]? digits)?`, or `None`.
+pub fn scan_number(s: &str) -> Option<usize> {
+    let b = s.as_bytes();
+    let mut i = 0;
+    if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+        i += 1;
+    }
+    let int_start = i;
+    while i < b.len() && b[i].is_ascii_digit() {
+        i += 1;
+    }
+    let mut digits = i > int_start;
+    if i < b.len() && b[i] == b'.' {
+        let frac_start = i + 1;
+        let mut j = frac_start;
+        while j < b.len() && b[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j > frac_start || digits {
+            digits = digits || j > frac_start;
+            i = j;
+        }
+    }
+    if !digits {
+        return None;
+    }
+    if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+        let mut j = i + 1;
+        if j < b.len() && (b[j] == b'+' || b[j] == b'-') {
+            j += 1;
+        }
+        let exp_start = j;
+        while j < b.len() && b[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j > exp_start {
+            i = j;
+        }
+    }
+    Some(i)
+}
+
+/// Parse a whole string as a number (see [`scan_number`]; also `inf`, `nan`).
+pub fn parse_number(s: &str) -> Option<f64> {
+    let t = s.strip_prefix('+').unwrap_or(s);
+    if scan_number(s) == Some(s.len()) {
+        return t.parse::<f64>().ok();
+    }
+    let bare = t.strip_prefix('-').unwrap_or(t);
+    if bare.eq_ignore_ascii_case("inf")
+        || bare.eq_ignore_ascii_case("infinity")
+        || bare.eq_ignore_ascii_case("nan")
+    {
+        return t.parse::<f64>().ok();
+    }
+    None
+}
+
+/// Format a float so that it reads back to the same bits: Rust's shortest
+/// round-trip `{}` form, switching to `{:e}` for very small or large
+/// magnitudes where that is shorter (`1e-10` rather than `0.0000000001`);
+/// `inf`, `-inf`, `nan` for the special values.
+pub fn fmt_f64(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    let plain = format!("{x}");
+    if plain.len() > 8 {
+        let exp = format!("{x:e}");
+        if exp.len() < plain.len() {
+            return exp;
+        }
+    }
+    plain
+}
+
+/// Format like C++ `ostream << x` at precision `digits` (the `%g` style the
+/// reference writers use): `digits` significant digits, trailing zeros
+/// removed, exponent form `1e-05` when the exponent is below −4 or at least
+/// `digits`.
+pub fn fmt_g(x: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if x == 0.0 {
+        return if x.is_sign_negative() {
+            "-0".into()
+        } else {
+            "0".into()
+        };
+    }
+    let e = format!("{:.*e}", digits - 1, x);
+    let (mant, exp) = e.split_once('e').expect("exponent");
+    let exp: i32 = exp.parse().expect("exponent");
+    if exp < -4 || exp >= digits as i32 {
+        let mant = strip_zeros(mant);
+        let sign = if exp < 0 { '-' } else { '+' };
+        format!("{mant}e{sign}{:02}", exp.abs())
+    } else {
+        let decimals = (digits as i32 - 1 - exp).max(0) as usize;
+        strip_zeros(&format!("{x:.decimals$}")).to_string()
+    }
+}
+
+fn strip_zeros(s: &str) -> &str {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        s
+    }
+}
+
+/// The kind of a native-syntax token.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum TokKind {
+    /// A name starting with a lower-case letter: symbols, objects, keywords.
+    Ident,
+    /// A name starting with an upper-case letter or `_`: a variable.
+    Var,
+    /// A number (`2`, `-` is a separate token).
+    Number,
+    /// A word starting with a digit that is not a number (`3b`): an object.
+    Word,
+    /// A quoted name `'…'`.
+    Quoted,
+    /// Punctuation.
+    Punct,
+    /// End of input.
+    Eof,
+}
+
+/// A native-syntax token.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Token<'a> {
+    /// Its kind.
+    pub kind: TokKind,
+    /// The text as written (with quotes for [`TokKind::Quoted`]).
+    pub text: &'a str,
+    /// Where it starts.
+    pub pos: Pos,
+}
+
+impl Token<'_> {
+    /// Is this the punctuation `p`?
+    pub fn is_punct(&self, p: &str) -> bool {
+        self.kind == TokKind::Punct && self.text == p
+    }
+    /// Is this the identifier (keyword) `w`?
+    pub fn is_ident(&self, w: &str) -> bool {
+        self.kind == TokKind::Ident && self.text == w
+    }
+    /// The token as shown in error messages.
+    pub fn shown(&self) -> &str {
+        if self.kind == TokKind::Eof {
+            "end of file"
+        } else {
+            self.text
+        }
+    }
+    /// The name a quoted token denotes (escapes `\\` and `\'` resolved).
+    pub fn unquoted(&self) -> String {
+        let inner = &self.text[1..self.text.len() - 1];
+        let mut out = String::with_capacity(inner.len());
+        let mut it = inner.chars();
+        while let Some(c) = it.next() {
+            if c == '\\' {
+                if let Some(d) = it.next() {
+                    out.push(d);
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        out
+    }
+}
+
+/// Quote a name for the native syntax: `'…'` with `\\` and `\'` escaped.
+pub fn quote(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 2);
+    out.push('\'');
+    for c in name.chars() {
+        if c == '\\' || c == '\'' {
+            out.push('\\');
+        }
+        out.push(c);
+    }
+    out.push('\'');
+    out
+}
+
+const PUNCT2: [&str; 8] = [":-", ":=", "!=", "<=", ">=", "+=", "-=", "=="];
+const PUNCT1: &str = "(),.:=<>-+?{}/;";
+
+fn is_name_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+/// Split native-syntax text into tokens. `#` and `%` start comments that run
+/// to the end of the line. The last token is [`TokKind::Eof`].
+pub fn tokenize(text: &str) -> Result<Vec<Token<'_>>, ParseError> {
+    let mut toks = Vec::new();
+    let b = text.as_bytes();
+    let mut i = 0usize;
+    let mut line = 1u32;
+    let mut line_start = 0usize;
+    let col = |i: usize, line_start: usize| -> u32 {
+        u32::try_from(text[line_start..i].chars().count() + 1).unwrap_or(u32::MAX)
+    };
+    while i < b.len() {
+        let c = b[i];
+        if c == b'\n' {
+            i += 1;
+            line = line.saturating_add(1);
+            line_start = i;
+            continue;
+        }
+        if c == b' ' || c == b'\t' || c == b'\r' {
+            i += 1;
+            continue;
+        }
+        if c == b'#' || c == b'%' {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        let start = i;
+        let pos = Pos::new(line, col(i, line_start));
+        let kind;
+        if c.is_ascii_lowercase() {
+            i += 1;
+            loop {
+                while i < b.len() && is_name_char(b[i] as char) {
+                    i += 1;
+                }
+                if i + 1 < b.len() && b[i] == b'-' && is_name_char(b[i + 1] as char) {
+                    i += 1;
+                } else {
+                    break;
+                }
+            }
+            kind = TokKind::Ident;
+        } else if c.is_ascii_uppercase() || c == b'_' {
+            i += 1;
+            while i < b.len() && is_name_char(b[i] as char) {
+                i += 1;
+            }
+            kind = TokKind::Var;
+        } else if c.is_ascii_digit() {
+            let mut n = scan_number(&text[i..]).unwrap_or(1);
+            if text[i..i + n].ends_with('.') {
+                // `2.` ends a statement: the dot is not part of the number.
+                n -= 1;
+            }
+            i += n;
+            if i < b.len() && is_name_char(b[i] as char) {
+                while i < b.len() && is_name_char(b[i] as char) {
+                    i += 1;
+                }
+                kind = TokKind::Word;
+            } else {
+                kind = TokKind::Number;
+            }
+        } else if c == b'\'' {
+            i += 1;
+            loop {
+                if i >= b.len() || b[i] == b'\n' {
+                    return Err(ParseError::new(
+                        pos,
+                        &text[start..i],
+                        "unterminated quoted name (expected a closing `'` on the same line)",
+                    ));
+                }
+                if b[i] == b'\\' && i + 1 < b.len() && b[i + 1] != b'\n' {
+                    i += 2;
+                    // Keep `i` on a character boundary.
+                    while i < b.len() && !text.is_char_boundary(i) {
+                        i += 1;
+                    }
+                    continue;
+                }
+                if b[i] == b'\'' {
+                    i += 1;
+                    break;
+                }
+                i += 1;
+            }
+            kind = TokKind::Quoted;
+        } else if let Some(p) = PUNCT2.iter().find(|p| text[i..].starts_with(**p)) {
+            i += p.len();
+            kind = TokKind::Punct;
+        } else if PUNCT1.as_bytes().contains(&c) {
+            i += 1;
+            kind = TokKind::Punct;
+        } else {
+            let ch = text[i..].chars().next().expect("char");
+            return Err(ParseError::new(
+                pos,
+                &ch.to_string(),
+                format!("unexpected character `{}`", ch.escape_default()),
+            ));
+        }
+        toks.push(Token {
+            kind,
+            text: &text[start..i],
+            pos,
+        });
+    }
+    toks.push(Token {
+        kind: TokKind::Eof,
+        text: "",
+        pos: Pos::new(line, col(b.len(), line_start)),
+    });
+    Ok(toks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn g_format_matches_cpp_precision_3() {
+        assert_eq!(fmt_g(0.71, 3), "0.71");
+        assert_eq!(fmt_g(1.0, 3), "1");
+        assert_eq!(fmt_g(0.6666, 3), "0.667");
+        assert_eq!(fmt_g(1e-5, 3), "1e-05");
+        assert_eq!(fmt_g(0.0001, 3), "0.0001");
+        assert_eq!(fmt_g(1234.0, 3), "1.23e+03");
+        assert_eq!(fmt_g(123.4, 3), "123");
+        assert_eq!(fmt_g(-0.01, 3), "-0.01");
+        assert_eq!(fmt_g(0.833679, 3), "0.834");
+    }
+
+    #[test]
+    fn shortest_floats_round_trip() {
+        for x in [
+            0.1,
+            1e-10,
+            1e300,
+            -2.5,
+            0.30000000000000004,
+            1e-5,
+            123456789.125,
+        ] {
+            let s = fmt_f64(x);
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+        }
+        assert_eq!(fmt_f64(1e-10), "1e-10");
+        assert_eq!(fmt_f64(0.5), "0.5");
+    }
+
+    #[test]
+    fn numbers_scan_like_the_reference_plus_our_fix() {
+        assert_eq!(scan_number("1.0"), Some(3));
+        assert_eq!(scan_number("+1"), Some(2));
+        assert_eq!(scan_number(".5"), Some(2));
+        assert_eq!(scan_number("-0.01 x"), Some(5));
+        assert_eq!(scan_number("1e-3"), Some(4));
+        assert_eq!(scan_number("1e"), Some(1));
+        assert_eq!(scan_number("-on(1)"), None);
+        assert_eq!(scan_number("."), None);
+        assert_eq!(parse_number("+1"), Some(1.0));
+        assert_eq!(parse_number("1x"), None);
+    }
+
+    #[test]
+    fn tokens_carry_positions() {
+        let t = tokenize("p(X) :- q(X, 'a b'). # c\n  r(31).").unwrap();
+        let kinds: Vec<_> = t
+            .iter()
+            .map(|t| (t.text, t.pos.line, t.pos.column))
+            .collect();
+        assert_eq!(kinds[0], ("p", 1, 1));
+        assert_eq!(kinds[4], (":-", 1, 6));
+        assert_eq!(t[9].unquoted(), "a b");
+        assert_eq!(kinds[12], ("r", 2, 3));
+        assert_eq!(t[14].kind, TokKind::Number);
+        assert_eq!(t.last().unwrap().kind, TokKind::Eof);
+        assert!(tokenize("p('ab").is_err());
+        assert!(tokenize("p(@)").is_err());
+        assert_eq!(tokenize("no-change").unwrap()[0].text, "no-change");
+        assert_eq!(tokenize("2.").unwrap()[0].text, "2");
+    }
+}
