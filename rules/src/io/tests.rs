@@ -1,0 +1,121 @@
+//! Unit tests of the rule readers and writers on the libPRADA fixtures.
+
+use super::*;
+use relkin_engine::io::load_symbols;
+use std::path::PathBuf;
+
+fn fixture(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/libprada")
+        .join(rel)
+}
+
+const RULES: [(&str, &str, usize); 7] = [
+    (
+        "relational_learn/symbols.dat",
+        "relational_learn/learned_rules.dat",
+        3,
+    ),
+    (
+        "relational_learn/symbols.dat",
+        "relational_learn/current_learned_rules.dat",
+        3,
+    ),
+    (
+        "relational_basic/symbols.dat",
+        "relational_basic/rules.dat",
+        5,
+    ),
+    (
+        "relational_plan/symbols.dat",
+        "relational_plan/rules.dat",
+        3,
+    ),
+    ("planner/symbols.dat", "planner/rules.dat", 3),
+    ("playground/symbols.dat", "playground/rules.dat", 1),
+    (
+        "relational_nonBinarySymbols/scaleSymbols.dat",
+        "relational_nonBinarySymbols/rules.dat",
+        10,
+    ),
+];
+
+#[test]
+fn rule_fixtures_load_and_round_trip() {
+    for (sym, file, n) in RULES {
+        let mut v = load_symbols(&fixture(sym), None).unwrap();
+        let rs = load_rules(&fixture(file), None, &mut v).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(rs.rules.len(), n, "{file}");
+        for r in &rs.rules {
+            let total = r.noise + r.outcomes.iter().map(|o| o.probability).sum::<f64>();
+            assert!(r.noise > 0.0, "{file}: noise");
+            assert!(total <= 1.02, "{file}: total {total}");
+        }
+        let text = write_rules(&v, &rs, Syntax::Native).unwrap();
+        let mut v2 = Vocabulary::new();
+        let back = read_rules(&text, Syntax::Native, &mut v2, None)
+            .unwrap_or_else(|e| panic!("{file}: {e}\n{text}"));
+        assert_eq!(back, rs, "{file}\n{text}");
+        let text = write_rules(&v, &rs, Syntax::LibPrada).unwrap();
+        let back = read_rules(&text, Syntax::LibPrada, &mut v, None)
+            .unwrap_or_else(|e| panic!("{file}: {e}\n{text}"));
+        assert_eq!(back.rules.len(), rs.rules.len());
+        for (a, b) in back.rules.iter().zip(&rs.rules) {
+            assert_eq!(a.action, b.action);
+            assert_eq!(a.context, b.context);
+            assert_eq!(a.outcomes.len(), b.outcomes.len());
+            for (x, y) in a.outcomes.iter().zip(&b.outcomes) {
+                assert_eq!(x.literals, y.literals);
+                assert!(
+                    (x.probability - y.probability).abs() <= 0.0006 + 1e-6,
+                    "{file}"
+                );
+            }
+        }
+        let again = write_rules(&v, &back, Syntax::LibPrada).unwrap();
+        assert_eq!(again, text, "{file}: libPRADA output is a fixed point");
+    }
+}
+
+#[test]
+fn reference_repairs() {
+    let mut v = load_symbols(&fixture("relational_basic/symbols.dat"), None).unwrap();
+    let rs = load_rules(&fixture("relational_basic/rules.dat"), None, &mut v).unwrap();
+    // No default rule: a generated one.
+    assert_eq!(rs.default, crate::rule::DefaultRule::default());
+    // Missing noise: the remaining mass.
+    assert!((rs.rules[0].noise - (1.0 - 0.833679)).abs() < 1e-12);
+    // `==` comparison.
+    assert!(
+        rs.rules[0]
+            .context
+            .iter()
+            .any(|l| matches!(l, Literal::Cmp { .. }))
+    );
+    // An empty outcome line is the no-change outcome.
+    assert!(rs.rules[1].outcomes[2].literals.is_empty());
+    let mut v = load_symbols(&fixture("relational_plan/symbols.dat"), None).unwrap();
+    let rs = load_rules(&fixture("relational_plan/rules.dat"), None, &mut v).unwrap();
+    let r = &rs.rules[2];
+    assert_eq!(r.noise, 1e-6);
+    assert_eq!(r.outcomes[0].probability, 1.0 - 1e-6);
+    let mut v = load_symbols(
+        &fixture("relational_nonBinarySymbols/scaleSymbols.dat"),
+        None,
+    )
+    .unwrap();
+    let rs = load_rules(
+        &fixture("relational_nonBinarySymbols/rules.dat"),
+        None,
+        &mut v,
+    )
+    .unwrap();
+    assert!((rs.default.no_change - 0.05).abs() < 1e-12);
+    assert!(
+        rs.rules[6]
+            .outcomes
+            .iter()
+            .flat_map(|o| &o.literals)
+            .any(|l| matches!(l, Literal::Offset { delta, .. } if delta.0 == -1.0))
+    );
+}
