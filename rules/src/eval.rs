@@ -20,7 +20,9 @@ use crate::rule::{Outcome, Rule};
 use crate::score::{Moments, OutcomeTerm, RuleTerm, Score, ScoreParams, ScoreParts};
 use relkin_engine::{Atom, Literal, ObjectId, StateView, VarId};
 use smallvec::SmallVec;
-use std::sync::Arc;
+use hashbrown::HashMap;
+use std::hash::{Hash, Hasher};
+use std::sync::{Arc, Mutex};
 
 /// Number of substitutions stored per experience.
 pub const SOL_CAP: usize = 8;
@@ -46,6 +48,8 @@ pub struct RuleEval {
     pub rule: Rule,
     /// Its key.
     pub key: RuleKey,
+    /// The key's fingerprint.
+    pub fp: u128,
     /// Number of variables.
     pub nv: usize,
     /// Experiences with at least one substitution, by experience id.
@@ -105,6 +109,8 @@ pub enum Origin {
 pub struct RuleSpec {
     /// Canonical identity.
     pub key: RuleKey,
+    /// Its fingerprint.
+    pub fp: u128,
     /// How to compute coverage.
     pub origin: Origin,
 }
@@ -116,8 +122,10 @@ impl RuleSpec {
             return None;
         }
         let (context, _) = canon::canonicalize(&action, &context);
+        let key = RuleKey { action, context };
         Some(RuleSpec {
-            key: RuleKey { action, context },
+            fp: key.fingerprint(),
+            key,
             origin: Origin::Scratch,
         })
     }
@@ -149,8 +157,10 @@ impl RuleSpec {
         } else {
             Origin::Scratch
         };
+        let key = RuleKey { action, context };
         Some(RuleSpec {
-            key: RuleKey { action, context },
+            fp: key.fingerprint(),
+            key,
             origin,
         })
     }
@@ -180,6 +190,9 @@ pub struct Evaluator<'a> {
     pub gate: bool,
     /// Outcome learning parameters.
     pub outcome: OutcomeParams,
+    /// Learned outcome sets by (covered experiences, substitutions, `=?`
+    /// atoms): rules with the same samples learn the same outcomes.
+    memo: Mutex<HashMap<u128, Arc<outcomes::Learned>>>,
 }
 
 impl<'a> Evaluator<'a> {
@@ -195,6 +208,7 @@ impl<'a> Evaluator<'a> {
                 p_min: params.p_min,
                 max_initial: 64,
             },
+            memo: Mutex::new(HashMap::new()),
         }
     }
 
@@ -224,7 +238,7 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        match self.finish(&spec.key, matches, sols, nv) {
+        match self.finish(&spec.key, spec.fp, matches, sols, nv) {
             Some(e) => Evaluated::Rule(Arc::new(e)),
             None => Evaluated::Nothing,
         }
@@ -333,7 +347,7 @@ impl<'a> Evaluator<'a> {
         Some((matches, sols, nv))
     }
 
-    fn finish(&self, key: &RuleKey, matches: Vec<Match>, sols: Vec<ObjectId>, nv: usize) -> Option<RuleEval> {
+    fn finish(&self, key: &RuleKey, fp: u128, matches: Vec<Match>, sols: Vec<ObjectId>, nv: usize) -> Option<RuleEval> {
         let data = self.data;
         let mut covered = Vec::new();
         let mut covered_match = Vec::new();
@@ -375,7 +389,33 @@ impl<'a> Evaluator<'a> {
                 _ => None,
             })
             .collect();
-        let learned = outcomes::learn(data.vocab, &samples, &any_value, &self.outcome);
+        let memo_key = {
+            let mut a = std::hash::DefaultHasher::new();
+            let mut b = std::hash::DefaultHasher::new();
+            7u8.hash(&mut b);
+            for h in [&mut a, &mut b] {
+                covered.hash(h);
+                for s in &samples {
+                    s.binding.hash(h);
+                }
+                any_value.hash(h);
+            }
+            ((a.finish() as u128) << 64) | b.finish() as u128
+        };
+        let cached = self.memo.lock().ok().and_then(|m| m.get(&memo_key).cloned());
+        let learned = match cached {
+            Some(l) => l,
+            None => {
+                let l = Arc::new(outcomes::learn(data.vocab, &samples, &any_value, &self.outcome));
+                if let Ok(mut m) = self.memo.lock() {
+                    if m.len() > 200_000 {
+                        m.clear();
+                    }
+                    m.insert(memo_key, l.clone());
+                }
+                l
+            }
+        };
         // Likelihood, moments.
         let nr = data.num_rewards;
         let k = learned.outcomes.len();
@@ -446,13 +486,14 @@ impl<'a> Evaluator<'a> {
         Some(RuleEval {
             rule,
             key: key.clone(),
+            fp,
             nv,
             matches,
             sols,
             covered,
             covered_match,
             ambiguous,
-            rows: learned.rows,
+            rows: learned.rows.clone(),
             term,
             moments,
         })

@@ -2,7 +2,6 @@
 //! REF's randomised operator-level hill climbing ("libprada"), or PZK's
 //! all-operators steepest ascent ("pzk").
 
-use crate::canon::RuleKey;
 use crate::data::ActionData;
 use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
 use crate::operators::{self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights};
@@ -122,16 +121,15 @@ pub struct RunResult {
 /// Cache of evaluated rules, by canonical rule.
 #[derive(Default)]
 pub struct Cache {
-    map: HashMap<RuleKey, Option<Arc<RuleEval>>>,
+    map: HashMap<u128, Option<Arc<RuleEval>>>,
     bytes: usize,
 }
 
 const CACHE_BYTES: usize = 512 << 20;
 
 impl Cache {
-    fn insert(&mut self, k: RuleKey, v: Option<Arc<RuleEval>>) {
+    fn insert(&mut self, k: u128, v: Option<Arc<RuleEval>>) {
         let sz = 64
-            + k.context.len() * 48
             + v.as_ref().map_or(0, |e| e.matches.len() * 12 + e.sols.len() * 4 + e.covered.len() * 8);
         if self.bytes + sz > CACHE_BYTES {
             self.map.clear();
@@ -152,10 +150,10 @@ pub fn score_candidates(
     parallel: bool,
 ) -> Vec<Plan> {
     let mut pending: Vec<&RuleSpec> = Vec::new();
-    let mut pending_keys: hashbrown::HashSet<&RuleKey> = hashbrown::HashSet::new();
+    let mut pending_keys: hashbrown::HashSet<u128> = hashbrown::HashSet::new();
     for c in cands {
         for s in &c.add {
-            if !cache.map.contains_key(&s.key) && pending_keys.insert(&s.key) {
+            if !cache.map.contains_key(&s.fp) && pending_keys.insert(s.fp) {
                 pending.push(s);
             }
         }
@@ -165,31 +163,31 @@ pub fn score_candidates(
     } else {
         pending.iter().map(|s| ev.evaluate(s)).collect()
     };
-    let mut local: HashMap<&RuleKey, Option<Arc<RuleEval>>> = HashMap::new();
+    let mut local: HashMap<u128, Option<Arc<RuleEval>>> = HashMap::new();
     for (s, r) in pending.iter().zip(results) {
         match r {
             Evaluated::Rule(e) => {
-                local.insert(&s.key, Some(e.clone()));
-                cache.insert(s.key.clone(), Some(e));
+                local.insert(s.fp, Some(e.clone()));
+                cache.insert(s.fp, Some(e));
             }
             Evaluated::Nothing => {
-                local.insert(&s.key, None);
-                cache.insert(s.key.clone(), None);
+                local.insert(s.fp, None);
+                cache.insert(s.fp, None);
             }
             Evaluated::Pruned => {
-                local.insert(&s.key, None);
+                local.insert(s.fp, None);
             }
         }
     }
-    let lookup = |k: &RuleKey| -> Option<Arc<RuleEval>> {
-        match local.get(k) {
+    let lookup = |k: u128| -> Option<Arc<RuleEval>> {
+        match local.get(&k) {
             Some(v) => v.clone(),
-            None => cache.map.get(k).cloned().flatten(),
+            None => cache.map.get(&k).cloned().flatten(),
         }
     };
     let mut out = Vec::new();
     for c in cands {
-        let mut add: Vec<Arc<RuleEval>> = c.add.iter().filter_map(|s| lookup(&s.key)).collect();
+        let mut add: Vec<Arc<RuleEval>> = c.add.iter().filter_map(|s| lookup(s.fp)).collect();
         if c.reject_ambiguous && add.iter().any(|e| e.ambiguous) {
             continue;
         }

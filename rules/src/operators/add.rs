@@ -1,6 +1,6 @@
 //! AddLiterals and AddReferences (algorithm.md §5.6–5.7).
 
-use super::{Candidate, GenCtx, absent_positive, restriction_literals};
+use super::{Candidate, GenCtx, absent_positive, restriction_literals, worth_adding};
 use crate::eval::RuleSpec;
 
 /// Every rule plus each absent binary literal over its variables, in both
@@ -10,6 +10,9 @@ pub fn add_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
     for (_, r) in ctx.rules() {
         for l in absent_positive(ctx.data, r) {
             let neg = l.negation().expect("predicate");
+            if !worth_adding(ctx.data, r, &l) {
+                continue;
+            }
             for lit in [l, neg] {
                 if let Some(spec) = RuleSpec::refine(r, vec![lit]) {
                     out.push(Candidate::one(spec));

@@ -47,22 +47,19 @@ pub fn drop_literals_approx(ctx: &mut GenCtx) -> Vec<Candidate> {
     const PER_ROUND: usize = 5;
     let mut out = Vec::new();
     let mut redraws = 0;
-    while out.len() < PER_ROUND {
-        let mut usable: Vec<(usize, usize)> = Vec::new();
-        for (i, r) in ctx.state.rules.iter().enumerate() {
-            for (j, l) in r.rule.context.iter().enumerate() {
-                if !ctx.approx.used.contains(&(r.key.clone(), l.clone())) {
-                    usable.push((i, j));
-                }
+    let mut usable: Vec<(usize, usize)> = Vec::new();
+    for (i, r) in ctx.state.rules.iter().enumerate() {
+        for j in 0..r.rule.context.len() {
+            if !ctx.approx.used.contains(&(r.fp, j as u32)) {
+                usable.push((i, j));
             }
         }
-        if usable.is_empty() {
-            break;
-        }
-        let (i, j) = usable[ctx.rng.random_range(0..usable.len())];
+    }
+    while out.len() < PER_ROUND && !usable.is_empty() {
+        let k = ctx.rng.random_range(0..usable.len());
+        let (i, j) = usable[k];
         let r = ctx.state.rules[i].clone();
-        let l = r.rule.context[j].clone();
-        let positive = match &l {
+        let positive = match &r.rule.context[j] {
             Literal::Pred { positive, .. } => *positive,
             Literal::Cmp { value, .. } => *value > Value(0.0),
             _ => false,
@@ -72,8 +69,9 @@ pub fn drop_literals_approx(ctx: &mut GenCtx) -> Vec<Candidate> {
             continue;
         }
         redraws = 0;
-        ctx.approx.used.insert((r.key.clone(), l));
-        if let Some(c) = dropped(ctx, &r, &|k, _| k == j) {
+        usable.swap_remove(k);
+        ctx.approx.used.insert((r.fp, j as u32));
+        if let Some(c) = dropped(ctx, &r, &|x, _| x == j) {
             out.push(c);
         }
     }

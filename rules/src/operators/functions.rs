@@ -45,7 +45,11 @@ fn mentions(r: &RuleEval, a: &Atom) -> bool {
 /// Every rule plus `f(v) =?` for each variable v and unary function f not yet
 /// used with v; kept if an outcome then mentions f(v) (as an offset).
 pub fn add_abstract_equality(ctx: &mut GenCtx) -> Vec<Candidate> {
-    let fs = unary_functions(ctx.data);
+    // Only primitive functions can appear in outcomes.
+    let fs: Vec<_> = unary_functions(ctx.data)
+        .into_iter()
+        .filter(|&f| ctx.data.vocab.is_primitive(f))
+        .collect();
     let mut out = Vec::new();
     for (_, r) in ctx.rules() {
         for v in 0..r.nv as u32 {

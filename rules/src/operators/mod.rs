@@ -9,7 +9,6 @@ mod functions;
 mod merge;
 mod split;
 
-use crate::canon;
 use crate::data::ActionData;
 use crate::eval::{RuleEval, RuleSpec};
 use crate::ids::{ExpId, RuleIdx};
@@ -17,6 +16,7 @@ use crate::state::SearchState;
 use hashbrown::HashSet;
 use rand_chacha::ChaCha8Rng;
 use relkin_engine::{Atom, Literal, SymbolId, Term, VarId};
+
 use std::fmt;
 use std::sync::Arc;
 
@@ -224,7 +224,7 @@ impl Candidate {
 /// operator was freshly selected, by (rule key, literal).
 #[derive(Clone, Debug, Default)]
 pub struct ApproxState {
-    used: HashSet<(canon::RuleKey, Literal)>,
+    used: HashSet<(u128, u32)>,
 }
 
 impl ApproxState {
@@ -343,4 +343,40 @@ fn unary_functions(data: &ActionData) -> Vec<SymbolId> {
         .copied()
         .filter(|&f| data.vocab.symbol(f).arity == 1)
         .collect()
+}
+
+/// Counting-based pruning (algorithm.md §8.2): for a rule whose every match
+/// is unique, the truth of literal `l` (over the rule's variables) in each
+/// matched experience under its substitution. `None` when the rule has
+/// ambiguous matches or `l` has a fresh variable (no shortcut).
+fn truth(data: &ActionData, r: &RuleEval, l: &Literal) -> Option<crate::bits::Bits> {
+    if r.ambiguous {
+        return None;
+    }
+    let Literal::Pred { atom, positive } = l else {
+        return None;
+    };
+    if atom.vars().any(|v| v.index() >= r.nv) {
+        return None;
+    }
+    let mut out = crate::bits::Bits::zeros(r.matches.len());
+    let mut args: smallvec::SmallVec<[relkin_engine::ObjectId; 4]> = smallvec::SmallVec::new();
+    for (i, m) in r.matches.iter().enumerate() {
+        let b = r.solutions(m).next()?;
+        args.clear();
+        args.extend(atom.args.iter().map(|t| t.as_var().map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()])));
+        out.set(i, data.pre(m.exp).contains(atom.symbol, &args) == *positive);
+    }
+    Some(out)
+}
+
+/// Can adding `l` change the rule's coverage to something non-empty?
+fn worth_adding(data: &ActionData, r: &RuleEval, l: &Literal) -> bool {
+    match truth(data, r, l) {
+        Some(t) => {
+            let k = t.count();
+            k > 0 && k < t.len()
+        }
+        None => true,
+    }
 }

@@ -1,6 +1,6 @@
 //! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9).
 
-use super::{BatchMode, Candidate, GenCtx, absent_positive, restriction_literals};
+use super::{BatchMode, Candidate, GenCtx, absent_positive, restriction_literals, truth, worth_adding};
 use crate::eval::RuleSpec;
 use relkin_engine::{Literal, VarId};
 
@@ -14,6 +14,9 @@ pub fn split_on_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
         let mut lits = absent_positive(ctx.data, r);
         lits.extend(restriction_literals(ctx.data, r));
         for l in lits {
+            if !worth_adding(ctx.data, r, &l) {
+                continue;
+            }
             let mut add = Vec::new();
             if let Some(s) = RuleSpec::refine(r, vec![l.clone()]) {
                 add.push(s);
@@ -51,11 +54,22 @@ pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
             .iter()
             .filter(|l| l.atom().is_some_and(|a| a.args.len() == 1))
             .collect();
+        let truths: Vec<_> = unary.iter().map(|l| truth(ctx.data, r, l)).collect();
         for (i1, l1) in unary.iter().enumerate() {
-            for l2 in &unary[..i1] {
+            for (i2, l2) in unary[..i1].iter().enumerate() {
                 let (a1, a2) = (l1.atom().expect("atom"), l2.atom().expect("atom"));
                 if a1.symbol == a2.symbol || a1.args != a2.args {
                     continue;
+                }
+                if let (Some(t1), Some(t2)) = (&truths[i1], &truths[i2]) {
+                    // Coverage of the three conjunctions, by counting.
+                    let n = t1.len();
+                    let both = t1.and(t2).count();
+                    let (c1, c2) = (t1.count(), t2.count());
+                    let nonzero = [both, c1 - both, c2 - both].iter().filter(|&&k| k > 0).count();
+                    if nonzero < 2 || (both == n) {
+                        continue;
+                    }
                 }
                 let n1 = l1.negation().expect("predicate");
                 let n2 = l2.negation().expect("predicate");

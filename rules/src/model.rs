@@ -1,0 +1,343 @@
+//! A learned model for agents that learn online: incremental updates,
+//! explanations, predictions and the rule value used for action selection
+//! (algorithm.md §6.7, §7).
+
+use crate::coverage::explaining_rule;
+use crate::data::delta_of;
+use crate::learner::{LearnConfig, LearnError, learn_from};
+use crate::outcomes::{self, Sample, ground};
+use crate::rule::{Rule, RuleSet};
+use crate::score::ScoreParts;
+use crate::search::StopReason;
+use relkin_engine::{ExperienceSet, Fact, GroundAtom, Literal, Range, StateView, SymbolId, Value, Vocabulary};
+use std::collections::{BTreeMap, BTreeSet};
+use std::ops::Range as IndexRange;
+
+/// How [`Model::update`] re-learns an action whose data changed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum UpdateMode {
+    /// Warm start from the action's current rules; ExplainExperiences only
+    /// explains the new experiences (and those of current rules that now
+    /// overlap another rule and were dropped); all other operators work on
+    /// all data (REF's `learnIncremental`, with its indexing bugs fixed).
+    #[default]
+    Incremental,
+    /// Re-learn the action from scratch on all its data.
+    FromScratch,
+}
+
+/// Which reading of the ICRA rule value [`Model::value`] uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ValueReading {
+    /// V(r) = Σ_o p_o · ρ̄_{r,o}, ρ̄ the mean reward of the experiences outcome
+    /// o covers (the noise outcome: those no other outcome covers); outcomes
+    /// covering nothing contribute 0. The default rule likewise over its
+    /// no-change and noise lists. (algorithm.md §7, our reading.)
+    #[default]
+    OutcomeWeighted,
+    /// V'(r) = the mean reward of all experiences the rule explains.
+    PlainMean,
+}
+
+/// What an update did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UpdateReport {
+    /// The actions re-learned.
+    pub relearned: Vec<SymbolId>,
+    /// The model's score after the update, summed over all actions.
+    pub parts: ScoreParts,
+    /// Why the re-learning stopped (see [`crate::LearnReport::stop_reason`]).
+    pub stop_reason: StopReason,
+    /// Search rounds.
+    pub rounds: usize,
+    /// Wall time.
+    pub seconds: f64,
+}
+
+/// Which rule and outcome explain an experience.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct Explanation {
+    /// The explaining rule (index into [`Model::rules`]); `None` = the default rule.
+    pub rule: Option<usize>,
+    /// A non-noise outcome of it that reproduces the post-state (for the
+    /// default rule: `Some(0)`, its no-change outcome, if nothing changed).
+    pub outcome: Option<usize>,
+}
+
+/// The predicted successors of a (state, action).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prediction {
+    /// The explaining rule; `None` = the default rule.
+    pub rule: Option<usize>,
+    /// Per non-noise outcome: its probability and the successor's primitive
+    /// facts (sorted).
+    pub outcomes: Vec<(f64, Vec<Fact>)>,
+    /// The noise probability.
+    pub noise: f64,
+}
+
+/// Per-rule statistics kept beside the rules.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RuleStats {
+    /// Weight of the experiences the rule explains.
+    pub weight: f64,
+    /// Their mean (first) reward.
+    pub mean_reward: f64,
+}
+
+/// A model learned from a growing experience set.
+#[derive(Clone, Debug)]
+pub struct Model {
+    cfg: LearnConfig,
+    mode: UpdateMode,
+    reading: ValueReading,
+    per_action: BTreeMap<SymbolId, Vec<Rule>>,
+    parts: BTreeMap<SymbolId, ScoreParts>,
+    rules: RuleSet,
+    stats: Vec<RuleStats>,
+    default_stats: BTreeMap<SymbolId, RuleStats>,
+}
+
+impl Model {
+    /// An empty model (no rules; default rules 0.5/0.5).
+    pub fn new(cfg: LearnConfig) -> Model {
+        Model {
+            cfg,
+            mode: UpdateMode::Incremental,
+            reading: ValueReading::OutcomeWeighted,
+            per_action: BTreeMap::new(),
+            parts: BTreeMap::new(),
+            rules: RuleSet::default(),
+            stats: Vec::new(),
+            default_stats: BTreeMap::new(),
+        }
+    }
+
+    /// Set the update mode.
+    pub fn with_mode(mut self, mode: UpdateMode) -> Model {
+        self.mode = mode;
+        self
+    }
+
+    /// Set the value reading.
+    pub fn with_value_reading(mut self, reading: ValueReading) -> Model {
+        self.reading = reading;
+        self
+    }
+
+    /// The learner configuration.
+    pub fn config(&self) -> &LearnConfig {
+        &self.cfg
+    }
+
+    /// The current rules (per-action default rules filled).
+    pub fn rules(&self) -> &RuleSet {
+        &self.rules
+    }
+
+    /// Statistics of each rule of [`Model::rules`].
+    pub fn rule_stats(&self) -> &[RuleStats] {
+        &self.stats
+    }
+
+    /// The score of the model on the data it was last updated with.
+    pub fn parts(&self) -> ScoreParts {
+        self.parts.values().fold(ScoreParts::default(), |a, &b| a + b)
+    }
+
+    /// Take the experiences `new` of `data` into account: re-learn exactly
+    /// the actions that occur in them. `data` must hold every experience seen
+    /// before at the same indices.
+    pub fn update(&mut self, vocab: &Vocabulary, data: &ExperienceSet, new: IndexRange<usize>) -> Result<UpdateReport, LearnError> {
+        let end = new.end.min(data.len());
+        let start = new.start.min(end);
+        let actions: BTreeSet<SymbolId> = (start..end).map(|i| data.get(i).action.symbol).collect();
+        let actions: Vec<SymbolId> = actions.into_iter().collect();
+        if actions.is_empty() {
+            return Ok(UpdateReport {
+                relearned: Vec::new(),
+                parts: self.parts(),
+                stop_reason: StopReason::LocalOptimum,
+                rounds: 0,
+                seconds: 0.0,
+            });
+        }
+        let (init, from) = match self.mode {
+            UpdateMode::Incremental => (self.per_action.clone(), start),
+            UpdateMode::FromScratch => (BTreeMap::new(), 0),
+        };
+        let report = learn_from(vocab, data, &self.cfg, &init, Some((&actions, from)))?;
+        for a in &report.per_action {
+            self.parts.insert(a.action, a.parts);
+        }
+        for &a in &actions {
+            let rules: Vec<Rule> = report.rules.rules.iter().filter(|r| r.action.symbol == a).cloned().collect();
+            self.per_action.insert(a, rules);
+            if let Some(d) = report.rules.action_defaults.get(&a) {
+                self.rules.action_defaults.insert(a, d.clone());
+            }
+        }
+        self.rules.rules = self.per_action.values().flatten().cloned().collect();
+        self.recompute_stats(vocab, data);
+        Ok(UpdateReport {
+            relearned: actions,
+            parts: self.parts(),
+            stop_reason: report.stop_reason,
+            rounds: report.rounds,
+            seconds: report.seconds,
+        })
+    }
+
+    fn recompute_stats(&mut self, vocab: &Vocabulary, data: &ExperienceSet) {
+        let _ = vocab;
+        let mut acc = vec![(0.0, 0.0); self.rules.rules.len()];
+        let mut dacc: BTreeMap<SymbolId, (f64, f64)> = BTreeMap::new();
+        for (i, e) in data.iter().enumerate() {
+            if e.weight <= 0.0 {
+                continue;
+            }
+            match explaining_rule(&self.rules, data.pre(i), &e.action) {
+                Some((r, _)) => {
+                    acc[r].0 += e.weight;
+                    acc[r].1 += e.weight * e.reward();
+                }
+                None => {
+                    let d = dacc.entry(e.action.symbol).or_default();
+                    d.0 += e.weight;
+                    d.1 += e.weight * e.reward();
+                }
+            }
+        }
+        let st = |(w, s): (f64, f64)| RuleStats {
+            weight: w,
+            mean_reward: if w > 0.0 { s / w } else { 0.0 },
+        };
+        self.stats = acc.into_iter().map(st).collect();
+        self.default_stats = dacc.into_iter().map(|(a, x)| (a, st(x))).collect();
+    }
+
+    /// The rule and outcome that explain experience `i` of `data`.
+    pub fn explain(&self, vocab: &Vocabulary, data: &ExperienceSet, i: usize) -> Explanation {
+        if i >= data.len() {
+            return Explanation::default();
+        }
+        let e = data.get(i);
+        let (pre, post) = (data.pre(i), data.post(i));
+        let delta = delta_of(e);
+        match explaining_rule(&self.rules, pre, &e.action) {
+            Some((r, b)) => {
+                let s = Sample {
+                    pre,
+                    post,
+                    delta: &delta,
+                    binding: &b,
+                    weight: e.weight,
+                };
+                let outcome = self.rules.rules[r]
+                    .outcomes
+                    .iter()
+                    .position(|o| outcomes::covers(vocab, &o.literals, &s));
+                Explanation { rule: Some(r), outcome }
+            }
+            None => Explanation {
+                rule: None,
+                outcome: delta.is_empty().then_some(0),
+            },
+        }
+    }
+
+    /// The value of taking `action` in `state` (algorithm.md §7): the value
+    /// of the explaining rule under the model's [`ValueReading`].
+    pub fn value(&self, vocab: &Vocabulary, state: StateView, action: &GroundAtom) -> f64 {
+        let _ = vocab;
+        match (explaining_rule(&self.rules, state, action), self.reading) {
+            (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
+            (Some((r, _)), ValueReading::PlainMean) => self.stats.get(r).map_or(0.0, |s| s.mean_reward),
+            (None, ValueReading::OutcomeWeighted) => {
+                let d = self.rules.default_for(action.symbol);
+                d.no_change * d.rewards.0.unwrap_or(0.0) + d.noise * d.rewards.1.unwrap_or(0.0)
+            }
+            (None, ValueReading::PlainMean) => self.default_stats.get(&action.symbol).map_or(0.0, |s| s.mean_reward),
+        }
+    }
+
+    /// The explaining rule of `(state, action)` and its outcome distribution
+    /// with the successor states.
+    pub fn predict(&self, vocab: &Vocabulary, state: StateView, action: &GroundAtom) -> Prediction {
+        predict(vocab, &self.rules, state, action)
+    }
+}
+
+/// V(r) = Σ_o p_o · reward_o (+ p_noise · noise reward), missing rewards 0.
+pub fn rule_value(r: &Rule) -> f64 {
+    r.outcomes
+        .iter()
+        .map(|o| o.probability * o.reward.unwrap_or(0.0))
+        .sum::<f64>()
+        + r.noise * r.noise_reward.unwrap_or(0.0)
+}
+
+/// The primitive facts of `state` after applying the ground literals of an
+/// outcome (libPRADA `calcSuccessorState` on primitive facts).
+pub fn successor(vocab: &Vocabulary, state: StateView, lits: &[Literal], binding: &[relkin_engine::ObjectId]) -> Vec<Fact> {
+    let mut facts: BTreeMap<GroundAtom, Value> = state
+        .facts()
+        .filter(|f| f.atom.symbol.index() < vocab.num_symbols() && vocab.is_primitive(f.atom.symbol))
+        .map(|f| (f.atom, f.value))
+        .collect();
+    for l in lits {
+        let Some(g) = l.atom().and_then(|a| ground(a, binding)) else {
+            continue;
+        };
+        match l {
+            Literal::Pred { positive: true, .. } => {
+                facts.insert(g, Value(1.0));
+            }
+            Literal::Pred { positive: false, .. } => {
+                facts.remove(&g);
+            }
+            Literal::Cmp { value, .. } => {
+                facts.insert(g, *value);
+            }
+            Literal::Offset { delta, .. } => {
+                if let Some(v) = facts.get(&g).copied() {
+                    let mut x = v.get() + delta.get();
+                    if let Range::IntegerSet(vals) = &vocab.symbol(g.symbol).range
+                        && let (Some(lo), Some(hi)) = (vals.iter().min(), vals.iter().max())
+                    {
+                        x = x.clamp(*lo as f64, *hi as f64);
+                    }
+                    facts.insert(g, Value(x));
+                }
+            }
+            _ => {}
+        }
+    }
+    facts.into_iter().map(|(atom, value)| Fact { atom, value }).collect()
+}
+
+/// The prediction of rule set `rules` for `(state, action)`.
+pub fn predict(vocab: &Vocabulary, rules: &RuleSet, state: StateView, action: &GroundAtom) -> Prediction {
+    match explaining_rule(rules, state, action) {
+        Some((r, b)) => {
+            let rule = &rules.rules[r];
+            Prediction {
+                rule: Some(r),
+                outcomes: rule
+                    .outcomes
+                    .iter()
+                    .map(|o| (o.probability, successor(vocab, state, &o.literals, &b)))
+                    .collect(),
+                noise: rule.noise,
+            }
+        }
+        None => {
+            let d = rules.default_for(action.symbol);
+            Prediction {
+                rule: None,
+                outcomes: vec![(d.no_change, successor(vocab, state, &[], &[]))],
+                noise: d.noise,
+            }
+        }
+    }
+}
