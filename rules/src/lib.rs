@@ -18,6 +18,7 @@ pub mod coverage;
 pub mod data;
 pub mod eval;
 pub mod ids;
+pub mod io;
 pub mod learner;
 pub mod model;
 pub mod operators;
