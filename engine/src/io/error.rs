@@ -82,6 +82,22 @@ impl ParseError {
         }
     }
 
+    /// An error at the end of `text` (e.g. "no `rules:` section").
+    pub fn at_end(text: &str, message: impl Into<String>) -> ParseError {
+        let line = text.split('\n').count();
+        let last = text.rsplit('\n').next().unwrap_or("");
+        let last = last.strip_suffix('\r').unwrap_or(last);
+        let col = last.chars().count() + 1;
+        ParseError::new(
+            Pos::new(
+                u32::try_from(line).unwrap_or(u32::MAX),
+                u32::try_from(col).unwrap_or(u32::MAX),
+            ),
+            "end of file",
+            message,
+        )
+    }
+
     /// The same error, naming `file` (if it names none yet).
     pub fn in_file(mut self, file: Option<&Path>) -> ParseError {
         if self.file.is_none() {

@@ -1531,7 +1531,8 @@ pub fn read_goal(text: &str, vocab: &mut Vocabulary) -> Result<Goal, ParseError>
         .filter(|(_, l)| !is_blank(l) && !is_comment(l))
         .collect();
     let Some(&(n0, l0)) = content.first() else {
-        return Err(ParseError::whole_file(
+        return Err(ParseError::at_end(
+            text,
             "empty reward file (expected a type line 0, 1 or 2)",
         ));
     };

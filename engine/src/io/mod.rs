@@ -304,7 +304,7 @@ pub fn read_symbols(
         Syntax::Native => {
             let doc = read_native(text, None, file)?;
             if !doc.has_symbols {
-                return Err(ParseError::whole_file("no `symbols:` section").in_file(file));
+                return Err(ParseError::at_end(text, "no `symbols:` section").in_file(file));
             }
             Ok(doc.vocab)
         }
@@ -337,7 +337,7 @@ pub fn read_experiences(
         Syntax::Native => {
             let doc = read_native(text, Some(vocab), file)?;
             if doc.experiences.is_none() {
-                return Err(ParseError::whole_file("no `experiences:` section").in_file(file));
+                return Err(ParseError::at_end(text, "no `experiences:` section").in_file(file));
             }
             *vocab = doc.vocab.clone();
             Ok(native::data_file(doc))
@@ -371,7 +371,7 @@ pub fn read_state(
         Syntax::Native => {
             let doc = read_native(text, Some(vocab), file)?;
             let Some(state) = doc.state.clone() else {
-                return Err(ParseError::whole_file("no `state:` statement").in_file(file));
+                return Err(ParseError::at_end(text, "no `state:` statement").in_file(file));
             };
             *vocab = doc.vocab;
             Ok(state)
@@ -403,7 +403,7 @@ pub fn read_goal(
         Syntax::Native => {
             let doc = read_native(text, Some(vocab), file)?;
             let Some(goal) = doc.goal.clone() else {
-                return Err(ParseError::whole_file("no `goal:` statement").in_file(file));
+                return Err(ParseError::at_end(text, "no `goal:` statement").in_file(file));
             };
             *vocab = doc.vocab;
             Ok(goal)

@@ -240,7 +240,7 @@ pub fn read_rules(
     let mut hook = RulesHook::default();
     let doc = parse_document(text, base, Some(&mut hook))?;
     if !hook.seen {
-        return Err(ParseError::whole_file("no `rules:` section"));
+        return Err(ParseError::at_end(text, "no `rules:` section"));
     }
     Ok((doc.vocab, hook.rules))
 }
