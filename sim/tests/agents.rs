@@ -1,0 +1,632 @@
+//! The agents through their public API only, on hand-made relational 4-box
+//! chains (experiments.md §2, with the 21 pair conjunctions) and the §2.3
+//! mechanism, independent of the simulator.
+//!
+//! `cargo test -p relkin-sim --release --test agents -- --ignored --nocapture`
+//! prints the NN timing figures.
+
+use rand::{Rng, RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relkin_engine::{Fact, GroundAtom, ObjectId, Range, State, SymbolId, SymbolKind, Vocabulary};
+use relkin_sim::agent::{
+    Agent, Choice, Epsilon, EpsilonGreedy, NnAgent, NnConfig, RandomAgent, Transition,
+};
+use std::time::Instant;
+
+const UNARY: [&str; 6] = [
+    "pushUp",
+    "pushDown",
+    "pushLeft",
+    "pushRight",
+    "pushForward",
+    "pushBackward",
+];
+const BINARY: [&str; 6] = [
+    "pushTowards",
+    "pullAway",
+    "pushPerpendicularForward",
+    "pushPerpendicularBackward",
+    "rotateClockwise",
+    "rotateCounterClockwise",
+];
+const COLOURS: [&str; 3] = ["yellow", "red", "white"];
+const SIZES: [&str; 3] = ["small", "middle", "big"];
+
+fn cap(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+        .unwrap_or_default()
+}
+
+/// A chain world: vocabulary, boxes (left to right), prismatic joint index.
+struct Chain {
+    vocab: Vocabulary,
+    boxes: Vec<ObjectId>,
+    colours: Vec<&'static str>,
+    sizes: Vec<&'static str>,
+    k: usize,
+    actions: Vec<GroundAtom>,
+}
+
+impl Chain {
+    fn random(rng: &mut dyn Rng, n: usize, base: u32) -> Chain {
+        let mut vocab = Vocabulary::new();
+        let (p, d) = (SymbolKind::Primitive, SymbolKind::Derived);
+        for c in COLOURS.iter().chain(&SIZES) {
+            vocab.declare(c, 1, p, Range::Binary).unwrap();
+        }
+        vocab.declare("right", 2, p, Range::Binary).unwrap();
+        vocab.declare("numLeft", 1, d, Range::Integers).unwrap();
+        vocab.declare("numRight", 1, d, Range::Integers).unwrap();
+        vocab.declare("leftMost", 1, d, Range::Binary).unwrap();
+        vocab.declare("rightMost", 1, d, Range::Binary).unwrap();
+        for b in ["rigid", "prismatic", "revolute"] {
+            vocab.declare(b, 2, p, Range::Binary).unwrap();
+        }
+        for b in ["isPrismatic", "isRevolute"] {
+            vocab.declare(b, 1, p, Range::Binary).unwrap();
+        }
+        for a in UNARY {
+            vocab
+                .declare(a, 1, SymbolKind::Action, Range::Binary)
+                .unwrap();
+        }
+        for a in BINARY {
+            vocab
+                .declare(a, 2, SymbolKind::Action, Range::Binary)
+                .unwrap();
+        }
+        for x in COLOURS
+            .iter()
+            .chain(&SIZES)
+            .chain(&["leftMost", "rightMost"])
+        {
+            for y in COLOURS.iter().chain(&SIZES) {
+                let family = |s: &str| COLOURS.contains(&s) as u8 + 2 * SIZES.contains(&s) as u8;
+                let end = x.ends_with("Most");
+                if family(x) != family(y) && (end || COLOURS.contains(x)) {
+                    vocab
+                        .declare(&format!("{x}{}", cap(y)), 1, d, Range::Binary)
+                        .unwrap();
+                }
+            }
+        }
+        for j in 0..base + n as u32 {
+            vocab.intern_object(&format!("o{j}"));
+        }
+        let k = rng.random_range(0..n - 2);
+        let colours = (0..n)
+            .map(|i| match i {
+                _ if i == k => "yellow",
+                _ if i == k + 1 => "red",
+                _ => "white",
+            })
+            .collect();
+        let sizes = (0..n).map(|_| SIZES[rng.random_range(0..3)]).collect();
+        let boxes: Vec<ObjectId> = (0..n as u32).map(|i| ObjectId(base + i)).collect();
+        let mut actions = Vec::new();
+        for a in UNARY {
+            let s = vocab.lookup(a).unwrap();
+            actions.extend(boxes.iter().map(|&b| GroundAtom::new(s, [b])));
+        }
+        for a in BINARY {
+            let s = vocab.lookup(a).unwrap();
+            for i in 0..n - 1 {
+                actions.push(GroundAtom::new(s, [boxes[i], boxes[i + 1]]));
+                actions.push(GroundAtom::new(s, [boxes[i + 1], boxes[i]]));
+            }
+        }
+        Chain {
+            vocab,
+            boxes,
+            colours,
+            sizes,
+            k,
+            actions,
+        }
+    }
+
+    fn sym(&self, n: &str) -> SymbolId {
+        self.vocab.lookup(n).unwrap()
+    }
+
+    fn state(&self, (rev, pri): (bool, bool)) -> State {
+        let (b, n) = (&self.boxes, self.boxes.len());
+        let mut f = Vec::new();
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..n {
+            let mut unary = vec![self.colours[i], self.sizes[i]];
+            if i == 0 {
+                unary.push("leftMost");
+            }
+            if i == n - 1 {
+                unary.push("rightMost");
+            }
+            for x in &unary {
+                f.push(Fact::pred(self.sym(x), [b[i]]));
+                for y in &unary {
+                    if let Some(s) = self.vocab.lookup(&format!("{x}{}", cap(y))) {
+                        f.push(Fact::pred(s, [b[i]]));
+                    }
+                }
+            }
+            f.push(Fact::func(self.sym("numLeft"), [b[i]], i as i64));
+            f.push(Fact::func(self.sym("numRight"), [b[i]], (n - 1 - i) as i64));
+        }
+        for i in 0..n - 1 {
+            f.push(Fact::pred(self.sym("right"), [b[i], b[i + 1]]));
+            let j = match () {
+                _ if i == n - 2 && rev => "revolute",
+                _ if i == self.k && pri => "prismatic",
+                _ => "rigid",
+            };
+            f.push(Fact::pred(self.sym(j), [b[i], b[i + 1]]));
+            f.push(Fact::pred(self.sym(j), [b[i + 1], b[i]]));
+        }
+        for (found, i, m) in [(rev, n - 2, "isRevolute"), (pri, self.k, "isPrismatic")] {
+            if found {
+                f.push(Fact::pred(self.sym(m), [b[i]]));
+                f.push(Fact::pred(self.sym(m), [b[i + 1]]));
+            }
+        }
+        State::new(f).unwrap()
+    }
+
+    fn step(&self, (mut r, mut p): (bool, bool), a: &GroundAtom) -> ((bool, bool), f64) {
+        let name = self.vocab.symbol(a.symbol).name.as_str();
+        let first = self.boxes.iter().position(|&o| o == a.args[0]).unwrap();
+        let last = self.boxes.len() - 1;
+        let rev = !r
+            && first == last
+            && matches!(
+                name,
+                "pushForward"
+                    | "pushBackward"
+                    | "pushPerpendicularForward"
+                    | "pushPerpendicularBackward"
+                    | "rotateClockwise"
+                    | "rotateCounterClockwise"
+            );
+        let pri = r
+            && !p
+            && (first == self.k || first == self.k + 1)
+            && matches!(name, "pushLeft" | "pushRight" | "pushTowards" | "pullAway");
+        if rev {
+            r = true;
+        } else if pri {
+            p = true;
+        }
+        ((r, p), if rev || pri { 1.0 } else { -0.1 })
+    }
+}
+
+/// One episode; returns (episode reward, actions).
+fn episode(
+    agent: &mut dyn Agent,
+    c: &Chain,
+    ep: usize,
+    of: usize,
+    rng: &mut dyn Rng,
+) -> (f64, usize) {
+    let (mut joints, mut total, mut t) = ((false, false), 0.0, 0);
+    let mut state = c.state(joints);
+    while joints != (true, true) && t < 1000 {
+        let ctx = Choice {
+            vocab: &c.vocab,
+            state: state.view(),
+            actions: &c.actions,
+            episode: ep,
+            episodes: of,
+        };
+        let a = &c.actions[agent.choose(&ctx, rng)];
+        let (next, reward) = c.step(joints, a);
+        let post = c.state(next);
+        agent.learn(&Transition {
+            vocab: &c.vocab,
+            pre: state.view(),
+            action: a,
+            post: post.view(),
+            reward,
+            episode: ep,
+        });
+        (joints, state, total, t) = (next, post, total + reward, t + 1);
+    }
+    ((total + 5.0) / t as f64, t)
+}
+
+fn agents() -> Vec<Box<dyn Agent>> {
+    vec![
+        Box::new(RandomAgent::new()),
+        Box::new(EpsilonGreedy::new(NnAgent::default(), Epsilon::default())),
+    ]
+}
+
+/// Experiment A in miniature: per agent, the mean final-5 reward and model
+/// size over `runs` runs of 30 episodes, all agents on the same chains.
+fn experiment(runs: u64) -> Vec<(String, f64, f64)> {
+    let mut out: Vec<(String, f64, f64)> = agents()
+        .iter()
+        .map(|a| (a.name().to_string(), 0.0, 0.0))
+        .collect();
+    for run in 0..runs {
+        for (i, mut agent) in agents().into_iter().enumerate() {
+            let mut world = ChaCha8Rng::seed_from_u64(run);
+            let mut rng = ChaCha8Rng::seed_from_u64(1000 * run + i as u64);
+            let rewards: Vec<f64> = (0..30)
+                .map(|ep| {
+                    let c = Chain::random(&mut world, 4, 0);
+                    episode(agent.as_mut(), &c, ep, 30, &mut rng).0
+                })
+                .collect();
+            out[i].1 += rewards[25..].iter().sum::<f64>() / 5.0 / runs as f64;
+            out[i].2 += agent.model_size() as f64 / runs as f64;
+        }
+    }
+    out
+}
+
+#[test]
+fn nn_beats_random_on_four_box_chains() {
+    let r = experiment(3);
+    eprintln!("{r:?}");
+    assert_eq!(r[0].0, "random");
+    assert_eq!(r[1].0, "nn");
+    assert!(r[0].1 < 1.5, "random {r:?}");
+    assert!(r[1].1 > 2.5, "nn {r:?}");
+    assert_eq!(r[0].2, 0.0);
+    // Unique experiences: far fewer than the steps taken, order of T10.
+    assert!(r[1].2 > 30.0 && r[1].2 < 400.0, "{r:?}");
+}
+
+#[test]
+fn agents_are_send_and_deterministic_across_threads() {
+    let play = |seed: u64| {
+        let mut agent: Box<dyn Agent> =
+            Box::new(EpsilonGreedy::new(NnAgent::default(), Epsilon::default()));
+        std::thread::spawn(move || {
+            let mut world = ChaCha8Rng::seed_from_u64(seed);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed + 1);
+            let log: Vec<usize> = (0..6)
+                .map(|ep| {
+                    episode(
+                        agent.as_mut(),
+                        &Chain::random(&mut world, 4, 0),
+                        ep,
+                        6,
+                        &mut rng,
+                    )
+                    .1
+                })
+                .collect();
+            (log, agent.model_size())
+        })
+        .join()
+        .unwrap()
+    };
+    assert_eq!(play(3), play(3));
+}
+
+#[test]
+fn positive_only_variant_learns_too() {
+    let mut agent = EpsilonGreedy::new(
+        NnAgent::new(NnConfig {
+            positive_only: true,
+            ..NnConfig::default()
+        }),
+        Epsilon::default(),
+    );
+    let mut world = ChaCha8Rng::seed_from_u64(8);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let rewards: Vec<f64> = (0..30)
+        .map(|ep| {
+            episode(
+                &mut agent,
+                &Chain::random(&mut world, 4, 0),
+                ep,
+                30,
+                &mut rng,
+            )
+            .0
+        })
+        .collect();
+    let last = rewards[20..].iter().sum::<f64>() / 10.0;
+    assert!(last > 1.0, "{rewards:?}");
+}
+
+/// Timing: greedy choices with ≈ 200 stored unique experiences on 4-box
+/// chains (60 actions).
+#[test]
+#[ignore]
+fn nn_timing() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut world = ChaCha8Rng::seed_from_u64(2);
+    for target in [50, 100, 200, 400] {
+        let mut nn = NnAgent::default();
+        let mut random = RandomAgent::new();
+        // Fill the memory with random-policy experiences.
+        let mut learn_s = 0.0;
+        let mut steps = 0;
+        while nn.model_size() < target {
+            let c = Chain::random(&mut world, 4, 0);
+            let (mut joints, mut state) = ((false, false), c.state((false, false)));
+            while joints != (true, true) && nn.model_size() < target {
+                let ctx = Choice {
+                    vocab: &c.vocab,
+                    state: state.view(),
+                    actions: &c.actions,
+                    episode: 0,
+                    episodes: 1,
+                };
+                let a = &c.actions[random.choose(&ctx, &mut rng)];
+                let (next, reward) = c.step(joints, a);
+                let post = c.state(next);
+                learn_s += nn
+                    .learn(&Transition {
+                        vocab: &c.vocab,
+                        pre: state.view(),
+                        action: a,
+                        post: post.view(),
+                        reward,
+                        episode: 0,
+                    })
+                    .seconds;
+                steps += 1;
+                (joints, state) = (next, post);
+            }
+        }
+        // Greedy choices in fresh states (cache misses).
+        let queries: Vec<(Chain, State)> = (0..200)
+            .map(|i| {
+                let c = Chain::random(&mut world, 4, 100);
+                let s = c.state((i % 2 == 1, false));
+                (c, s)
+            })
+            .collect();
+        let before = nn.stats();
+        let t0 = Instant::now();
+        for (c, s) in &queries {
+            let ctx = Choice {
+                vocab: &c.vocab,
+                state: s.view(),
+                actions: &c.actions,
+                episode: 0,
+                episodes: 1,
+            };
+            std::hint::black_box(nn.choose(&ctx, &mut rng));
+        }
+        let miss = t0.elapsed().as_secs_f64() / queries.len() as f64;
+        let after = nn.stats();
+        // Same state again (cache hit, nothing new stored).
+        let (c, s) = &queries[0];
+        let ctx = Choice {
+            vocab: &c.vocab,
+            state: s.view(),
+            actions: &c.actions,
+            episode: 0,
+            episodes: 1,
+        };
+        let t1 = Instant::now();
+        for _ in 0..200 {
+            std::hint::black_box(nn.choose(&ctx, &mut rng));
+        }
+        let hit = t1.elapsed().as_secs_f64() / 200.0;
+        let q = queries.len() as f64;
+        eprintln!(
+            "memory {:4} (from {steps} steps, learn {:.1} µs/step): greedy choice {:7.1} µs \
+             (cache miss), {:5.1} µs (same state); per choice {:.0} matches searched, {:.0} \
+             pruned by bound, {:.0} search nodes",
+            nn.model_size(),
+            learn_s / steps as f64 * 1e6,
+            miss * 1e6,
+            hit * 1e6,
+            (after.matches - before.matches) as f64 / q,
+            (after.pruned - before.pruned) as f64 / q,
+            (after.search_nodes - before.search_nodes) as f64 / q,
+        );
+    }
+}
+
+/// A cupboard in the furniture vocabulary (experiments.md §3.2): frame,
+/// per element a plane (colour, maybe `keyAttached`), a handle (knob, lever
+/// or bar) and maybe a key; `attached` and `rigid` on H–P, K–P, P–F.
+struct Cupboard {
+    vocab: Vocabulary,
+    facts: Vec<Fact>,
+    attached: Vec<(ObjectId, ObjectId)>,
+    actions: Vec<GroundAtom>,
+}
+
+impl Cupboard {
+    fn random(rng: &mut dyn Rng, elements: usize, base: u32) -> Cupboard {
+        let mut vocab = Vocabulary::new();
+        let p = SymbolKind::Primitive;
+        let unary = [
+            "frame",
+            "plane",
+            "handle",
+            "key",
+            "knob",
+            "singleAttached",
+            "doubleAttached",
+            "horizontal",
+            "vertical",
+            "keyAttached",
+            "black",
+            "red",
+            "blue",
+            "green",
+            "isPrismatic",
+            "isRevolute",
+        ];
+        for u in unary {
+            vocab.declare(u, 1, p, Range::Binary).unwrap();
+        }
+        for b in ["attached", "rigid", "prismatic", "revolute"] {
+            vocab.declare(b, 2, p, Range::Binary).unwrap();
+        }
+        for a in UNARY {
+            vocab
+                .declare(a, 1, SymbolKind::Action, Range::Binary)
+                .unwrap();
+        }
+        for a in BINARY {
+            vocab
+                .declare(a, 2, SymbolKind::Action, Range::Binary)
+                .unwrap();
+        }
+        let mut next = base;
+        let mut obj = |vocab: &mut Vocabulary| {
+            while vocab.num_objects() <= next as usize {
+                let n = vocab.num_objects();
+                vocab.intern_object(&format!("o{n}"));
+            }
+            next += 1;
+            ObjectId(next - 1)
+        };
+        let s = |v: &Vocabulary, n: &str| v.lookup(n).unwrap();
+        let frame = obj(&mut vocab);
+        let mut facts = vec![Fact::pred(s(&vocab, "frame"), [frame])];
+        let mut attached = Vec::new();
+        let mut objects = vec![frame];
+        for _ in 0..elements {
+            let (plane, handle) = (obj(&mut vocab), obj(&mut vocab));
+            objects.extend([plane, handle]);
+            let colour = ["black", "red", "blue", "green"][rng.random_range(0..4)];
+            facts.push(Fact::pred(s(&vocab, "plane"), [plane]));
+            facts.push(Fact::pred(s(&vocab, colour), [plane]));
+            facts.push(Fact::pred(s(&vocab, "handle"), [handle]));
+            let labels: &[&str] = match rng.random_range(0..5) {
+                0 | 1 => &["knob", "singleAttached"],
+                2 => &["singleAttached", "horizontal"],
+                3 => &["doubleAttached", "vertical"],
+                _ => &["doubleAttached", "horizontal"],
+            };
+            for l in labels {
+                facts.push(Fact::pred(s(&vocab, l), [handle]));
+            }
+            attached.push((handle, plane));
+            attached.push((plane, frame));
+            if labels[0] == "knob" && rng.random_bool(0.5) {
+                let key = obj(&mut vocab);
+                objects.push(key);
+                facts.push(Fact::pred(s(&vocab, "key"), [key]));
+                facts.push(Fact::pred(s(&vocab, "keyAttached"), [plane]));
+                attached.push((key, plane));
+            }
+        }
+        for &(a, b) in &attached {
+            for r in ["attached", "rigid"] {
+                facts.push(Fact::pred(s(&vocab, r), [a, b]));
+                facts.push(Fact::pred(s(&vocab, r), [b, a]));
+            }
+        }
+        let mut actions = Vec::new();
+        for a in UNARY {
+            actions.extend(objects.iter().map(|&o| GroundAtom::new(s(&vocab, a), [o])));
+        }
+        for a in BINARY {
+            for &(x, y) in &attached {
+                actions.push(GroundAtom::new(s(&vocab, a), [x, y]));
+                actions.push(GroundAtom::new(s(&vocab, a), [y, x]));
+            }
+        }
+        Cupboard {
+            vocab,
+            facts,
+            attached,
+            actions,
+        }
+    }
+
+    /// A made-up step: a binary action on an attached pair opens it as a
+    /// revolute joint with probability 0.1 (timing only).
+    fn step(&self, facts: &[Fact], a: &GroundAtom, rng: &mut dyn Rng) -> (Vec<Fact>, f64) {
+        let mut post = facts.to_vec();
+        let s = |n: &str| self.vocab.lookup(n).unwrap();
+        if a.args.len() == 2 && rng.random_bool(0.1) {
+            let (x, y) = (a.args[0], a.args[1]);
+            if !post.contains(&Fact::pred(s("revolute"), [x, y])) {
+                post.retain(|f| {
+                    f.atom.symbol != s("rigid") || !f.atom.args.iter().all(|o| [x, y].contains(o))
+                });
+                for (u, v) in [(x, y), (y, x)] {
+                    post.push(Fact::pred(s("revolute"), [u, v]));
+                }
+                post.push(Fact::pred(s("isRevolute"), [x]));
+                post.push(Fact::pred(s("isRevolute"), [y]));
+                return (post, 1.0);
+            }
+        }
+        (post, -0.1)
+    }
+}
+
+/// Timing in the furniture vocabulary: four-element cupboards (≈ 180
+/// actions), ≈ 570 stored experiences (the paper's T12).
+#[test]
+#[ignore]
+fn nn_timing_furniture() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut world = ChaCha8Rng::seed_from_u64(2);
+    let mut nn = NnAgent::default();
+    let mut random = RandomAgent::new();
+    let mut steps = 0;
+    while nn.model_size() < 570 {
+        let c = Cupboard::random(&mut world, 4, 0);
+        let mut facts = c.facts.clone();
+        for _ in 0..60 {
+            let state = State::new(facts.clone()).unwrap();
+            let ctx = Choice {
+                vocab: &c.vocab,
+                state: state.view(),
+                actions: &c.actions,
+                episode: 0,
+                episodes: 1,
+            };
+            let a = &c.actions[random.choose(&ctx, &mut rng)];
+            let (post, reward) = c.step(&facts, a, &mut world);
+            let post_state = State::new(post.clone()).unwrap();
+            nn.learn(&Transition {
+                vocab: &c.vocab,
+                pre: state.view(),
+                action: a,
+                post: post_state.view(),
+                reward,
+                episode: 0,
+            });
+            steps += 1;
+            facts = post;
+        }
+    }
+    let queries: Vec<Cupboard> = (0..20)
+        .map(|_| Cupboard::random(&mut world, 4, 50))
+        .collect();
+    let before = nn.stats();
+    let t0 = Instant::now();
+    for c in &queries {
+        let state = State::new(c.facts.clone()).unwrap();
+        let ctx = Choice {
+            vocab: &c.vocab,
+            state: state.view(),
+            actions: &c.actions,
+            episode: 0,
+            episodes: 1,
+        };
+        std::hint::black_box(nn.choose(&ctx, &mut rng));
+    }
+    let per = t0.elapsed().as_secs_f64() / queries.len() as f64;
+    let after = nn.stats();
+    let q = queries.len() as f64;
+    eprintln!(
+        "furniture: memory {} (from {steps} steps), {:.0} actions: greedy choice {:.1} ms; \
+         per choice {:.0} matches, {:.0} pruned, {:.0} search nodes; {} objects",
+        nn.model_size(),
+        queries.iter().map(|c| c.actions.len()).sum::<usize>() as f64 / q,
+        per * 1e3,
+        (after.matches - before.matches) as f64 / q,
+        (after.pruned - before.pruned) as f64 / q,
+        (after.search_nodes - before.search_nodes) as f64 / q,
+        queries[0].attached.len() + 1,
+    );
+}
