@@ -64,7 +64,14 @@ pub fn run(args: &ConvertArgs) -> CliResult {
         Model::Symbols => io::write_symbols(v, to),
         Model::State(facts) => io::write_state(v, facts, to),
         Model::Transitions(d) => {
-            let layout = args.layout.map(DataLayout::from).unwrap_or(d.layout);
+            // Native files have no layout: a trajectory is written as SASAS.
+            let layout = args.layout.map(DataLayout::from).unwrap_or(
+                if loaded.syntax == Syntax::Native && io::libprada::is_trajectory(&d.experiences) {
+                    DataLayout::Sasas
+                } else {
+                    d.layout
+                },
+            );
             io::write_experiences(v, &d.experiences, to, layout)
         }
         Model::Rules(rs) => relkin::rules::io::write_rules(v, rs, to),

@@ -1137,12 +1137,28 @@ pub fn read_state(text: &str, vocab: &mut Vocabulary) -> Result<Vec<Fact>, Parse
     Ok(facts)
 }
 
-/// Write facts as one libPRADA state line (no newline).
+/// Write facts as one libPRADA state line (no newline), sorted by symbol and
+/// object names.
 pub fn write_state_line(
     vocab: &Vocabulary,
     facts: impl IntoIterator<Item = Fact>,
     out: &mut String,
 ) -> Result<(), WriteError> {
+    // Sorted by symbol and then by object names (numerically for numbers),
+    // so that the output does not depend on the order objects were interned.
+    let mut facts: Vec<Fact> = facts.into_iter().collect();
+    facts.sort_by_cached_key(|f| {
+        let names: Vec<(usize, String)> = f
+            .atom
+            .args
+            .iter()
+            .map(|&o| {
+                let n = vocab.object_name(o);
+                (n.len(), n.to_string())
+            })
+            .collect();
+        (f.atom.symbol, names)
+    });
     let mut first = true;
     for f in facts {
         if !first {
@@ -1441,6 +1457,16 @@ fn write_action(vocab: &Vocabulary, a: &GroundAtom, out: &mut String) -> Result<
         value: Value(1.0),
     };
     write_fact(vocab, &f, out)
+}
+
+/// Can `set` be written as one SASAS trajectory: at least two experiences,
+/// each starting where the previous one ended, without rewards or weights?
+pub fn is_trajectory(set: &ExperienceSet) -> bool {
+    set.len() >= 2
+        && set
+            .iter()
+            .all(|e| e.rewards.is_empty() && e.weight.to_bits() == 1.0f64.to_bits())
+        && (1..set.len()).all(|i| set.post(i - 1) == set.pre(i))
 }
 
 /// Write experiences as a libPRADA transition file. SAS_SAS: one block per

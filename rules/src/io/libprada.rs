@@ -343,7 +343,7 @@ fn is_outcome_line(t: &str) -> bool {
 }
 
 fn is_reward_line(t: &str) -> bool {
-    t.starts_with('R') && !t.starts_with("REWARD:") || t.starts_with("REWARD")
+    t.starts_with('R')
 }
 
 /// Read a libPRADA rules file (or a container dump) against `vocab`.
