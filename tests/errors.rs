@@ -254,6 +254,9 @@ fn truncations_give_ok_or_a_located_error() {
     );
 }
 
+/// Characters of more than one byte, some of them whitespace.
+const UNICODE: &[&str] = &["é", "€", "\u{a0}", "\u{2028}", "𝔛", "\u{3000}", "ß("];
+
 /// Bytes that matter to the lexers, and some that are not UTF-8.
 const INTERESTING: &[u8] = b"()(),,##==--++<>?.:\n\n\r \t0123456789XYZxa_'%{}!/\xff\xc3";
 
@@ -299,8 +302,13 @@ fn random_mutations_give_ok_or_a_located_error() {
                 match op {
                     0 => b[i] = byte,
                     1 => b.insert(i, byte),
-                    _ => {
+                    2 => {
                         b.remove(i);
+                    }
+                    _ => {
+                        // A multi-byte character (valid UTF-8 where `i` is a boundary).
+                        let u = UNICODE[byte as usize % UNICODE.len()].as_bytes();
+                        b.splice(i..i, u.iter().copied());
                     }
                 }
             }

@@ -173,3 +173,21 @@ fn errors_are_located() {
     assert!(e.message.contains("cyclic"), "{e}");
     assert_eq!(e.line, 1);
 }
+
+#[test]
+fn write_atomic_replaces_and_cleans_up() {
+    let dir = std::env::temp_dir().join(format!("relkin-atomic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("out.rk");
+    write_atomic(&f, b"first").unwrap();
+    write_atomic(&f, "second").unwrap();
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "second");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, vec!["out.rk".to_string()]);
+    // A directory that does not exist: an error, and nothing is left behind.
+    assert!(write_atomic(dir.join("missing/x.rk"), b"x").is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -119,3 +119,29 @@ fn reference_repairs() {
             .any(|l| matches!(l, Literal::Offset { delta, .. } if delta.0 == -1.0))
     );
 }
+
+#[test]
+fn per_action_container_dumps_give_per_action_default_rules() {
+    let dump = "# ============================ \npush_forward\n# *** RULES ***\n##### default()\n# 0    (50%, 1/2)\nCONTEXT: \nOUT:\n  0.95     # [1 ] (1/1 = 100%)\n  0.05 <noise>    # [] (0/1 = 0%)\nACHTUNG!!! Noisy default rule used to model!!\n##### push_forward(X)\n# 1    (50%, 1/2)\nCONTEXT: rig(Y X) \nOUT:\n  1 rev(X Y) rev(Y X) -rig(X Y) -rig(Y X)     # [0 ] (1/1 = 100%)\n  1e-05 <noise>    # [] (0/1 = 0%)\n\n#  *** 2 EXPERIENCES (experience:rule-id) ***\n# 0:1   (weight=1)\n# 1:default   (weight=1)\n\n# ============================ \npush_right\n# *** RULES ***\n##### default()\n# 0    (0%, 0/2)\nCONTEXT: \nOUT:\n  0.5     # [] (0/0 = 100%)\n  0.5 <noise>    # [] (0/0 = 100%)\n##### push_right(X)\n# 1    (1e+02%, 2/2)\nCONTEXT: rightOf(X Y) \nOUT:\n  0.5 prism(X Y) prism(Y X) -rig(X Y) -rig(Y X)     # [1 ] (1/2 = 50%)\n  0.5     # [0 ] (1/2 = 50%)\n  1e-05 <noise>    # [] (0/2 = 0%)\n";
+    let mut v = load_symbols(&fixture("tasksensitive_example/symbols.dat"), None).unwrap();
+    let rs = read_rules(dump, Syntax::LibPrada, &mut v, None).unwrap();
+    let (pf, pr) = (
+        v.lookup("push_forward").unwrap(),
+        v.lookup("push_right").unwrap(),
+    );
+    assert_eq!(rs.rules.len(), 2);
+    assert_eq!(rs.action_defaults[&pf].no_change, 0.95);
+    assert_eq!(rs.action_defaults[&pr].no_change, 0.5);
+    assert_eq!(rs.default, crate::rule::DefaultRule::default());
+    assert_eq!(rs.rules[1].outcomes.len(), 2);
+    assert!(rs.rules[1].outcomes[1].literals.is_empty());
+    assert_eq!(rs.rules[1].noise, 1e-5);
+    // Per-action default rules survive the libPRADA rules format (as comments).
+    let text = write_rules(&v, &rs, Syntax::LibPrada).unwrap();
+    assert!(
+        text.contains("# relkin default rule: push_forward 0.95 0.05"),
+        "{text}"
+    );
+    let back = read_rules(&text, Syntax::LibPrada, &mut v, None).unwrap();
+    assert_eq!(back.action_defaults, rs.action_defaults);
+}
