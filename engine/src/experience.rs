@@ -152,7 +152,9 @@ impl ExperienceSet {
     }
 
     /// Add an experience from the *primitive* facts of its two states (derived
-    /// facts given here are dropped and recomputed by `deriver`).
+    /// facts given here are dropped and recomputed by `deriver`; the post-state
+    /// is derived with the pre-state as its predecessor, for `function_change`).
+    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         vocab: &Vocabulary,
@@ -178,8 +180,12 @@ impl ExperienceSet {
         let post = primitives(vocab, post)?;
         let change = Change::between(vocab, &pre, &post);
         let pre_all = deriver.derive(vocab, pre)?;
-        let post_all = deriver.derive(vocab, post)?;
         let pre_id = self.pool.push_sorted(&pre_all)?;
+        let post_all = if deriver.needs_previous() {
+            deriver.derive_with_previous(vocab, post, Some(self.pool.view(pre_id)))?
+        } else {
+            deriver.derive(vocab, post)?
+        };
         let post_id = self.pool.push_sorted(&post_all)?;
         self.experiences.push(Experience {
             pre: pre_id,

@@ -3,7 +3,7 @@
 //! The relational core of relkin: interned symbols and objects
 //! ([`Vocabulary`]), literals ([`Literal`]), closed-world states stored in an
 //! indexed arena ([`StatePool`], [`StateView`]), derived predicates evaluated
-//! Datalog-style ([`derive`]), experiences with their change sets
+//! Datalog-style ([`mod@derive`]), experiences with their change sets
 //! ([`ExperienceSet`]), and the θ-subsumption matcher ([`Query`]) that
 //! everything above it runs on.
 #![warn(missing_docs)]
