@@ -334,6 +334,16 @@ fn positive_only_variant_learns_too() {
     assert!(last > 1.0, "{rewards:?}");
 }
 
+/// CPU seconds of this thread (user + system, from /proc; 10 ms ticks), so
+/// that timings are not inflated by other processes on a loaded machine.
+fn thread_cpu() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Timing: greedy choices with ≈ 200 stored unique experiences on 4-box
 /// chains (60 actions).
 #[test]
@@ -384,18 +394,23 @@ fn nn_timing() {
             })
             .collect();
         let before = nn.stats();
-        let t0 = Instant::now();
-        for (c, s) in &queries {
-            let ctx = Choice {
-                vocab: &c.vocab,
-                state: s.view(),
-                actions: &c.actions,
-                episode: 0,
-                episodes: 1,
-            };
-            std::hint::black_box(nn.choose(&ctx, &mut rng));
+        let passes = 20;
+        let (t0, c0) = (Instant::now(), thread_cpu());
+        for _ in 0..passes {
+            for (c, s) in &queries {
+                let ctx = Choice {
+                    vocab: &c.vocab,
+                    state: s.view(),
+                    actions: &c.actions,
+                    episode: 0,
+                    episodes: 1,
+                };
+                std::hint::black_box(nn.choose(&ctx, &mut rng));
+            }
         }
-        let miss = t0.elapsed().as_secs_f64() / queries.len() as f64;
+        let n = (passes * queries.len()) as f64;
+        let miss = t0.elapsed().as_secs_f64() / n;
+        let miss_cpu = thread_cpu().zip(c0).map_or(f64::NAN, |(b, a)| (b - a) / n);
         let after = nn.stats();
         // Same state again (cache hit, nothing new stored).
         let (c, s) = &queries[0];
@@ -411,14 +426,15 @@ fn nn_timing() {
             std::hint::black_box(nn.choose(&ctx, &mut rng));
         }
         let hit = t1.elapsed().as_secs_f64() / 200.0;
-        let q = queries.len() as f64;
+        let q = n;
         eprintln!(
             "memory {:4} (from {steps} steps, learn {:.1} µs/step): greedy choice {:7.1} µs \
-             (cache miss), {:5.1} µs (same state); per choice {:.0} matches searched, {:.0} \
-             pruned by bound, {:.0} search nodes",
+             wall, {:7.1} µs cpu (cache miss), {:5.1} µs (same state); per choice {:.0} \
+             matches scored, {:.0} pruned by bound, {:.0} search nodes",
             nn.model_size(),
             learn_s / steps as f64 * 1e6,
             miss * 1e6,
+            miss_cpu * 1e6,
             hit * 1e6,
             (after.matches - before.matches) as f64 / q,
             (after.pruned - before.pruned) as f64 / q,
@@ -569,14 +585,47 @@ impl Cupboard {
 fn nn_timing_furniture() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut world = ChaCha8Rng::seed_from_u64(2);
-    let mut nn = NnAgent::default();
-    let mut random = RandomAgent::new();
-    let mut steps = 0;
-    while nn.model_size() < 570 {
-        let c = Cupboard::random(&mut world, 4, 0);
-        let mut facts = c.facts.clone();
-        for _ in 0..60 {
-            let state = State::new(facts.clone()).unwrap();
+    for tree_dp in [true, false] {
+        let mut nn = NnAgent::new(NnConfig {
+            tree_dp,
+            ..NnConfig::default()
+        });
+        let mut random = RandomAgent::new();
+        let mut steps = 0;
+        while nn.model_size() < 570 {
+            let c = Cupboard::random(&mut world, 4, 0);
+            let mut facts = c.facts.clone();
+            for _ in 0..60 {
+                let state = State::new(facts.clone()).unwrap();
+                let ctx = Choice {
+                    vocab: &c.vocab,
+                    state: state.view(),
+                    actions: &c.actions,
+                    episode: 0,
+                    episodes: 1,
+                };
+                let a = &c.actions[random.choose(&ctx, &mut rng)];
+                let (post, reward) = c.step(&facts, a, &mut world);
+                let post_state = State::new(post.clone()).unwrap();
+                nn.learn(&Transition {
+                    vocab: &c.vocab,
+                    pre: state.view(),
+                    action: a,
+                    post: post_state.view(),
+                    reward,
+                    episode: 0,
+                });
+                steps += 1;
+                facts = post;
+            }
+        }
+        let queries: Vec<Cupboard> = (0..if tree_dp { 100 } else { 20 })
+            .map(|_| Cupboard::random(&mut world, 4, 50))
+            .collect();
+        let before = nn.stats();
+        let (t0, c0) = (Instant::now(), thread_cpu());
+        for c in &queries {
+            let state = State::new(c.facts.clone()).unwrap();
             let ctx = Choice {
                 vocab: &c.vocab,
                 state: state.view(),
@@ -584,49 +633,25 @@ fn nn_timing_furniture() {
                 episode: 0,
                 episodes: 1,
             };
-            let a = &c.actions[random.choose(&ctx, &mut rng)];
-            let (post, reward) = c.step(&facts, a, &mut world);
-            let post_state = State::new(post.clone()).unwrap();
-            nn.learn(&Transition {
-                vocab: &c.vocab,
-                pre: state.view(),
-                action: a,
-                post: post_state.view(),
-                reward,
-                episode: 0,
-            });
-            steps += 1;
-            facts = post;
+            std::hint::black_box(nn.choose(&ctx, &mut rng));
         }
+        let per = t0.elapsed().as_secs_f64() / queries.len() as f64;
+        let per_cpu = thread_cpu()
+            .zip(c0)
+            .map_or(f64::NAN, |(b, a)| (b - a) / queries.len() as f64);
+        let after = nn.stats();
+        let q = queries.len() as f64;
+        eprintln!(
+            "furniture (tree DP {tree_dp}): memory {} (from {steps} steps), {:.0} actions: greedy choice {:.1} ms wall, \
+         {:.1} ms cpu; per choice {:.0} matches, {:.0} pruned, {:.0} search nodes; {:.1} objects",
+            nn.model_size(),
+            queries.iter().map(|c| c.actions.len()).sum::<usize>() as f64 / q,
+            per * 1e3,
+            per_cpu * 1e3,
+            (after.matches - before.matches) as f64 / q,
+            (after.pruned - before.pruned) as f64 / q,
+            (after.search_nodes - before.search_nodes) as f64 / q,
+            queries.iter().map(|c| c.attached.len() + 1).sum::<usize>() as f64 / q,
+        );
     }
-    let queries: Vec<Cupboard> = (0..20)
-        .map(|_| Cupboard::random(&mut world, 4, 50))
-        .collect();
-    let before = nn.stats();
-    let t0 = Instant::now();
-    for c in &queries {
-        let state = State::new(c.facts.clone()).unwrap();
-        let ctx = Choice {
-            vocab: &c.vocab,
-            state: state.view(),
-            actions: &c.actions,
-            episode: 0,
-            episodes: 1,
-        };
-        std::hint::black_box(nn.choose(&ctx, &mut rng));
-    }
-    let per = t0.elapsed().as_secs_f64() / queries.len() as f64;
-    let after = nn.stats();
-    let q = queries.len() as f64;
-    eprintln!(
-        "furniture: memory {} (from {steps} steps), {:.0} actions: greedy choice {:.1} ms; \
-         per choice {:.0} matches, {:.0} pruned, {:.0} search nodes; {} objects",
-        nn.model_size(),
-        queries.iter().map(|c| c.actions.len()).sum::<usize>() as f64 / q,
-        per * 1e3,
-        (after.matches - before.matches) as f64 / q,
-        (after.pruned - before.pruned) as f64 / q,
-        (after.search_nodes - before.search_nodes) as f64 / q,
-        queries[0].attached.len() + 1,
-    );
 }

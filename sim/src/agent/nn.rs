@@ -50,14 +50,18 @@
 //!
 //! # Speed
 //! Per query state the agent builds the state graph once and, per stored
-//! experience, the label overlap of every node pair (shared by all actions
-//! of the symbol); per action it orders the candidate experiences by an
-//! upper bound of their score and stops at the first whose bound is below
-//! the best score found, passing the best score found as a threshold into
-//! the search of the next one. The per-action results (best score, sum and
-//! number of tied rewards) are kept while the state and the action list stay
-//! the same, and only experiences stored since are matched on the next
-//! choice in that state (a failed action leaves the state unchanged).
+//! experience, the label overlap of every node pair (bit sets; shared by all
+//! actions of the symbol). Per action it orders the stored experiences of
+//! the symbol by an upper bound of their score and stops at the first whose
+//! bound is below the best score found. Where the stored graph is a tree
+//! around its anchors and the query state a forest (chains and cupboards),
+//! the score is computed exactly by dynamic programming (module `tree`),
+//! whose table depends on the state but not on the action, so it is shared
+//! by all actions of the symbol; otherwise by branch and bound (module
+//! `search`) with the best score so far as threshold. The per-action results
+//! (best score, sum and number of tied rewards) are kept while the state and
+//! the action list stay the same, so a choice in the same state (after a
+//! failed action) only matches the experiences stored since.
 
 mod graph;
 mod search;
