@@ -29,7 +29,7 @@ use relkin_engine::{GroundAtom, StateView, Vocabulary};
 pub mod nn;
 pub mod random;
 
-pub use nn::{ActionValue, Features, NnAgent, NnConfig};
+pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
 pub use random::RandomAgent;
 
 /// What an agent sees when it has to act.
