@@ -48,6 +48,10 @@ struct Meta {
     facts: u32,
     args: u32,
     perm: u32,
+    csr: u32,
+    bits: u32,
+    local: u32,
+    num_local: u32,
 }
 
 /// All states of a data set in flat arrays (an arena of states).
@@ -61,7 +65,17 @@ pub struct StatePool {
     args: Vec<ObjectId>,
     values: Vec<Value>,
     perm: Vec<u32>,
+    csr_off: Vec<u32>,
+    csr: Vec<u32>,
+    bit_off: Vec<u32>,
+    bits: Vec<u64>,
+    local: Vec<u16>,
 }
+
+/// No bitset for this symbol.
+const NO_BITS: u32 = u32::MAX;
+/// Largest number of bits of one symbol's membership bitset.
+const MAX_SYMBOL_BITS: usize = 1 << 12;
 
 /// Sort and deduplicate facts: identical atoms merge, different values for
 /// one atom are an error.
@@ -123,6 +137,10 @@ impl StatePool {
             facts: self.values.len() as u32,
             args: self.args.len() as u32,
             perm: self.perm.len() as u32,
+            csr: self.csr.len() as u32,
+            bits: self.bits.len() as u32,
+            local: self.local.len() as u32,
+            num_local: 0,
         };
         // Objects.
         let obj_start = self.objects.len();
@@ -139,6 +157,27 @@ impl StatePool {
             }
         }
         self.objects.truncate(obj_start + k);
+        let n = k;
+        // Dense object -> local index table, where the ids are small enough.
+        let max_id = self.objects[obj_start..]
+            .last()
+            .map_or(0, |o| o.index() + 1);
+        let num_local = if n < u16::MAX as usize && (max_id <= 256 || max_id <= 4 * n) {
+            max_id
+        } else {
+            0
+        };
+        self.local.resize(self.local.len() + num_local, 0);
+        for (li, o) in self.objects[obj_start..].iter().enumerate() {
+            if num_local > 0 {
+                self.local[meta.local as usize + o.index()] = li as u16 + 1;
+            }
+        }
+        let local_of = |objs: &[ObjectId], o: ObjectId| -> usize {
+            objs.binary_search(&o).expect("state object")
+        };
+        let mut local_bits = 0u32;
+        let mut local_csr = 0u32;
         // Facts, grouped by symbol.
         let mut i = 0;
         let mut local_fact = 0u32;
@@ -148,12 +187,14 @@ impl StatePool {
             self.sym_off.push(local_fact);
             self.arg_off.push(local_arg);
             self.perm_off.push(local_perm);
+            self.csr_off.push(local_csr);
             let start = i;
             while i < facts.len() && facts[i].atom.symbol.index() == s {
                 i += 1;
             }
             let block = &facts[start..i];
             let Some(first) = block.first() else {
+                self.bit_off.push(NO_BITS);
                 continue;
             };
             let arity = first.atom.args.len();
@@ -169,22 +210,60 @@ impl StatePool {
                 self.args.extend_from_slice(&f.atom.args);
                 self.values.push(f.value);
             }
-            let n = block.len() as u32;
+            let nt = block.len() as u32;
             for p in 1..arity {
                 let base = self.perm.len();
-                self.perm.extend(0..n);
+                self.perm.extend(0..nt);
                 self.perm[base..].sort_by_key(|&j| (block[j as usize].atom.args[p], j));
             }
-            local_fact += n;
-            local_arg += n * arity as u32;
-            local_perm += n * arity.saturating_sub(1) as u32;
+            // CSR offsets per argument position and local object: tuples of
+            // position 0 are sorted by it, the permutations by the others.
+            let objs = &self.objects[obj_start..];
+            for p in 0..arity {
+                let base = self.csr.len();
+                self.csr.resize(base + n + 1, 0);
+                for f in block {
+                    self.csr[base + 1 + local_of(objs, f.atom.args[p])] += 1;
+                }
+                for j in 0..n {
+                    self.csr[base + j + 1] += self.csr[base + j];
+                }
+            }
+            local_csr += (arity * (n + 1)) as u32;
+            // Membership bitset for small arities.
+            let nbits = n.checked_pow(arity as u32).unwrap_or(usize::MAX);
+            if arity <= 2 && nbits <= MAX_SYMBOL_BITS {
+                self.bit_off.push(local_bits);
+                let words_before = self.bits.len();
+                let end_bit = local_bits as usize + nbits;
+                self.bits
+                    .resize(meta.bits as usize + end_bit.div_ceil(64), 0);
+                debug_assert!(self.bits.len() >= words_before);
+                for f in block {
+                    let mut idx = 0usize;
+                    for &o in &f.atom.args {
+                        idx = idx * n + local_of(objs, o);
+                    }
+                    let bit = local_bits as usize + idx;
+                    self.bits[meta.bits as usize + bit / 64] |= 1 << (bit % 64);
+                }
+                local_bits = end_bit as u32;
+            } else {
+                self.bit_off.push(NO_BITS);
+            }
+            local_fact += nt;
+            local_arg += nt * arity as u32;
+            local_perm += nt * arity.saturating_sub(1) as u32;
         }
         self.sym_off.push(local_fact);
         self.arg_off.push(local_arg);
         self.perm_off.push(local_perm);
+        self.csr_off.push(local_csr);
+        self.bit_off.push(NO_BITS);
         let id = StateId::from(self.metas.len());
         self.metas.push(Meta {
             num_objects: k as u32,
+            num_local: num_local as u32,
             ..meta
         });
         Ok(id)
@@ -198,6 +277,11 @@ impl StatePool {
         self.values.truncate(m.facts as usize);
         self.args.truncate(m.args as usize);
         self.perm.truncate(m.perm as usize);
+        self.csr_off.truncate(m.offsets as usize);
+        self.bit_off.truncate(m.offsets as usize);
+        self.csr.truncate(m.csr as usize);
+        self.bits.truncate(m.bits as usize);
+        self.local.truncate(m.local as usize);
     }
 
     /// The view of a state.
@@ -214,6 +298,12 @@ impl StatePool {
         let nf = sym_off[ns] as usize;
         let na = arg_off[ns] as usize;
         let np = perm_off[ns] as usize;
+        let csr_off = &self.csr_off[o..o + ns + 1];
+        let nc = csr_off[ns] as usize;
+        let bits_end = self
+            .metas
+            .get(id.index() + 1)
+            .map_or(self.bits.len(), |next| next.bits as usize);
         StateView {
             objects: &self.objects[m.objects as usize..(m.objects + m.num_objects) as usize],
             sym_off,
@@ -222,6 +312,11 @@ impl StatePool {
             args: &self.args[m.args as usize..m.args as usize + na],
             values: &self.values[m.facts as usize..m.facts as usize + nf],
             perm: &self.perm[m.perm as usize..m.perm as usize + np],
+            csr_off,
+            csr: &self.csr[m.csr as usize..m.csr as usize + nc],
+            bit_off: &self.bit_off[o..o + ns + 1],
+            bits: &self.bits[m.bits as usize..bits_end],
+            local: &self.local[m.local as usize..(m.local + m.num_local) as usize],
         }
     }
 
@@ -238,6 +333,9 @@ impl StatePool {
             + self.args.capacity() * 4
             + self.values.capacity() * 8
             + self.perm.capacity() * 4
+            + (self.csr_off.capacity() + self.csr.capacity() + self.bit_off.capacity()) * 4
+            + self.bits.capacity() * 8
+            + self.local.capacity() * 2
     }
 }
 
@@ -281,6 +379,32 @@ pub struct StateView<'a> {
     args: &'a [ObjectId],
     values: &'a [Value],
     perm: &'a [u32],
+    csr_off: &'a [u32],
+    csr: &'a [u32],
+    bit_off: &'a [u32],
+    bits: &'a [u64],
+    local: &'a [u16],
+}
+
+/// Maps objects to their index among a state's sorted objects.
+#[derive(Clone, Copy, Debug)]
+struct Local<'a> {
+    table: &'a [u16],
+    objects: &'a [ObjectId],
+}
+
+impl Local<'_> {
+    #[inline]
+    fn get(&self, o: ObjectId) -> Option<usize> {
+        if self.table.is_empty() {
+            self.objects.binary_search(&o).ok()
+        } else {
+            match self.table.get(o.index()) {
+                Some(&x) if x != 0 => Some(x as usize - 1),
+                _ => None,
+            }
+        }
+    }
 }
 
 /// The tuples of one symbol in one state, sorted lexicographically.
@@ -291,6 +415,11 @@ pub struct Tuples<'a> {
     perm: &'a [u32],
     arity: usize,
     len: usize,
+    /// `arity` blocks of `n + 1` offsets (n = number of state objects).
+    csr: &'a [u32],
+    local: Local<'a>,
+    bits: &'a [u64],
+    bit_base: u32,
 }
 
 impl<'a> Tuples<'a> {
@@ -319,25 +448,50 @@ impl<'a> Tuples<'a> {
     pub fn arity(&self) -> usize {
         self.arity
     }
+    #[inline]
+    fn csr_range(&self, pos: usize, o: ObjectId) -> Range<usize> {
+        match self.local.get(o) {
+            Some(k) => {
+                let n1 = self.local.objects.len() + 1;
+                self.csr[pos * n1 + k] as usize..self.csr[pos * n1 + k + 1] as usize
+            }
+            None => 0..0,
+        }
+    }
     /// The index range of the tuples whose first argument is `o`.
     #[inline]
     pub fn with_first(&self, o: ObjectId) -> Range<usize> {
-        let a = self.arity;
-        let args = self.args;
-        let lo = partition(self.len, |i| args[i * a] < o);
-        let hi = lo + partition(self.len - lo, |i| args[(lo + i) * a] <= o);
-        lo..hi
+        if self.len == 0 {
+            return 0..0;
+        }
+        self.csr_range(0, o)
     }
     /// The tuple indices whose argument at `pos ≥ 1` is `o`.
     #[inline]
     pub fn with_arg(&self, pos: usize, o: ObjectId) -> &'a [u32] {
         debug_assert!(pos >= 1 && pos < self.arity);
+        if self.len == 0 {
+            return &[];
+        }
         let block = &self.perm[(pos - 1) * self.len..pos * self.len];
-        let a = self.arity;
-        let args = self.args;
-        let lo = block.partition_point(|&j| args[j as usize * a + pos] < o);
-        let hi = lo + block[lo..].partition_point(|&j| args[j as usize * a + pos] <= o);
-        &block[lo..hi]
+        &block[self.csr_range(pos, o)]
+    }
+    /// Is the tuple `key` present?
+    #[inline]
+    pub fn contains(&self, key: &[ObjectId]) -> bool {
+        if self.bit_base != NO_BITS {
+            let n = self.local.objects.len();
+            let mut idx = 0usize;
+            for &o in key {
+                match self.local.get(o) {
+                    Some(k) => idx = idx * n + k,
+                    None => return false,
+                }
+            }
+            let bit = self.bit_base as usize + idx;
+            return self.bits[bit / 64] >> (bit % 64) & 1 == 1;
+        }
+        self.find(key).is_some()
     }
     /// The index of the tuple equal to `key`, if present.
     #[inline]
@@ -347,6 +501,9 @@ impl<'a> Tuples<'a> {
             return (self.len > 0).then_some(0);
         }
         let r = self.with_first(key[0]);
+        if r.is_empty() {
+            return None;
+        }
         if self.arity == 1 {
             return (!r.is_empty()).then_some(r.start);
         }
@@ -391,35 +548,43 @@ impl<'a> StateView<'a> {
     #[inline]
     pub fn tuples(&self, symbol: SymbolId, arity: usize) -> Tuples<'a> {
         let s = symbol.index();
+        let local = Local {
+            table: self.local,
+            objects: self.objects,
+        };
+        let empty = Tuples {
+            args: &[],
+            values: &[],
+            perm: &[],
+            arity,
+            len: 0,
+            csr: &[],
+            local,
+            bits: &[],
+            bit_base: NO_BITS,
+        };
         if s + 1 >= self.sym_off.len() {
-            return Tuples {
-                args: &[],
-                values: &[],
-                perm: &[],
-                arity,
-                len: 0,
-            };
+            return empty;
         }
         let (f0, f1) = (self.sym_off[s] as usize, self.sym_off[s + 1] as usize);
         let (a0, a1) = (self.arg_off[s] as usize, self.arg_off[s + 1] as usize);
         let (p0, p1) = (self.perm_off[s] as usize, self.perm_off[s + 1] as usize);
         let len = f1 - f0;
         debug_assert!(len == 0 || a1 - a0 == len * arity, "arity mismatch");
-        if len > 0 && a1 - a0 != len * arity {
-            return Tuples {
-                args: &[],
-                values: &[],
-                perm: &[],
-                arity,
-                len: 0,
-            };
+        if len == 0 || a1 - a0 != len * arity {
+            return empty;
         }
+        let c0 = self.csr_off[s] as usize;
         Tuples {
             args: &self.args[a0..a1],
             values: &self.values[f0..f1],
             perm: &self.perm[p0..p1],
             arity,
             len,
+            csr: &self.csr[c0..c0 + arity * (self.objects.len() + 1)],
+            local,
+            bits: self.bits,
+            bit_base: self.bit_off[s],
         }
     }
 
@@ -437,7 +602,29 @@ impl<'a> StateView<'a> {
     /// Does the ground atom hold (is it listed)?
     #[inline]
     pub fn contains(&self, symbol: SymbolId, args: &[ObjectId]) -> bool {
-        self.tuples(symbol, args.len()).find(args).is_some()
+        let s = symbol.index();
+        if s + 1 >= self.sym_off.len() || self.sym_off[s + 1] == self.sym_off[s] {
+            return false;
+        }
+        let base = self.bit_off[s];
+        if base != NO_BITS {
+            // Fast path: one bit per tuple over the state's local object indices.
+            let local = Local {
+                table: self.local,
+                objects: self.objects,
+            };
+            let n = self.objects.len();
+            let mut idx = 0usize;
+            for &o in args {
+                match local.get(o) {
+                    Some(k) => idx = idx * n + k,
+                    None => return false,
+                }
+            }
+            let bit = base as usize + idx;
+            return self.bits[bit / 64] >> (bit % 64) & 1 == 1;
+        }
+        self.tuples(symbol, args.len()).contains(args)
     }
 
     /// The value of a function atom, if defined.
@@ -508,7 +695,11 @@ mod tests {
         let r = t.with_first(o(1));
         let firsts: Vec<_> = r.map(|i| t.get(i).to_vec()).collect();
         assert_eq!(firsts, vec![vec![o(1), o(2)], vec![o(1), o(3)]]);
-        let seconds: Vec<_> = t.with_arg(1, o(2)).iter().map(|&i| t.get(i as usize)[0]).collect();
+        let seconds: Vec<_> = t
+            .with_arg(1, o(2))
+            .iter()
+            .map(|&i| t.get(i as usize)[0])
+            .collect();
         assert_eq!(seconds, vec![o(1), o(5)]);
         assert!(s.contains(on, &[o(2), o(9)]));
         assert!(!s.contains(on, &[o(9), o(2)]));
@@ -525,7 +716,10 @@ mod tests {
         let f = SymbolId(0);
         let mut pool = StatePool::new();
         assert!(matches!(
-            pool.push(vec![Fact::func(f, [o(1)], 1i64), Fact::func(f, [o(1)], 2i64)]),
+            pool.push(vec![
+                Fact::func(f, [o(1)], 1i64),
+                Fact::func(f, [o(1)], 2i64)
+            ]),
             Err(StateError::ConflictingValues { .. })
         ));
         assert!(matches!(

@@ -164,19 +164,13 @@ impl Query {
             }
             for v in l.vars() {
                 if v.index() >= num_vars {
-                    return Err(QueryError::VarOutOfRange {
-                        var: v.0,
-                        num_vars,
-                    });
+                    return Err(QueryError::VarOutOfRange { var: v.0, num_vars });
                 }
             }
         }
         for v in bound {
             if v.index() >= num_vars {
-                return Err(QueryError::VarOutOfRange {
-                    var: v.0,
-                    num_vars,
-                });
+                return Err(QueryError::VarOutOfRange { var: v.0, num_vars });
             }
         }
         let mut is_bound = vec![false; num_vars];
@@ -301,7 +295,10 @@ impl Query {
                                 // ∀Y: X != Y is false whenever the state has an
                                 // object; X != X never holds. Universal reading of
                                 // an unbound inequality: it fails.
-                                steps.push(Step::CheckDistinct(Arg::Const(ObjectId::NONE), Arg::Const(ObjectId::NONE)));
+                                steps.push(Step::CheckDistinct(
+                                    Arg::Const(ObjectId::NONE),
+                                    Arg::Const(ObjectId::NONE),
+                                ));
                             }
                             _ => unreachable!("only negations and constraints remain"),
                         }
@@ -349,7 +346,11 @@ impl Query {
         mut f: impl FnMut(&[ObjectId]) -> bool,
     ) -> bool {
         debug_assert!(binding.len() >= self.num_vars);
-        debug_assert!(self.bound.iter().all(|v| binding[v.index()] != ObjectId::NONE));
+        debug_assert!(
+            self.bound
+                .iter()
+                .all(|v| binding[v.index()] != ObjectId::NONE)
+        );
         self.run(0, &state, binding, &mut f)
     }
 
@@ -409,109 +410,113 @@ impl Query {
 
     fn run(
         &self,
-        step: usize,
+        mut step: usize,
         state: &StateView<'_>,
         b: &mut [ObjectId],
         f: &mut dyn FnMut(&[ObjectId]) -> bool,
     ) -> bool {
-        let Some(s) = self.steps.get(step) else {
-            return f(&b[..self.num_vars]);
-        };
-        match s {
-            Step::CheckPred {
-                symbol,
-                args,
-                positive,
-            } => {
-                let (key, n) = ground(args, b);
-                if state.contains(*symbol, &key[..n]) == *positive {
-                    self.run(step + 1, state, b, f)
-                } else {
-                    true
-                }
-            }
-            Step::CheckFunc { symbol, args, cmp } => {
-                let (key, n) = ground(args, b);
-                let ok = match (state.value(*symbol, &key[..n]), cmp) {
-                    (None, _) => false,
-                    (Some(_), None) => true,
-                    (Some(v), Some((c, r))) => c.holds(v, *r),
-                };
-                if ok { self.run(step + 1, state, b, f) } else { true }
-            }
-            Step::CheckDistinct(x, y) => {
-                let (x, y) = (resolve(*x, b), resolve(*y, b));
-                if x != y {
-                    self.run(step + 1, state, b, f)
-                } else {
-                    true
-                }
-            }
-            Step::Enumerate(v) => {
-                for &o in state.objects() {
-                    b[*v as usize] = o;
-                    if !self.run(step + 1, state, b, f) {
-                        b[*v as usize] = ObjectId::NONE;
-                        return false;
+        // Filters do not branch: run them in a loop, recurse only at
+        // generators.
+        loop {
+            let Some(s) = self.steps.get(step) else {
+                return f(&b[..self.num_vars]);
+            };
+            match s {
+                Step::CheckPred {
+                    symbol,
+                    args,
+                    positive,
+                } => {
+                    let (key, n) = ground(args, b);
+                    if state.contains(*symbol, &key[..n]) != *positive {
+                        return true;
                     }
                 }
-                b[*v as usize] = ObjectId::NONE;
-                true
-            }
-            Step::NoneMatch { symbol, args } => {
-                let t = state.tuples(*symbol, args.len());
-                let mut wild: SmallVec<[(u32, ObjectId); 3]> = SmallVec::new();
-                let any = (0..t.len()).any(|i| {
-                    wild.clear();
-                    let tup = t.get(i);
-                    args.iter().zip(tup).all(|(a, &o)| match *a {
-                        Arg::Const(c) => c == o,
-                        Arg::Bound(v) => b[v as usize] == o,
-                        Arg::Bind(v) => {
-                            wild.push((v, o));
-                            true
+                Step::CheckFunc { symbol, args, cmp } => {
+                    let (key, n) = ground(args, b);
+                    let ok = match (state.value(*symbol, &key[..n]), cmp) {
+                        (None, _) => false,
+                        (Some(_), None) => true,
+                        (Some(v), Some((c, r))) => c.holds(v, *r),
+                    };
+                    if !ok {
+                        return true;
+                    }
+                }
+                Step::CheckDistinct(x, y) => {
+                    if resolve(*x, b) == resolve(*y, b) {
+                        return true;
+                    }
+                }
+                Step::NoneMatch { symbol, args } => {
+                    let t = state.tuples(*symbol, args.len());
+                    let mut wild: SmallVec<[(u32, ObjectId); 3]> = SmallVec::new();
+                    let any = (0..t.len()).any(|i| {
+                        wild.clear();
+                        let tup = t.get(i);
+                        args.iter().zip(tup).all(|(a, &o)| match *a {
+                            Arg::Const(c) => c == o,
+                            Arg::Bound(v) => b[v as usize] == o,
+                            Arg::Bind(v) => {
+                                wild.push((v, o));
+                                true
+                            }
+                            Arg::Same(v) => wild.iter().any(|&(w, p)| w == v && p == o),
+                        })
+                    });
+                    if any {
+                        return true;
+                    }
+                }
+                Step::Enumerate(v) => {
+                    for &o in state.objects() {
+                        b[*v as usize] = o;
+                        if !self.run(step + 1, state, b, f) {
+                            b[*v as usize] = ObjectId::NONE;
+                            return false;
                         }
-                        Arg::Same(v) => wild.iter().any(|&(w, p)| w == v && p == o),
-                    })
-                });
-                if any { true } else { self.run(step + 1, state, b, f) }
-            }
-            Step::Scan { symbol, args, cmp } => {
-                let t = state.tuples(*symbol, args.len());
-                if t.is_empty() {
+                    }
+                    b[*v as usize] = ObjectId::NONE;
                     return true;
                 }
-                // Candidate tuples from the first known argument.
-                let known = args.iter().enumerate().find_map(|(p, a)| match *a {
-                    Arg::Const(o) => Some((p, o)),
-                    Arg::Bound(v) => Some((p, b[v as usize])),
-                    _ => None,
-                });
-                match known {
-                    Some((0, o)) => {
-                        for i in t.with_first(o) {
-                            if !self.try_tuple(step, state, b, f, &t, i, args, cmp) {
-                                return false;
+                Step::Scan { symbol, args, cmp } => {
+                    let t = state.tuples(*symbol, args.len());
+                    if t.is_empty() {
+                        return true;
+                    }
+                    // Candidate tuples from the first known argument.
+                    let known = args.iter().enumerate().find_map(|(p, a)| match *a {
+                        Arg::Const(o) => Some((p, o)),
+                        Arg::Bound(v) => Some((p, b[v as usize])),
+                        _ => None,
+                    });
+                    match known {
+                        Some((0, o)) => {
+                            for i in t.with_first(o) {
+                                if !self.try_tuple(step, state, b, f, &t, i, args, cmp) {
+                                    return false;
+                                }
+                            }
+                        }
+                        Some((p, o)) => {
+                            for &i in t.with_arg(p, o) {
+                                if !self.try_tuple(step, state, b, f, &t, i as usize, args, cmp) {
+                                    return false;
+                                }
+                            }
+                        }
+                        None => {
+                            for i in 0..t.len() {
+                                if !self.try_tuple(step, state, b, f, &t, i, args, cmp) {
+                                    return false;
+                                }
                             }
                         }
                     }
-                    Some((p, o)) => {
-                        for &i in t.with_arg(p, o) {
-                            if !self.try_tuple(step, state, b, f, &t, i as usize, args, cmp) {
-                                return false;
-                            }
-                        }
-                    }
-                    None => {
-                        for i in 0..t.len() {
-                            if !self.try_tuple(step, state, b, f, &t, i, args, cmp) {
-                                return false;
-                            }
-                        }
-                    }
+                    return true;
                 }
-                true
             }
+            step += 1;
         }
     }
 
@@ -637,7 +642,9 @@ fn filter_step(l: &Literal, is_bound: &[bool]) -> Step {
             args: conv(&atom.args),
             cmp: None,
         },
-        Literal::Distinct(x, y) => Step::CheckDistinct(term_arg(*x, is_bound), term_arg(*y, is_bound)),
+        Literal::Distinct(x, y) => {
+            Step::CheckDistinct(term_arg(*x, is_bound), term_arg(*y, is_bound))
+        }
         Literal::Offset { .. } => unreachable!("rejected in Query::new"),
     }
 }
