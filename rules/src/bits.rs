@@ -48,12 +48,20 @@ impl Bits {
     }
     /// Is every bit of `self` also set in `other`?
     pub fn is_subset(&self, other: &Bits) -> bool {
-        self.words.iter().zip(&other.words).all(|(a, b)| a & !b == 0)
+        self.words
+            .iter()
+            .zip(&other.words)
+            .all(|(a, b)| a & !b == 0)
     }
     /// Bitwise and.
     pub fn and(&self, other: &Bits) -> Bits {
         Bits {
-            words: self.words.iter().zip(&other.words).map(|(a, b)| a & b).collect(),
+            words: self
+                .words
+                .iter()
+                .zip(&other.words)
+                .map(|(a, b)| a & b)
+                .collect(),
             len: self.len,
         }
     }

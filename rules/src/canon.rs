@@ -82,7 +82,10 @@ pub fn admissible(action: &Atom, context: &[Literal]) -> bool {
     for l in context {
         match l {
             Literal::Offset { .. } | Literal::Distinct(..) => return false,
-            Literal::Pred { positive: true, atom } => {
+            Literal::Pred {
+                positive: true,
+                atom,
+            } => {
                 if !atom.args.iter().all(|t| t.is_var()) {
                     return false;
                 }
@@ -99,7 +102,9 @@ pub fn admissible(action: &Atom, context: &[Literal]) -> bool {
             }
         }
     }
-    context.iter().all(|l| l.vars().iter().all(|v| positive[v.index()]))
+    context
+        .iter()
+        .all(|l| l.vars().iter().all(|v| positive[v.index()]))
 }
 
 /// Canonical form of a rule's action and context: action variables keep their

@@ -93,7 +93,11 @@ impl RuleQuery {
         )
         .ok()?;
         let gate = if gate && context.iter().any(|l| l.is_function()) {
-            let bin: Vec<Literal> = context.iter().filter(|l| !l.is_function()).cloned().collect();
+            let bin: Vec<Literal> = context
+                .iter()
+                .filter(|l| !l.is_function())
+                .cloned()
+                .collect();
             Some(
                 Query::with_stats(
                     &with_distinct(&bin),

@@ -165,7 +165,10 @@ impl<'a> ActionData<'a> {
         let mut counts = vec![0.0; vocab.num_symbols()];
         let mut values: HashMap<SymbolId, Vec<f64>> = HashMap::new();
         for x in &exps {
-            for (k, v) in [set.pre(x.index), set.post(x.index)].into_iter().enumerate() {
+            for (k, v) in [set.pre(x.index), set.post(x.index)]
+                .into_iter()
+                .enumerate()
+            {
                 for s in v.symbols() {
                     if s.index() >= vocab.num_symbols() {
                         continue;
@@ -209,9 +212,10 @@ impl<'a> ActionData<'a> {
             .collect();
         let reward_range = (0..num_rewards)
             .map(|k| {
-                exps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    (lo.min(x.rewards[k]), hi.max(x.rewards[k]))
-                })
+                exps.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                        (lo.min(x.rewards[k]), hi.max(x.rewards[k]))
+                    })
             })
             .collect();
         Ok(ActionData {

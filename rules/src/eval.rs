@@ -18,9 +18,9 @@ use crate::ids::ExpId;
 use crate::outcomes::{self, OutcomeParams, Sample};
 use crate::rule::{Outcome, Rule};
 use crate::score::{Moments, OutcomeTerm, RuleTerm, Score, ScoreParams, ScoreParts};
+use hashbrown::HashMap;
 use relkin_engine::{Atom, Literal, ObjectId, StateView, VarId};
 use smallvec::SmallVec;
-use hashbrown::HashMap;
 use std::hash::{Hash, Hasher};
 use std::sync::{Arc, Mutex};
 
@@ -139,7 +139,7 @@ impl RuleSpec {
                 return None;
             }
         }
-        added.sort_by_key(|l| canon::group(l));
+        added.sort_by_key(canon::group);
         let mut pre: Vec<Literal> = ctx.clone();
         pre.extend(added.iter().cloned());
         let action = parent.rule.action.clone();
@@ -229,10 +229,16 @@ impl<'a> Evaluator<'a> {
             },
         };
         if let Origin::Refine { parent, added, .. } = &spec.origin {
-            let fresh = added.iter().flat_map(|l| l.vars()).any(|v| v.index() >= parent.nv);
+            let fresh = added
+                .iter()
+                .flat_map(|l| l.vars())
+                .any(|v| v.index() >= parent.nv);
             if !fresh {
                 let same = matches.len() == parent.matches.len()
-                    && matches.iter().zip(&parent.matches).all(|(a, b)| a.exp == b.exp && a.count == b.count);
+                    && matches
+                        .iter()
+                        .zip(&parent.matches)
+                        .all(|(a, b)| a.exp == b.exp && a.count == b.count);
                 if same {
                     return Evaluated::Pruned;
                 }
@@ -347,7 +353,15 @@ impl<'a> Evaluator<'a> {
         Some((matches, sols, nv))
     }
 
-    fn finish(&self, key: &RuleKey, fp: u128, matches: Vec<Match>, sols: Vec<ObjectId>, nv: usize) -> Option<RuleEval> {
+    #[allow(clippy::needless_range_loop)]
+    fn finish(
+        &self,
+        key: &RuleKey,
+        fp: u128,
+        matches: Vec<Match>,
+        sols: Vec<ObjectId>,
+        nv: usize,
+    ) -> Option<RuleEval> {
         let data = self.data;
         let mut covered = Vec::new();
         let mut covered_match = Vec::new();
@@ -402,11 +416,20 @@ impl<'a> Evaluator<'a> {
             }
             ((a.finish() as u128) << 64) | b.finish() as u128
         };
-        let cached = self.memo.lock().ok().and_then(|m| m.get(&memo_key).cloned());
+        let cached = self
+            .memo
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&memo_key).cloned());
         let learned = match cached {
             Some(l) => l,
             None => {
-                let l = Arc::new(outcomes::learn(data.vocab, &samples, &any_value, &self.outcome));
+                let l = Arc::new(outcomes::learn(
+                    data.vocab,
+                    &samples,
+                    &any_value,
+                    &self.outcome,
+                ));
                 if let Ok(mut m) = self.memo.lock() {
                     if m.len() > 200_000 {
                         m.clear();
@@ -421,7 +444,8 @@ impl<'a> Evaluator<'a> {
         let k = learned.outcomes.len();
         let mut ll = 0.0;
         let mut moments: SmallVec<[Moments; 2]> = smallvec::smallvec![Moments::default(); nr];
-        let mut out_m: Vec<SmallVec<[Moments; 2]>> = vec![smallvec::smallvec![Moments::default(); nr]; k + 1];
+        let mut out_m: Vec<SmallVec<[Moments; 2]>> =
+            vec![smallvec::smallvec![Moments::default(); nr]; k + 1];
         for (i, &e) in covered.iter().enumerate() {
             let x = data.exp(e);
             let mut l = self.params.p_min * learned.noise;
@@ -445,7 +469,8 @@ impl<'a> Evaluator<'a> {
                 moments[r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
             }
         }
-        let mean = |m: &SmallVec<[Moments; 2]>| (m[0].w > 0.0).then(|| m[0].mean() + data.reward_shift[0]);
+        let mean =
+            |m: &SmallVec<[Moments; 2]>| (m[0].w > 0.0).then(|| m[0].mean() + data.reward_shift[0]);
         let rule = Rule {
             action: key.action.clone(),
             context: key.context.clone(),
@@ -466,7 +491,11 @@ impl<'a> Evaluator<'a> {
         let want = self.scorer.needs_outcome_rewards();
         let outs: Vec<OutcomeTerm> = (0..=k)
             .map(|o| OutcomeTerm {
-                probability: if o < k { learned.probs[o] } else { learned.noise },
+                probability: if o < k {
+                    learned.probs[o]
+                } else {
+                    learned.noise
+                },
                 rewards: if want { &out_m[o][..] } else { &[] },
             })
             .collect();
@@ -522,7 +551,10 @@ fn extend(
         let args: SmallVec<[ObjectId; 4]> = atom
             .args
             .iter()
-            .map(|t| t.as_var().map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()]))
+            .map(|t| {
+                t.as_var()
+                    .map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()])
+            })
             .collect();
         state.contains(atom.symbol, &args) == *positive
     };

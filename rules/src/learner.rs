@@ -226,7 +226,8 @@ fn fnv(s: &str) -> u64 {
 
 /// The random stream of run `restart` of action `name`.
 pub fn run_seed(seed: u64, name: &str, restart: usize) -> u64 {
-    let mut z = seed ^ fnv(name).rotate_left(17) ^ (restart as u64).wrapping_mul(0x9E3779B97F4A7C15);
+    let mut z =
+        seed ^ fnv(name).rotate_left(17) ^ (restart as u64).wrapping_mul(0x9E3779B97F4A7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
     z ^ (z >> 31)
@@ -244,10 +245,15 @@ pub(crate) fn check_params(cfg: &LearnConfig) -> Result<(), LearnError> {
         }
     }
     if let ScoreKind::TaskSensitive(t) = &s.kind {
-        let all = t.betas.iter().chain([&t.nid_factor, &t.beta_outcome, &t.beta_negrew]);
+        let all = t
+            .betas
+            .iter()
+            .chain([&t.nid_factor, &t.beta_outcome, &t.beta_negrew]);
         for &b in all {
             if !(b >= 0.0 && b.is_finite()) {
-                return bad(format!("task-sensitive weights must be finite and ≥ 0, got {b}"));
+                return bad(format!(
+                    "task-sensitive weights must be finite and ≥ 0, got {b}"
+                ));
             }
         }
     }
@@ -298,7 +304,13 @@ pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, 
     (out, orphan)
 }
 
-pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>, incremental: bool, pb: Option<&indicatif::ProgressBar>) -> JobResult {
+pub(crate) fn run_job(
+    job: &Job,
+    cfg: &LearnConfig,
+    deadline: Option<Instant>,
+    incremental: bool,
+    pb: Option<&indicatif::ProgressBar>,
+) -> JobResult {
     let data = job.data;
     let ev = Evaluator::new(data, &cfg.score, cfg.function_gate);
     let (init, orphan) = warm_start(&ev, job.init);
@@ -322,7 +334,16 @@ pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>, i
     };
     let name = &data.vocab.symbol(data.action).name;
     let mut rng = ChaCha8Rng::seed_from_u64(run_seed(cfg.seed, name, job.restart));
-    let r = search::run(data, &ev, state, mask.as_deref(), &settings, &mut rng, job.restart, pb);
+    let r = search::run(
+        data,
+        &ev,
+        state,
+        mask.as_deref(),
+        &settings,
+        &mut rng,
+        job.restart,
+        pb,
+    );
     JobResult {
         rules: r.state.rules.clone(),
         state: r.state,
@@ -333,9 +354,31 @@ pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>, i
 }
 
 /// Learn a rule set for every action symbol of `data`.
-pub fn learn(vocab: &Vocabulary, data: &ExperienceSet, cfg: &LearnConfig) -> Result<LearnReport, LearnError> {
+pub fn learn(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    cfg: &LearnConfig,
+) -> Result<LearnReport, LearnError> {
     let init = BTreeMap::new();
     learn_from(vocab, data, cfg, &init, None)
+}
+
+/// Learn like [`learn`], warm-started from `init`'s rules (every action of
+/// the data is learned; each starts from its rules in `init`, re-evaluated on
+/// the data, overlapping ones dropped). The search then only accepts strict
+/// improvements, so the result scores at least as well as `init` re-learned
+/// on the data.
+pub fn learn_from_rules(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    cfg: &LearnConfig,
+    init: &RuleSet,
+) -> Result<LearnReport, LearnError> {
+    let mut map: BTreeMap<SymbolId, Vec<Rule>> = BTreeMap::new();
+    for r in &init.rules {
+        map.entry(r.action.symbol).or_default().push(r.clone());
+    }
+    learn_from(vocab, data, cfg, &map, None)
 }
 
 /// The per-action learning core shared by [`learn`] and the
@@ -361,7 +404,14 @@ pub(crate) fn learn_from(
     let mut problems: Vec<ActionData> = Vec::new();
     for a in &actions {
         let idx = groups.get(a).map_or(&[][..], |v| &v[..]);
-        problems.push(ActionData::new(vocab, data, *a, idx, cfg.compress, new_from.unwrap_or(usize::MAX))?);
+        problems.push(ActionData::new(
+            vocab,
+            data,
+            *a,
+            idx,
+            cfg.compress,
+            new_from.unwrap_or(usize::MAX),
+        )?);
     }
     let restarts = cfg.restarts.max(1);
     let empty: Vec<Rule> = Vec::new();
@@ -379,8 +429,10 @@ pub(crate) fn learn_from(
     let pb = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
         let pb = indicatif::ProgressBar::new(jobs.len() as u64);
         pb.set_style(
-            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         pb
     });
@@ -426,7 +478,12 @@ pub(crate) fn learn_from(
             rows_all.extend(r.rows.iter().cloned());
         }
         let w = &runs[best];
-        stop = stop.max(runs.iter().map(|r| r.stop).max().unwrap_or(StopReason::LocalOptimum));
+        stop = stop.max(
+            runs.iter()
+                .map(|r| r.stop)
+                .max()
+                .unwrap_or(StopReason::LocalOptimum),
+        );
         rounds += w.rounds;
         let mut sorted: Vec<&Arc<RuleEval>> = w.rules.iter().collect();
         sorted.sort_by(|a, b| {
@@ -436,7 +493,9 @@ pub(crate) fn learn_from(
                 .then(a.covered.first().cmp(&b.covered.first()))
         });
         rules.rules.extend(sorted.iter().map(|r| r.rule.clone()));
-        rules.action_defaults.insert(p.action, w.state.default.clone());
+        rules
+            .action_defaults
+            .insert(p.action, w.state.default.clone());
         parts += w.state.total;
         per_action.push(ActionReport {
             action: p.action,
@@ -465,7 +524,11 @@ pub(crate) fn learn_from(
 }
 
 fn json_num(x: f64) -> String {
-    if x.is_finite() { format!("{x}") } else { "null".into() }
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".into()
+    }
 }
 
 fn write_log(log: &RoundLog, rows: &[RoundRow]) -> Result<(), std::io::Error> {
@@ -476,7 +539,16 @@ fn write_log(log: &RoundLog, rows: &[RoundRow]) -> Result<(), std::io::Error> {
             for r in rows {
                 buf.push_str(&format!(
                     "{},{},{},{},{},{},{},{},{},{:.6}\n",
-                    r.action, r.restart, r.round, r.operator, r.candidates, r.best_candidate, r.score, r.improved, r.rules, r.seconds
+                    r.action,
+                    r.restart,
+                    r.round,
+                    r.operator,
+                    r.candidates,
+                    r.best_candidate,
+                    r.score,
+                    r.improved,
+                    r.rules,
+                    r.seconds
                 ));
             }
         }
@@ -501,7 +573,9 @@ fn write_log(log: &RoundLog, rows: &[RoundRow]) -> Result<(), std::io::Error> {
     match &log.target {
         LogTarget::Path(p) => std::fs::write(p, buf),
         LogTarget::Writer(w) => {
-            let mut g = w.lock().map_err(|_| std::io::Error::other("poisoned log writer"))?;
+            let mut g = w
+                .lock()
+                .map_err(|_| std::io::Error::other("poisoned log writer"))?;
             g.write_all(buf.as_bytes())?;
             g.flush()
         }

@@ -30,7 +30,7 @@ pub mod search;
 pub mod state;
 
 pub use coverage::{Cover, cover};
-pub use learner::{ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn};
+pub use learner::{ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn, learn_from_rules};
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
 pub use ppddl::to_ppddl;

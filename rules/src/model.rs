@@ -9,7 +9,9 @@ use crate::outcomes::{self, Sample, ground};
 use crate::rule::{Rule, RuleSet};
 use crate::score::ScoreParts;
 use crate::search::StopReason;
-use relkin_engine::{ExperienceSet, Fact, GroundAtom, Literal, Range, StateView, SymbolId, Value, Vocabulary};
+use relkin_engine::{
+    ExperienceSet, Fact, GroundAtom, Literal, Range, StateView, SymbolId, Value, Vocabulary,
+};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range as IndexRange;
 
@@ -142,13 +144,20 @@ impl Model {
 
     /// The score of the model on the data it was last updated with.
     pub fn parts(&self) -> ScoreParts {
-        self.parts.values().fold(ScoreParts::default(), |a, &b| a + b)
+        self.parts
+            .values()
+            .fold(ScoreParts::default(), |a, &b| a + b)
     }
 
     /// Take the experiences `new` of `data` into account: re-learn exactly
     /// the actions that occur in them. `data` must hold every experience seen
     /// before at the same indices.
-    pub fn update(&mut self, vocab: &Vocabulary, data: &ExperienceSet, new: IndexRange<usize>) -> Result<UpdateReport, LearnError> {
+    pub fn update(
+        &mut self,
+        vocab: &Vocabulary,
+        data: &ExperienceSet,
+        new: IndexRange<usize>,
+    ) -> Result<UpdateReport, LearnError> {
         let end = new.end.min(data.len());
         let start = new.start.min(end);
         let actions: BTreeSet<SymbolId> = (start..end).map(|i| data.get(i).action.symbol).collect();
@@ -171,7 +180,13 @@ impl Model {
             self.parts.insert(a.action, a.parts);
         }
         for &a in &actions {
-            let rules: Vec<Rule> = report.rules.rules.iter().filter(|r| r.action.symbol == a).cloned().collect();
+            let rules: Vec<Rule> = report
+                .rules
+                .rules
+                .iter()
+                .filter(|r| r.action.symbol == a)
+                .cloned()
+                .collect();
             self.per_action.insert(a, rules);
             if let Some(d) = report.rules.action_defaults.get(&a) {
                 self.rules.action_defaults.insert(a, d.clone());
@@ -237,7 +252,10 @@ impl Model {
                     .outcomes
                     .iter()
                     .position(|o| outcomes::covers(vocab, &o.literals, &s));
-                Explanation { rule: Some(r), outcome }
+                Explanation {
+                    rule: Some(r),
+                    outcome,
+                }
             }
             None => Explanation {
                 rule: None,
@@ -252,12 +270,17 @@ impl Model {
         let _ = vocab;
         match (explaining_rule(&self.rules, state, action), self.reading) {
             (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
-            (Some((r, _)), ValueReading::PlainMean) => self.stats.get(r).map_or(0.0, |s| s.mean_reward),
+            (Some((r, _)), ValueReading::PlainMean) => {
+                self.stats.get(r).map_or(0.0, |s| s.mean_reward)
+            }
             (None, ValueReading::OutcomeWeighted) => {
                 let d = self.rules.default_for(action.symbol);
                 d.no_change * d.rewards.0.unwrap_or(0.0) + d.noise * d.rewards.1.unwrap_or(0.0)
             }
-            (None, ValueReading::PlainMean) => self.default_stats.get(&action.symbol).map_or(0.0, |s| s.mean_reward),
+            (None, ValueReading::PlainMean) => self
+                .default_stats
+                .get(&action.symbol)
+                .map_or(0.0, |s| s.mean_reward),
         }
     }
 
@@ -279,10 +302,17 @@ pub fn rule_value(r: &Rule) -> f64 {
 
 /// The primitive facts of `state` after applying the ground literals of an
 /// outcome (libPRADA `calcSuccessorState` on primitive facts).
-pub fn successor(vocab: &Vocabulary, state: StateView, lits: &[Literal], binding: &[relkin_engine::ObjectId]) -> Vec<Fact> {
+pub fn successor(
+    vocab: &Vocabulary,
+    state: StateView,
+    lits: &[Literal],
+    binding: &[relkin_engine::ObjectId],
+) -> Vec<Fact> {
     let mut facts: BTreeMap<GroundAtom, Value> = state
         .facts()
-        .filter(|f| f.atom.symbol.index() < vocab.num_symbols() && vocab.is_primitive(f.atom.symbol))
+        .filter(|f| {
+            f.atom.symbol.index() < vocab.num_symbols() && vocab.is_primitive(f.atom.symbol)
+        })
         .map(|f| (f.atom, f.value))
         .collect();
     for l in lits {
@@ -293,7 +323,9 @@ pub fn successor(vocab: &Vocabulary, state: StateView, lits: &[Literal], binding
             Literal::Pred { positive: true, .. } => {
                 facts.insert(g, Value(1.0));
             }
-            Literal::Pred { positive: false, .. } => {
+            Literal::Pred {
+                positive: false, ..
+            } => {
                 facts.remove(&g);
             }
             Literal::Cmp { value, .. } => {
@@ -313,11 +345,19 @@ pub fn successor(vocab: &Vocabulary, state: StateView, lits: &[Literal], binding
             _ => {}
         }
     }
-    facts.into_iter().map(|(atom, value)| Fact { atom, value }).collect()
+    facts
+        .into_iter()
+        .map(|(atom, value)| Fact { atom, value })
+        .collect()
 }
 
 /// The prediction of rule set `rules` for `(state, action)`.
-pub fn predict(vocab: &Vocabulary, rules: &RuleSet, state: StateView, action: &GroundAtom) -> Prediction {
+pub fn predict(
+    vocab: &Vocabulary,
+    rules: &RuleSet,
+    state: StateView,
+    action: &GroundAtom,
+) -> Prediction {
     match explaining_rule(rules, state, action) {
         Some((r, b)) => {
             let rule = &rules.rules[r];

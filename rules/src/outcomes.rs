@@ -16,7 +16,9 @@
 
 use crate::bits::Bits;
 use crate::canon;
-use relkin_engine::{Atom, Cmp, GroundAtom, Literal, ObjectId, Range, StateView, Term, Value, VarId, Vocabulary};
+use relkin_engine::{
+    Atom, Cmp, GroundAtom, Literal, ObjectId, Range, StateView, Term, Value, VarId, Vocabulary,
+};
 
 /// One experience as seen by outcome learning.
 #[derive(Clone, Copy, Debug)]
@@ -67,16 +69,26 @@ fn clamp(vocab: &Vocabulary, g: &GroundAtom, v: f64) -> f64 {
 
 /// Does the ground literal agree with the post-state (given the pre-state for
 /// offsets)?
-fn agrees(vocab: &Vocabulary, l: &Literal, g: &GroundAtom, pre: StateView, post: StateView) -> bool {
+fn agrees(
+    vocab: &Vocabulary,
+    l: &Literal,
+    g: &GroundAtom,
+    pre: StateView,
+    post: StateView,
+) -> bool {
     match l {
         Literal::Pred { positive, .. } => post.contains(g.symbol, &g.args) == *positive,
         Literal::Cmp { cmp, value, .. } => post
             .value(g.symbol, &g.args)
             .is_some_and(|v| cmp.holds(v, *value)),
-        Literal::Offset { delta, .. } => match (pre.value(g.symbol, &g.args), post.value(g.symbol, &g.args)) {
-            (Some(a), Some(b)) => Cmp::Eq.holds(b, Value(clamp(vocab, g, a.get() + delta.get()))),
-            _ => false,
-        },
+        Literal::Offset { delta, .. } => {
+            match (pre.value(g.symbol, &g.args), post.value(g.symbol, &g.args)) {
+                (Some(a), Some(b)) => {
+                    Cmp::Eq.holds(b, Value(clamp(vocab, g, a.get() + delta.get())))
+                }
+                _ => false,
+            }
+        }
         _ => false,
     }
 }
@@ -87,7 +99,9 @@ fn agrees(vocab: &Vocabulary, l: &Literal, g: &GroundAtom, pre: StateView, post:
 fn profile(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> (bool, u64) {
     let mut mask = 0u64;
     for l in lits {
-        let Some(atom) = l.atom() else { return (false, 0) };
+        let Some(atom) = l.atom() else {
+            return (false, 0);
+        };
         let Some(g) = ground(atom, s.binding) else {
             return (false, 0);
         };
@@ -155,7 +169,10 @@ pub fn lift(vocab: &Vocabulary, s: &Sample, any_value: &[Atom]) -> Vec<Literal> 
             args,
         };
         if vocab.symbol(g.symbol).is_function() {
-            let (Some(a), Some(b)) = (s.pre.value(g.symbol, &g.args), s.post.value(g.symbol, &g.args)) else {
+            let (Some(a), Some(b)) = (
+                s.pre.value(g.symbol, &g.args),
+                s.post.value(g.symbol, &g.args),
+            ) else {
                 continue;
             };
             if any_value.contains(&atom) {
@@ -193,6 +210,7 @@ pub struct Fit {
 
 /// Maximise ℓ(p) (see the module docs) for coverage `rows` over samples with
 /// weights `w`. Exact counts when rows are disjoint; EM otherwise.
+#[allow(clippy::needless_range_loop)]
 pub fn fit(rows: &[Bits], w: &[f64], p_min: f64) -> Fit {
     let n = w.len();
     let k = rows.len();
@@ -244,33 +262,64 @@ pub fn fit(rows: &[Bits], w: &[f64], p_min: f64) -> Fit {
         s
     };
     if !disjoint {
-        let mut cur = ll(&p, noise);
+        // EM for the mixture proportions; components that converge to the
+        // boundary (KKT: gradient below the multiplier) are set to 0, which
+        // EM itself only approaches sublinearly.
         let mut q = vec![0.0; k];
-        for _ in 0..10_000 {
-            q.iter_mut().for_each(|x| *x = 0.0);
+        let mut fixed_zero = vec![false; k];
+        for _pass in 0..20 {
+            for _ in 0..5_000 {
+                q.iter_mut().for_each(|x| *x = 0.0);
+                for e in 0..n {
+                    if cov[e].is_empty() {
+                        continue;
+                    }
+                    let z: f64 = cov[e].iter().map(|&o| p[o as usize]).sum();
+                    if z <= 0.0 {
+                        continue;
+                    }
+                    for &o in &cov[e] {
+                        q[o as usize] += w[e] * p[o as usize] / z;
+                    }
+                }
+                let mut change: f64 = 0.0;
+                for o in 0..k {
+                    let nv = if fixed_zero[o] { 0.0 } else { q[o] / total };
+                    change = change.max((nv - p[o]).abs());
+                    p[o] = nv;
+                }
+                if change < 1e-15 {
+                    break;
+                }
+            }
+            // Gradient ∂ℓ/∂p_o = Σ_e w_e C[o][e] / L(e); the multiplier is Σ w.
+            let mut g = vec![0.0; k];
             for e in 0..n {
                 if cov[e].is_empty() {
                     continue;
                 }
                 let z: f64 = cov[e].iter().map(|&o| p[o as usize]).sum();
-                if z <= 0.0 {
-                    continue;
-                }
-                for &o in &cov[e] {
-                    q[o as usize] += w[e] * p[o as usize] / z;
+                if z > 0.0 {
+                    for &o in &cov[e] {
+                        g[o as usize] += w[e] / z;
+                    }
                 }
             }
-            let mut change: f64 = 0.0;
+            let mut changed = false;
             for o in 0..k {
-                let nv = q[o] / total;
-                change = change.max((nv - p[o]).abs());
-                p[o] = nv;
+                if !fixed_zero[o] && p[o] > 0.0 && p[o] < 1e-3 && g[o] < total * (1.0 - 1e-4) {
+                    fixed_zero[o] = true;
+                    p[o] = 0.0;
+                    changed = true;
+                }
             }
-            let next = ll(&p, noise);
-            let done = (next - cur).abs() <= 1e-13 * cur.abs().max(1e-300) && change < 1e-12;
-            cur = next;
-            if done || change == 0.0 {
+            if !changed {
                 break;
+            }
+            let s: f64 = p.iter().sum();
+            let target = 1.0 - noise;
+            if s > 0.0 {
+                p.iter_mut().for_each(|x| *x *= target / s);
             }
         }
     }
@@ -390,7 +439,12 @@ fn trim(set: &mut Vec<usize>, pool: &[Cand], w: &[f64], p: &OutcomeParams) -> (f
 
 /// Learn outcomes and probabilities for a rule from its covered samples.
 /// `any_value` are the `f(args) =?` atoms of its context.
-pub fn learn(vocab: &Vocabulary, samples: &[Sample], any_value: &[Atom], p: &OutcomeParams) -> Learned {
+pub fn learn(
+    vocab: &Vocabulary,
+    samples: &[Sample],
+    any_value: &[Atom],
+    p: &OutcomeParams,
+) -> Learned {
     let w: Vec<f64> = samples.iter().map(|s| s.weight).collect();
     // Initial outcomes: distinct lifted changes, most frequent first.
     let mut initial: Vec<(Vec<Literal>, f64, usize)> = Vec::new();
@@ -459,8 +513,8 @@ pub fn learn(vocab: &Vocabulary, samples: &[Sample], any_value: &[Atom], p: &Out
             }
         }
         for a in 0..set.len() {
-            let overlapped = (0..set.len())
-                .any(|b| b != a && pool[set[a]].row.is_subset(&pool[set[b]].row));
+            let overlapped =
+                (0..set.len()).any(|b| b != a && pool[set[a]].row.is_subset(&pool[set[b]].row));
             if overlapped {
                 let mut next = set.clone();
                 next.remove(a);
@@ -488,7 +542,11 @@ pub fn learn(vocab: &Vocabulary, samples: &[Sample], any_value: &[Atom], p: &Out
     }
     // Finalise: order by decreasing probability, REF's noise floor.
     let mut order: Vec<usize> = (0..set.len()).collect();
-    order.sort_by(|&a, &b| best_fit.probs[b].total_cmp(&best_fit.probs[a]).then(a.cmp(&b)));
+    order.sort_by(|&a, &b| {
+        best_fit.probs[b]
+            .total_cmp(&best_fit.probs[a])
+            .then(a.cmp(&b))
+    });
     let mut probs: Vec<f64> = order.iter().map(|&i| best_fit.probs[i]).collect();
     let mut noise = best_fit.noise;
     if p.p_min > 0.0 {

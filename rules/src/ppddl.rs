@@ -11,6 +11,7 @@
 //!   the remaining probability, nothing happens", so the noise mass becomes a
 //!   no-change outcome (as libPRADA's successor sampler treats noise). A
 //!   comment on each action gives the noise probability.
+//!   A rule with only the noise outcome gets the empty effect `(and)`.
 //! * **Default rule**: one action `<symbol>__default` per action symbol,
 //!   with the action's parameters, no precondition and the empty effect: its
 //!   no-change outcome and its noise (rendered as above) both leave the state
@@ -30,7 +31,13 @@ use std::fmt::Write;
 
 fn name(s: &str) -> String {
     s.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -52,21 +59,37 @@ fn atom(vocab: &Vocabulary, a: &Atom) -> String {
 }
 
 fn num(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 1e15 { format!("{}", x as i64) } else { format!("{x}") }
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        format!("{}", x as i64)
+    } else {
+        format!("{x}")
+    }
 }
 
 fn condition(vocab: &Vocabulary, l: &Literal) -> Option<String> {
     Some(match l {
-        Literal::Pred { atom: a, positive: true } => atom(vocab, a),
-        Literal::Pred { atom: a, positive: false } => format!("(not {})", atom(vocab, a)),
-        Literal::Cmp { atom: a, cmp, value } => {
+        Literal::Pred {
+            atom: a,
+            positive: true,
+        } => atom(vocab, a),
+        Literal::Pred {
+            atom: a,
+            positive: false,
+        } => format!("(not {})", atom(vocab, a)),
+        Literal::Cmp {
+            atom: a,
+            cmp,
+            value,
+        } => {
             let op = match cmp {
                 Cmp::Eq => "=",
                 Cmp::Lt => "<",
                 Cmp::Le => "<=",
                 Cmp::Gt => ">",
                 Cmp::Ge => ">=",
-                Cmp::Ne => return Some(format!("(not (= {} {}))", atom(vocab, a), num(value.get()))),
+                Cmp::Ne => {
+                    return Some(format!("(not (= {} {}))", atom(vocab, a), num(value.get())));
+                }
             };
             format!("({op} {} {})", atom(vocab, a), num(value.get()))
         }
@@ -77,11 +100,23 @@ fn condition(vocab: &Vocabulary, l: &Literal) -> Option<String> {
 
 fn effect(vocab: &Vocabulary, l: &Literal) -> Option<String> {
     Some(match l {
-        Literal::Pred { atom: a, positive: true } => atom(vocab, a),
-        Literal::Pred { atom: a, positive: false } => format!("(not {})", atom(vocab, a)),
-        Literal::Cmp { atom: a, value, .. } => format!("(assign {} {})", atom(vocab, a), num(value.get())),
-        Literal::Offset { atom: a, delta } if delta.get() >= 0.0 => format!("(increase {} {})", atom(vocab, a), num(delta.get())),
-        Literal::Offset { atom: a, delta } => format!("(decrease {} {})", atom(vocab, a), num(-delta.get())),
+        Literal::Pred {
+            atom: a,
+            positive: true,
+        } => atom(vocab, a),
+        Literal::Pred {
+            atom: a,
+            positive: false,
+        } => format!("(not {})", atom(vocab, a)),
+        Literal::Cmp { atom: a, value, .. } => {
+            format!("(assign {} {})", atom(vocab, a), num(value.get()))
+        }
+        Literal::Offset { atom: a, delta } if delta.get() >= 0.0 => {
+            format!("(increase {} {})", atom(vocab, a), num(delta.get()))
+        }
+        Literal::Offset { atom: a, delta } => {
+            format!("(decrease {} {})", atom(vocab, a), num(-delta.get()))
+        }
         _ => return None,
     })
 }
@@ -90,7 +125,10 @@ fn effect(vocab: &Vocabulary, l: &Literal) -> Option<String> {
 /// how noise and the default rule are rendered).
 pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "; NID rules exported by relkin; noise = residual probability (no change)");
+    let _ = writeln!(
+        s,
+        "; NID rules exported by relkin; noise = residual probability (no change)"
+    );
     let _ = writeln!(s, "(define (domain relkin)");
     let _ = writeln!(
         s,
@@ -104,7 +142,10 @@ pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
         }
     }
     let _ = writeln!(s, "  )");
-    if vocab.symbols().any(|(_, x)| x.kind != SymbolKind::Action && x.is_function()) {
+    if vocab
+        .symbols()
+        .any(|(_, x)| x.kind != SymbolKind::Action && x.is_function())
+    {
         let _ = writeln!(s, "  (:functions");
         for (_, sym) in vocab.symbols() {
             if sym.kind != SymbolKind::Action && sym.is_function() {
@@ -118,7 +159,11 @@ pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
         let aname = name(&vocab.symbol(r.action.symbol).name);
         let nv = crate::canon::num_vars(&r.action, &r.context);
         let params: String = (0..nv).map(|v| format!(" ?x{v}")).collect();
-        let mut pre: Vec<String> = r.context.iter().filter_map(|l| condition(vocab, l)).collect();
+        let mut pre: Vec<String> = r
+            .context
+            .iter()
+            .filter_map(|l| condition(vocab, l))
+            .collect();
         let act = r.action_vars();
         for d in r.deictic_vars() {
             for a in &act {
@@ -129,7 +174,11 @@ pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
         let _ = writeln!(s, "  (:action {aname}__r{i}");
         let _ = writeln!(s, "    :parameters ({})", params.trim_start());
         let _ = writeln!(s, "    :precondition (and {})", pre.join(" "));
-        let mut eff = String::from("(probabilistic");
+        let mut eff = String::from(if r.outcomes.is_empty() {
+            "(and"
+        } else {
+            "(probabilistic"
+        });
         for o in &r.outcomes {
             let lits: Vec<String> = o.literals.iter().filter_map(|l| effect(vocab, l)).collect();
             let _ = write!(eff, " {} (and {})", num(o.probability), lits.join(" "));
@@ -142,13 +191,18 @@ pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
         if sym.kind != SymbolKind::Action {
             continue;
         }
-        let used = rules.action_defaults.contains_key(&id) || rules.rules.iter().any(|r| r.action.symbol == id);
+        let used = rules.action_defaults.contains_key(&id)
+            || rules.rules.iter().any(|r| r.action.symbol == id);
         if !used || !seen.insert(id) {
             continue;
         }
         let d = rules.default_for(id);
         let params: String = (0..sym.arity).map(|v| format!("?x{v} ")).collect();
-        let _ = writeln!(s, "  ; default rule: no-change {}, noise {}", d.no_change, d.noise);
+        let _ = writeln!(
+            s,
+            "  ; default rule: no-change {}, noise {}",
+            d.no_change, d.noise
+        );
         let _ = writeln!(s, "  (:action {}__default", name(&sym.name));
         let _ = writeln!(s, "    :parameters ({})", params.trim_end());
         let _ = writeln!(s, "    :effect (and))");

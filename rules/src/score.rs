@@ -468,19 +468,36 @@ fn shifted_add(m: &mut Vec<Moments>, w: f64, rewards: &[f64], shift: &[f64]) {
 /// action with its own default rule (`action_defaults`) gets its own default
 /// term; all other actions share [`RuleSet::default`]'s. Zero-weight
 /// experiences are skipped.
-pub fn score_rules(vocab: &Vocabulary, data: &ExperienceSet, rules: &RuleSet, params: &ScoreParams) -> ScoreParts {
+pub fn score_rules(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    rules: &RuleSet,
+    params: &ScoreParams,
+) -> ScoreParts {
     let scorer = params.scorer();
     let want_out = scorer.needs_outcome_rewards();
-    let num_rewards = data.iter().map(|e| e.rewards.len()).max().unwrap_or(0).max(1);
+    let num_rewards = data
+        .iter()
+        .map(|e| e.rewards.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
     let shift: Vec<f64> = (0..num_rewards)
-        .map(|k| data.iter().find(|e| e.weight > 0.0).map_or(0.0, |e| e.rewards.get(k).copied().unwrap_or(0.0)))
+        .map(|k| {
+            data.iter()
+                .find(|e| e.weight > 0.0)
+                .map_or(0.0, |e| e.rewards.get(k).copied().unwrap_or(0.0))
+        })
         .collect();
     let range: Vec<(f64, f64)> = (0..num_rewards)
         .map(|k| {
-            data.iter().filter(|e| e.weight > 0.0).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
-                let r = e.rewards.get(k).copied().unwrap_or(0.0);
-                (lo.min(r), hi.max(r))
-            })
+            data.iter().filter(|e| e.weight > 0.0).fold(
+                (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), e| {
+                    let r = e.rewards.get(k).copied().unwrap_or(0.0);
+                    (lo.min(r), hi.max(r))
+                },
+            )
         })
         .collect();
     let mut per_rule: Vec<Acc> = (0..rules.rules.len()).map(|_| Acc::default()).collect();
@@ -524,7 +541,10 @@ pub fn score_rules(vocab: &Vocabulary, data: &ExperienceSet, rules: &RuleSet, pa
                 shifted_add(&mut acc.rewards, e.weight, &e.rewards, &shift);
             }
             None => {
-                let key = rules.action_defaults.contains_key(&e.action.symbol).then_some(e.action.symbol);
+                let key = rules
+                    .action_defaults
+                    .contains_key(&e.action.symbol)
+                    .then_some(e.action.symbol);
                 let acc = per_default.entry(key).or_default();
                 if acc.outcomes.is_empty() {
                     acc.outcomes = vec![Vec::new(); 2];
@@ -559,7 +579,11 @@ pub fn score_rules(vocab: &Vocabulary, data: &ExperienceSet, rules: &RuleSet, pa
                 },
             })
             .collect();
-        let rewards = if acc.rewards.is_empty() { &empty[..] } else { &acc.rewards[..] };
+        let rewards = if acc.rewards.is_empty() {
+            &empty[..]
+        } else {
+            &acc.rewards[..]
+        };
         total += scorer.rule(&RuleTerm {
             literals: r.penalty(),
             log_likelihood: acc.ll,

@@ -4,7 +4,9 @@
 
 use crate::data::ActionData;
 use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
-use crate::operators::{self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights};
+use crate::operators::{
+    self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights,
+};
 use crate::state::{Plan, SearchState};
 use hashbrown::HashMap;
 use rand::RngExt;
@@ -130,7 +132,9 @@ const CACHE_BYTES: usize = 512 << 20;
 impl Cache {
     fn insert(&mut self, k: u128, v: Option<Arc<RuleEval>>) {
         let sz = 64
-            + v.as_ref().map_or(0, |e| e.matches.len() * 12 + e.sols.len() * 4 + e.covered.len() * 8);
+            + v.as_ref().map_or(0, |e| {
+                e.matches.len() * 12 + e.sols.len() * 4 + e.covered.len() * 8
+            });
         if self.bytes + sz > CACHE_BYTES {
             self.map.clear();
             self.bytes = 0;
@@ -197,18 +201,23 @@ pub fn score_candidates(
             continue;
         }
         if let Some(a) = &c.needs_outcome
-            && !add
-                .iter()
-                .any(|r| r.rule.outcomes.iter().any(|o| o.literals.iter().any(|l| l.atom() == Some(a))))
+            && !add.iter().any(|r| {
+                r.rule
+                    .outcomes
+                    .iter()
+                    .any(|o| o.literals.iter().any(|l| l.atom() == Some(a)))
+            })
         {
             continue;
         }
         if c.mode == BatchMode::DisjointAtLeastTwo {
             let mut kept: Vec<Arc<RuleEval>> = Vec::new();
             for r in add {
-                let disjoint = kept
-                    .iter()
-                    .all(|k| r.covered.iter().all(|e| k.covered.binary_search(e).is_err()));
+                let disjoint = kept.iter().all(|k| {
+                    r.covered
+                        .iter()
+                        .all(|e| k.covered.binary_search(e).is_err())
+                });
                 if disjoint {
                     kept.push(r);
                 }
@@ -315,13 +324,23 @@ pub fn run(
                     approx: &mut approx,
                     explain_limit: settings.explain_limit,
                 };
-                (ops[i].0.name(), Some(i), operators::generate(ops[i].0, &mut ctx))
+                (
+                    ops[i].0.name(),
+                    Some(i),
+                    operators::generate(ops[i].0, &mut ctx),
+                )
             }
             Strategy::Pzk => {
                 let mut all = Vec::new();
                 let mut kinds: Vec<OperatorKind> = ops
                     .iter()
-                    .map(|(k, _)| if k.is_approximative() { OperatorKind::DropLiterals } else { *k })
+                    .map(|(k, _)| {
+                        if k.is_approximative() {
+                            OperatorKind::DropLiterals
+                        } else {
+                            *k
+                        }
+                    })
                     .collect();
                 kinds.dedup();
                 let mut seen = Vec::new();
@@ -353,12 +372,14 @@ pub fn run(
         }
         let n_cands = plans.len();
         let best_score = best.as_ref().map_or(f64::NEG_INFINITY, |b| b.score.score);
-        let improved = best.as_ref().is_some_and(|b| better(b.score.score, state.total.score));
+        let improved = best
+            .as_ref()
+            .is_some_and(|b| better(b.score.score, state.total.score));
         if improved {
             state.apply(data, &ev.params, ev.scorer.as_ref(), best.expect("best"));
         }
-        match (settings.strategy, op_index) {
-            (Strategy::Libprada, Some(i)) => {
+        if let (Strategy::Libprada, Some(i)) = (settings.strategy, op_index) {
+            {
                 if improved {
                     applicable.iter_mut().for_each(|a| *a = true);
                     history.push(i);
@@ -373,7 +394,6 @@ pub fn run(
                     use_again = None;
                 }
             }
-            _ => {}
         }
         if settings.log {
             rows.push(RoundRow {
@@ -390,7 +410,10 @@ pub fn run(
             });
         }
         if let Some(pb) = progress {
-            pb.set_message(format!("{name}: round {rounds}, score {:.5}", state.total.score));
+            pb.set_message(format!(
+                "{name}: round {rounds}, score {:.5}",
+                state.total.score
+            ));
         }
         if settings.strategy == Strategy::Pzk && !improved {
             stop = StopReason::LocalOptimum;

@@ -12,7 +12,9 @@ use crate::data::ActionData;
 use crate::eval::RuleEval;
 use crate::ids::{ExpId, RuleIdx};
 use crate::rule::{DefaultRule, RuleSet};
-use crate::score::{DefaultTerm, Moments, OutcomeTerm, Score, ScoreParams, ScoreParts, default_probabilities};
+use crate::score::{
+    DefaultTerm, Moments, OutcomeTerm, Score, ScoreParams, ScoreParts, default_probabilities,
+};
 use hashbrown::HashMap;
 use smallvec::SmallVec;
 use std::sync::Arc;
@@ -96,7 +98,8 @@ pub fn default_term(
         reward_shift: &data.reward_shift,
         reward_range: &data.reward_range,
     });
-    let mean = |m: &SmallVec<[Moments; 2]>, shift: f64| (m.first()?.w > 0.0).then(|| m[0].mean() + shift);
+    let mean =
+        |m: &SmallVec<[Moments; 2]>, shift: f64| (m.first()?.w > 0.0).then(|| m[0].mean() + shift);
     let shift = data.reward_shift.first().copied().unwrap_or(0.0);
     rule.rewards = (mean(&d.nc, shift), mean(&d.c, shift));
     (term, rule)
@@ -134,7 +137,12 @@ pub struct SearchState {
 
 impl SearchState {
     /// The state with the given rules (their coverage must be disjoint).
-    pub fn new(data: &ActionData, params: &ScoreParams, scorer: &dyn Score, rules: Vec<Arc<RuleEval>>) -> SearchState {
+    pub fn new(
+        data: &ActionData,
+        params: &ScoreParams,
+        scorer: &dyn Score,
+        rules: Vec<Arc<RuleEval>>,
+    ) -> SearchState {
         let mut s = SearchState {
             rules,
             owner: Vec::new(),
@@ -240,7 +248,13 @@ impl SearchState {
     }
 
     /// Apply a plan.
-    pub fn apply(&mut self, data: &ActionData, params: &ScoreParams, scorer: &dyn Score, plan: Plan) {
+    pub fn apply(
+        &mut self,
+        data: &ActionData,
+        params: &ScoreParams,
+        scorer: &dyn Score,
+        plan: Plan,
+    ) {
         let mut rules: Vec<Arc<RuleEval>> = Vec::with_capacity(self.rules.len() + plan.add.len());
         for (i, r) in self.rules.drain(..).enumerate() {
             if plan.remove.binary_search(&RuleIdx::from(i)).is_err() {

@@ -13,13 +13,24 @@ fn chain_scale() {
         .map(|s| s.parse().unwrap())
         .collect();
     let markers = std::env::var("CHAIN_MARKERS").is_ok();
-    let restarts: usize = std::env::var("CHAIN_RESTARTS").ok().map_or(1, |s| s.parse().unwrap());
-    let threads: usize = std::env::var("CHAIN_THREADS").ok().map_or(1, |s| s.parse().unwrap());
+    let restarts: usize = std::env::var("CHAIN_RESTARTS")
+        .ok()
+        .map_or(1, |s| s.parse().unwrap());
+    let threads: usize = std::env::var("CHAIN_THREADS")
+        .ok()
+        .map_or(1, |s| s.parse().unwrap());
     let chain = common::chain::Chain::new(markers);
     for &n in &sizes {
         let data = chain.generate(n, 1);
-        for (name, score) in [("ts", ScoreParams::paper_ts()), ("pasula", ScoreParams::paper_pasula())] {
-            let mut cfg = LearnConfig::with_score(score.clone());
+        for (name, score) in [
+            ("ts", ScoreParams::paper_ts()),
+            ("pasula", ScoreParams::paper_pasula()),
+        ] {
+            let mut cfg = if std::env::var("CHAIN_REF").is_ok() {
+                LearnConfig::reference(score.clone())
+            } else {
+                LearnConfig::with_score(score.clone())
+            };
             cfg.restarts = restarts;
             cfg.threads = Some(threads);
             if let Ok(p) = std::env::var("CHAIN_LOG") {

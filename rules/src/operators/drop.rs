@@ -6,7 +6,11 @@ use crate::eval::RuleSpec;
 use rand::RngExt;
 use relkin_engine::{Literal, Value};
 
-fn dropped(ctx: &GenCtx, r: &crate::eval::RuleEval, skip: &dyn Fn(usize, &Literal) -> bool) -> Option<Candidate> {
+fn dropped(
+    ctx: &GenCtx,
+    r: &crate::eval::RuleEval,
+    skip: &dyn Fn(usize, &Literal) -> bool,
+) -> Option<Candidate> {
     let _ = ctx;
     let context: Vec<Literal> = r
         .rule
@@ -100,7 +104,7 @@ pub fn drop_rules(ctx: &mut GenCtx) -> Vec<Candidate> {
             reject_ambiguous: false,
             must_cover: None,
             mode: BatchMode::All,
-        needs_outcome: None,
+            needs_outcome: None,
         })
         .collect()
 }

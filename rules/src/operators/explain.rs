@@ -39,7 +39,11 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
             }
         }
     }
-    let var_of = |o: ObjectId| objs.iter().position(|&p| p == o).map(|v| Term::var(VarId(v as u32)));
+    let var_of = |o: ObjectId| {
+        objs.iter()
+            .position(|&p| p == o)
+            .map(|v| Term::var(VarId(v as u32)))
+    };
     let mut ctx: Vec<Literal> = Vec::new();
     for f in state.facts() {
         let s = f.atom.symbol;
@@ -50,7 +54,13 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
         if sym.kind == SymbolKind::Action || data.is_aggregate(s) {
             continue;
         }
-        let Some(targs) = f.atom.args.iter().map(|&o| var_of(o)).collect::<Option<Vec<Term>>>() else {
+        let Some(targs) = f
+            .atom
+            .args
+            .iter()
+            .map(|&o| var_of(o))
+            .collect::<Option<Vec<Term>>>()
+        else {
             continue;
         };
         let atom = Atom::new(s, targs);
@@ -64,14 +74,19 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
             ctx.push(Literal::pos(atom));
         }
     }
-    let vars: Vec<Term> = (0..objs.len() as u32).map(|i| Term::var(VarId(i))).collect();
+    let vars: Vec<Term> = (0..objs.len() as u32)
+        .map(|i| Term::var(VarId(i)))
+        .collect();
     for &s in &data.predicates {
         if data.is_aggregate(s) {
             continue;
         }
         let arity = vocab.symbol(s).arity as usize;
         for t in super::tuples(&vars, arity) {
-            let ground: Vec<ObjectId> = t.iter().map(|x| objs[x.as_var().expect("var").index()]).collect();
+            let ground: Vec<ObjectId> = t
+                .iter()
+                .map(|x| objs[x.as_var().expect("var").index()])
+                .collect();
             if !state.contains(s, &ground) {
                 ctx.push(Literal::neg(Atom::new(s, t)));
             }
@@ -85,7 +100,8 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
         let nv = objs.len();
         let bound: Vec<VarId> = (0..n_action as u32).map(VarId).collect();
         let unique = |lits: &[Literal]| -> bool {
-            let Ok(q) = Query::with_stats(lits, nv, &bound, NegationMode::Universal, &data.stats) else {
+            let Ok(q) = Query::with_stats(lits, nv, &bound, NegationMode::Universal, &data.stats)
+            else {
                 return false;
             };
             let mut b = q.new_binding();

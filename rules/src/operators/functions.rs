@@ -8,7 +8,9 @@ use relkin_engine::{Atom, Cmp, Literal, Term, Value, VarId};
 
 fn uses(r: &RuleEval, f: relkin_engine::SymbolId, v: VarId) -> bool {
     r.rule.context.iter().any(|l| {
-        l.is_function() && l.atom().is_some_and(|a| a.symbol == f && a.args.contains(&Term::var(v)))
+        l.is_function()
+            && l.atom()
+                .is_some_and(|a| a.symbol == f && a.args.contains(&Term::var(v)))
     })
 }
 
@@ -231,7 +233,11 @@ pub fn make_interval(ctx: &mut GenCtx) -> Vec<Candidate> {
                     _ => continue,
                 };
                 for c in values(ctx, atom.symbol) {
-                    let ok = if upper { c < value.get() } else { c > value.get() };
+                    let ok = if upper {
+                        c < value.get()
+                    } else {
+                        c > value.get()
+                    };
                     if !ok {
                         continue;
                     }

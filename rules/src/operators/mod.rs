@@ -154,7 +154,11 @@ impl OperatorWeights {
     }
     /// The weight of an operator.
     pub fn get(&self, k: OperatorKind) -> f64 {
-        self.0.iter().filter(|(o, _)| *o == k).map(|(_, w)| *w).sum()
+        self.0
+            .iter()
+            .filter(|(o, _)| *o == k)
+            .map(|(_, w)| *w)
+            .sum()
     }
     /// Set the weight of an operator.
     pub fn set(&mut self, k: OperatorKind, w: f64) {
@@ -253,7 +257,11 @@ pub struct GenCtx<'a, 'b> {
 
 impl GenCtx<'_, '_> {
     fn rules(&self) -> impl Iterator<Item = (RuleIdx, &Arc<RuleEval>)> {
-        self.state.rules.iter().enumerate().map(|(i, r)| (RuleIdx::from(i), r))
+        self.state
+            .rules
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (RuleIdx::from(i), r))
     }
 }
 
@@ -364,7 +372,10 @@ fn truth(data: &ActionData, r: &RuleEval, l: &Literal) -> Option<crate::bits::Bi
     for (i, m) in r.matches.iter().enumerate() {
         let b = r.solutions(m).next()?;
         args.clear();
-        args.extend(atom.args.iter().map(|t| t.as_var().map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()])));
+        args.extend(atom.args.iter().map(|t| {
+            t.as_var()
+                .map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()])
+        }));
         out.set(i, data.pre(m.exp).contains(atom.symbol, &args) == *positive);
     }
     Some(out)

@@ -1,6 +1,8 @@
 //! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9).
 
-use super::{BatchMode, Candidate, GenCtx, absent_positive, restriction_literals, truth, worth_adding};
+use super::{
+    BatchMode, Candidate, GenCtx, absent_positive, restriction_literals, truth, worth_adding,
+};
 use crate::eval::RuleSpec;
 use relkin_engine::{Literal, VarId};
 
@@ -33,7 +35,7 @@ pub fn split_on_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
                     reject_ambiguous: false,
                     must_cover: None,
                     mode: BatchMode::All,
-        needs_outcome: None,
+                    needs_outcome: None,
                 });
             }
         }
@@ -66,7 +68,10 @@ pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
                     let n = t1.len();
                     let both = t1.and(t2).count();
                     let (c1, c2) = (t1.count(), t2.count());
-                    let nonzero = [both, c1 - both, c2 - both].iter().filter(|&&k| k > 0).count();
+                    let nonzero = [both, c1 - both, c2 - both]
+                        .iter()
+                        .filter(|&&k| k > 0)
+                        .count();
                     if nonzero < 2 || (both == n) {
                         continue;
                     }
@@ -89,7 +94,7 @@ pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
                         reject_ambiguous: false,
                         must_cover: None,
                         mode: BatchMode::DisjointAtLeastTwo,
-        needs_outcome: None,
+                        needs_outcome: None,
                     });
                 }
             }

@@ -36,7 +36,9 @@ impl Chain {
     /// unary isRevolute/isPrismatic literals).
     pub fn new(markers: bool) -> Chain {
         let mut v = Vocabulary::new();
-        let act = |v: &mut Vocabulary, n: &str| v.declare(n, 1, SymbolKind::Action, Range::Binary).unwrap();
+        let act = |v: &mut Vocabulary, n: &str| {
+            v.declare(n, 1, SymbolKind::Action, Range::Binary).unwrap()
+        };
         let actions = [
             act(&mut v, "push_left"),
             act(&mut v, "push_right"),
@@ -45,29 +47,49 @@ impl Chain {
             act(&mut v, "push_up"),
             act(&mut v, "push_down"),
         ];
-        let p = |v: &mut Vocabulary, n: &str, a: u32| v.declare(n, a, SymbolKind::Primitive, Range::Binary).unwrap();
+        let p = |v: &mut Vocabulary, n: &str, a: u32| {
+            v.declare(n, a, SymbolKind::Primitive, Range::Binary)
+                .unwrap()
+        };
         let rig = p(&mut v, "rig", 2);
         let rev = p(&mut v, "rev", 2);
         let prism = p(&mut v, "prism", 2);
-        let colours = [p(&mut v, "yellow", 1), p(&mut v, "red", 1), p(&mut v, "white", 1)];
-        let sizes = [p(&mut v, "small", 1), p(&mut v, "middle", 1), p(&mut v, "big", 1)];
+        let colours = [
+            p(&mut v, "yellow", 1),
+            p(&mut v, "red", 1),
+            p(&mut v, "white", 1),
+        ];
+        let sizes = [
+            p(&mut v, "small", 1),
+            p(&mut v, "middle", 1),
+            p(&mut v, "big", 1),
+        ];
         let right = p(&mut v, "right", 2);
         let (is_rev, is_prism) = if markers {
-            (Some(p(&mut v, "isRevolute", 1)), Some(p(&mut v, "isPrismatic", 1)))
+            (
+                Some(p(&mut v, "isRevolute", 1)),
+                Some(p(&mut v, "isPrismatic", 1)),
+            )
         } else {
             (None, None)
         };
-        let tc = v.declare("rightTC", 2, SymbolKind::Derived, Range::Binary).unwrap();
+        let tc = v
+            .declare("rightTC", 2, SymbolKind::Derived, Range::Binary)
+            .unwrap();
         v.set_definition(tc, Definition::TransClosure { base: right });
         let var = |i: u32| Term::var(VarId(i));
-        let num_left = v.declare("numLeft", 1, SymbolKind::Derived, Range::Integers).unwrap();
+        let num_left = v
+            .declare("numLeft", 1, SymbolKind::Derived, Range::Integers)
+            .unwrap();
         v.set_definition(
             num_left,
             Definition::Count {
                 body: Literal::pos(relkin_engine::Atom::new(tc, [var(1), var(0)])),
             },
         );
-        let num_right = v.declare("numRight", 1, SymbolKind::Derived, Range::Integers).unwrap();
+        let num_right = v
+            .declare("numRight", 1, SymbolKind::Derived, Range::Integers)
+            .unwrap();
         v.set_definition(
             num_right,
             Definition::Count {
@@ -75,7 +97,9 @@ impl Chain {
             },
         );
         for (name, f) in [("leftMost", num_left), ("rightMost", num_right)] {
-            let s = v.declare(name, 1, SymbolKind::Derived, Range::Binary).unwrap();
+            let s = v
+                .declare(name, 1, SymbolKind::Derived, Range::Binary)
+                .unwrap();
             v.set_definition(
                 s,
                 Definition::Conjunction {
@@ -88,7 +112,9 @@ impl Chain {
                 },
             );
         }
-        let boxes = (0..N).map(|i| v.intern_object(&format!("{}", 31 + i))).collect();
+        let boxes = (0..N)
+            .map(|i| v.intern_object(&format!("{}", 31 + i)))
+            .collect();
         Chain {
             vocab: v,
             actions,

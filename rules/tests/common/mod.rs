@@ -62,7 +62,9 @@ pub fn parse_literal(vocab: &mut Vocabulary, tok: &str) -> Literal {
     let open = t.find('(').expect("(");
     let close = t.rfind(')').expect(")");
     let name = &t[..open];
-    let sym = vocab.lookup(name).unwrap_or_else(|| panic!("unknown symbol {name}"));
+    let sym = vocab
+        .lookup(name)
+        .unwrap_or_else(|| panic!("unknown symbol {name}"));
     let args: Vec<Term> = t[open + 1..close]
         .split_whitespace()
         .map(|a| match var_index(a) {
@@ -92,10 +94,16 @@ pub fn parse_facts(vocab: &mut Vocabulary, line: &str) -> Vec<Fact> {
         .map(|t| {
             let l = parse_literal(vocab, t);
             let atom = l.atom().expect("atom");
-            let g = GroundAtom::new(atom.symbol, atom.args.iter().map(|a| a.as_obj().expect("ground")));
+            let g = GroundAtom::new(
+                atom.symbol,
+                atom.args.iter().map(|a| a.as_obj().expect("ground")),
+            );
             match l {
                 Literal::Cmp { value, .. } => Fact { atom: g, value },
-                _ => Fact { atom: g, value: Value(1.0) },
+                _ => Fact {
+                    atom: g,
+                    value: Value(1.0),
+                },
             }
         })
         .collect()
@@ -141,7 +149,11 @@ pub fn read_symbols(text: &str) -> Vocabulary {
             .add(Symbol {
                 name: name.into(),
                 arity,
-                kind: if k == SymbolKind::Derived { SymbolKind::Primitive } else { k },
+                kind: if k == SymbolKind::Derived {
+                    SymbolKind::Primitive
+                } else {
+                    k
+                },
                 range,
                 definition: None,
             })
@@ -201,12 +213,14 @@ pub fn read_sas_sas(vocab: &mut Vocabulary, text: &str) -> ExperienceSet {
         i += 3;
         let mut reward = 0.0;
         if let Some(l) = lines.get(i)
-            && (l.starts_with('-') && !l.contains('(') || l.starts_with(|c: char| c.is_ascii_digit()))
+            && (l.starts_with('-') && !l.contains('(')
+                || l.starts_with(|c: char| c.is_ascii_digit()))
         {
             reward = l.parse().unwrap();
             i += 1;
         }
-        set.push(vocab, &deriver, pre, action, post, [reward], 1.0).unwrap();
+        set.push(vocab, &deriver, pre, action, post, [reward], 1.0)
+            .unwrap();
     }
     set
 }
@@ -225,7 +239,8 @@ pub fn read_sasas(vocab: &mut Vocabulary, text: &str) -> ExperienceSet {
         let pre = parse_facts(vocab, lines[i]);
         let action = parse_action(vocab, lines[i + 1]);
         let post = parse_facts(vocab, lines[i + 2]);
-        set.push(vocab, &deriver, pre, action, post, [0.0], 1.0).unwrap();
+        set.push(vocab, &deriver, pre, action, post, [0.0], 1.0)
+            .unwrap();
         i += 2;
     }
     set
@@ -233,22 +248,41 @@ pub fn read_sasas(vocab: &mut Vocabulary, text: &str) -> ExperienceSet {
 
 /// The tasksensitive_example demo.
 pub fn ts_demo() -> (Vocabulary, ExperienceSet) {
-    let mut v = read_symbols(&std::fs::read_to_string(format!("{FIXTURES}/tasksensitive_example/symbols.dat")).unwrap());
-    let d = read_sas_sas(&mut v, &std::fs::read_to_string(format!("{FIXTURES}/tasksensitive_example/data.dat")).unwrap());
+    let mut v = read_symbols(
+        &std::fs::read_to_string(format!("{FIXTURES}/tasksensitive_example/symbols.dat")).unwrap(),
+    );
+    let d = read_sas_sas(
+        &mut v,
+        &std::fs::read_to_string(format!("{FIXTURES}/tasksensitive_example/data.dat")).unwrap(),
+    );
     (v, d)
 }
 
 /// The relational_learn demo (blocks world).
 pub fn blocks_demo() -> (Vocabulary, ExperienceSet) {
-    let mut v = read_symbols(&std::fs::read_to_string(format!("{FIXTURES}/relational_learn/symbols.dat")).unwrap());
-    let d = read_sasas(&mut v, &std::fs::read_to_string(format!("{FIXTURES}/relational_learn/data.dat")).unwrap());
+    let mut v = read_symbols(
+        &std::fs::read_to_string(format!("{FIXTURES}/relational_learn/symbols.dat")).unwrap(),
+    );
+    let d = read_sasas(
+        &mut v,
+        &std::fs::read_to_string(format!("{FIXTURES}/relational_learn/data.dat")).unwrap(),
+    );
     (v, d)
 }
 
 /// Parse a rule from `action`, `context` and `(probability, outcome)` lines.
-pub fn rule(vocab: &mut Vocabulary, action: &str, context: &str, outcomes: &[(f64, &str)], noise: f64) -> relkin_rules::Rule {
+pub fn rule(
+    vocab: &mut Vocabulary,
+    action: &str,
+    context: &str,
+    outcomes: &[(f64, &str)],
+    noise: f64,
+) -> relkin_rules::Rule {
     let a = parse_literal(vocab, action).atom().unwrap().clone();
-    let context = tokens(context).iter().map(|t| parse_literal(vocab, t)).collect();
+    let context = tokens(context)
+        .iter()
+        .map(|t| parse_literal(vocab, t))
+        .collect();
     relkin_rules::Rule {
         action: a,
         context,
@@ -268,7 +302,10 @@ pub fn rule(vocab: &mut Vocabulary, action: &str, context: &str, outcomes: &[(f6
 /// Print a rule set.
 pub fn show(vocab: &Vocabulary, rs: &relkin_rules::RuleSet) -> String {
     let term = |t: &Term| match t.as_var() {
-        Some(v) => ["X", "Y", "Z", "V", "W", "U", "6", "7", "8", "9"].get(v.index()).unwrap_or(&"?").to_string(),
+        Some(v) => ["X", "Y", "Z", "V", "W", "U", "6", "7", "8", "9"]
+            .get(v.index())
+            .unwrap_or(&"?")
+            .to_string(),
         None => vocab.object_name(t.as_obj().unwrap()).to_string(),
     };
     let atom = |a: &Atom| {
@@ -279,8 +316,14 @@ pub fn show(vocab: &Vocabulary, rs: &relkin_rules::RuleSet) -> String {
         )
     };
     let lit = |l: &Literal| match l {
-        Literal::Pred { atom: a, positive } => format!("{}{}", if *positive { "" } else { "-" }, atom(a)),
-        Literal::Cmp { atom: a, cmp, value } => format!("{}{}{}", atom(a), cmp.as_str(), value),
+        Literal::Pred { atom: a, positive } => {
+            format!("{}{}", if *positive { "" } else { "-" }, atom(a))
+        }
+        Literal::Cmp {
+            atom: a,
+            cmp,
+            value,
+        } => format!("{}{}{}", atom(a), cmp.as_str(), value),
         Literal::AnyValue { atom: a } => format!("{}=?", atom(a)),
         Literal::Offset { atom: a, delta } => format!("{}+={}", atom(a), delta),
         Literal::Distinct(x, y) => format!("{}!={}", term(x), term(y)),
@@ -302,4 +345,28 @@ pub fn show(vocab: &Vocabulary, rs: &relkin_rules::RuleSet) -> String {
         s += &format!(" {:.2e} noise\n", r.noise);
     }
     s
+}
+
+/// Build a vocabulary and data from symbols-file and SAS_SAS text.
+pub fn world(symbols: &str, data: &str) -> (Vocabulary, ExperienceSet) {
+    let mut v = read_symbols(symbols);
+    let d = read_sas_sas(&mut v, data);
+    (v, d)
+}
+
+/// Parse a context (space-separated literals over X, Y, Z …).
+pub fn ctx(vocab: &mut Vocabulary, s: &str) -> Vec<Literal> {
+    tokens(s).iter().map(|t| parse_literal(vocab, t)).collect()
+}
+
+/// The action pattern `name(X, …)`.
+pub fn pattern(vocab: &Vocabulary, name: &str) -> Atom {
+    let s = vocab.lookup(name).unwrap();
+    relkin_rules::Rule::action_pattern(s, vocab.symbol(s).arity as usize)
+}
+
+/// Parse a context over variables only (no objects are interned).
+pub fn lits(vocab: &Vocabulary, s: &str) -> Vec<Literal> {
+    let mut v = vocab.clone();
+    ctx(&mut v, s)
 }
