@@ -52,7 +52,8 @@ impl Change {
                 std::cmp::Ordering::Equal => {
                     let (a, b) = (&pre[i], &post[j]);
                     if is_fn(a) && a.value != b.value {
-                        c.changed.push((a.atom.clone(), Some(a.value), Some(b.value)));
+                        c.changed
+                            .push((a.atom.clone(), Some(a.value), Some(b.value)));
                     }
                     i += 1;
                     j += 1;

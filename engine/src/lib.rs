@@ -21,8 +21,10 @@ pub mod vocab;
 pub use derive::Deriver;
 pub use experience::{Change, Experience, ExperienceError, ExperienceSet};
 pub use ids::{ObjectId, StateId, SymbolId, VarId};
-pub use matcher::{NegationMode, Query, QueryError, SymbolStats, Unique};
 pub use literal::{Args, Atom, Fact, GroundAtom, Literal, Term};
+pub use matcher::{NegationMode, Query, QueryError, SymbolStats, Unique};
 pub use state::{State, StateError, StatePool, StateView, Tuples};
 pub use value::{Cmp, Value};
-pub use vocab::{Definition, MAX_ARITY, Quantifier, Range, Symbol, SymbolKind, VocabError, Vocabulary};
+pub use vocab::{
+    Definition, MAX_ARITY, Quantifier, Range, Symbol, SymbolKind, VocabError, Vocabulary,
+};

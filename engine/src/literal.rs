@@ -158,7 +158,10 @@ impl Literal {
     }
     /// The variables the literal mentions (with repetitions).
     pub fn vars(&self) -> SmallVec<[VarId; 3]> {
-        self.terms().into_iter().filter_map(|t| t.as_var()).collect()
+        self.terms()
+            .into_iter()
+            .filter_map(|t| t.as_var())
+            .collect()
     }
     /// Is this a positive predicate literal?
     pub fn is_positive_pred(&self) -> bool {
@@ -166,7 +169,13 @@ impl Literal {
     }
     /// Is this a negated predicate literal?
     pub fn is_negated_pred(&self) -> bool {
-        matches!(self, Literal::Pred { positive: false, .. })
+        matches!(
+            self,
+            Literal::Pred {
+                positive: false,
+                ..
+            }
+        )
     }
     /// Is this a literal on a function value (comparison, `=?` or offset)?
     pub fn is_function(&self) -> bool {

@@ -148,7 +148,10 @@ mod tests {
         assert_eq!(Value(4.0).to_string(), "4");
         assert_eq!(Value(-2.0).to_string(), "-2");
         let v = Value(0.1 + 0.2);
-        assert_eq!(v.to_string().parse::<f64>().unwrap().to_bits(), v.0.to_bits());
+        assert_eq!(
+            v.to_string().parse::<f64>().unwrap().to_bits(),
+            v.0.to_bits()
+        );
     }
 
     #[test]

@@ -433,7 +433,11 @@ impl Vocabulary {
                 break;
             }
         }
-        let max = derived.iter().map(|p| stratum[p.index()]).max().unwrap_or(0);
+        let max = derived
+            .iter()
+            .map(|p| stratum[p.index()])
+            .max()
+            .unwrap_or(0);
         let mut out = vec![Vec::new(); if derived.is_empty() { 0 } else { max + 1 }];
         for &p in &derived {
             out[stratum[p.index()]].push(p);

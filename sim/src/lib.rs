@@ -32,9 +32,13 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod agent;
 pub mod error;
+pub mod experiment;
 pub mod geometry;
 pub mod perception;
+pub mod relational;
+pub mod report;
 #[cfg(feature = "physics")]
 pub mod physics;
 #[cfg(feature = "render")]

@@ -25,7 +25,11 @@ const SIZE: u32 = 3;
 #[test]
 fn guide_example_unique_covering() {
     let q = Query::new(
-        &[pos(BLOCK, &[v(0)]), pos(INHAND, &[v(1)]), Literal::Distinct(v(1), v(0))],
+        &[
+            pos(BLOCK, &[v(0)]),
+            pos(INHAND, &[v(1)]),
+            Literal::Distinct(v(1), v(0)),
+        ],
         2,
         &[VarId(0)],
         NegationMode::Existential,
@@ -35,7 +39,11 @@ fn guide_example_unique_covering() {
     let mut b = q.new_binding();
     b[0] = a;
     let mut out = q.new_binding();
-    let s1 = State::new(vec![Fact::pred(SymbolId(BLOCK), [a]), Fact::pred(SymbolId(INHAND), [o(11)])]).unwrap();
+    let s1 = State::new(vec![
+        Fact::pred(SymbolId(BLOCK), [a]),
+        Fact::pred(SymbolId(INHAND), [o(11)]),
+    ])
+    .unwrap();
     assert_eq!(q.unique(s1.view(), &mut b, &mut out), Unique::One);
     assert_eq!(out, vec![a, o(11)]);
     let s2 = State::new(vec![Fact::pred(SymbolId(BLOCK), [a])]).unwrap();
@@ -48,7 +56,11 @@ fn guide_example_unique_covering() {
     .unwrap();
     assert_eq!(q.unique(s3.view(), &mut b, &mut out), Unique::Many);
     // A deictic reference may not bind the action argument.
-    let s4 = State::new(vec![Fact::pred(SymbolId(BLOCK), [a]), Fact::pred(SymbolId(INHAND), [a])]).unwrap();
+    let s4 = State::new(vec![
+        Fact::pred(SymbolId(BLOCK), [a]),
+        Fact::pred(SymbolId(INHAND), [a]),
+    ])
+    .unwrap();
     assert_eq!(q.unique(s4.view(), &mut b, &mut out), Unique::None);
     // The binding is restored.
     assert_eq!(b, vec![a, ObjectId::NONE]);
@@ -81,12 +93,18 @@ fn negation_modes_differ_on_free_variables() {
     .unwrap();
     let uni = Query::new(&lits, 2, &[], NegationMode::Universal).unwrap();
     let mut b = uni.new_binding();
-    assert_eq!(uni.solutions(s.view(), &mut b), vec![vec![o(2), ObjectId::NONE]]);
+    assert_eq!(
+        uni.solutions(s.view(), &mut b),
+        vec![vec![o(2), ObjectId::NONE]]
+    );
     let ex = Query::new(&lits, 2, &[], NegationMode::Existential).unwrap();
     let mut sols = ex.solutions(s.view(), &mut b);
     sols.sort();
     // X=1: Y=1 (on(1,1) false); X=2: Y=1, Y=2.
-    assert_eq!(sols, vec![vec![o(1), o(1)], vec![o(2), o(1)], vec![o(2), o(2)]]);
+    assert_eq!(
+        sols,
+        vec![vec![o(1), o(1)], vec![o(2), o(1)], vec![o(2), o(2)]]
+    );
 }
 
 #[test]
@@ -102,10 +120,22 @@ fn function_literals_filter_and_generate() {
         cmp: Cmp::Ge,
         value: Value(3.0),
     };
-    let q = Query::new(std::slice::from_ref(&big), 1, &[], NegationMode::Existential).unwrap();
+    let q = Query::new(
+        std::slice::from_ref(&big),
+        1,
+        &[],
+        NegationMode::Existential,
+    )
+    .unwrap();
     let mut b = q.new_binding();
     assert_eq!(q.solutions(s.view(), &mut b), vec![vec![o(1)]]);
-    let q = Query::new(&[pos(BLOCK, &[v(0)]), big], 1, &[], NegationMode::Existential).unwrap();
+    let q = Query::new(
+        &[pos(BLOCK, &[v(0)]), big],
+        1,
+        &[],
+        NegationMode::Existential,
+    )
+    .unwrap();
     assert_eq!(q.count(s.view(), &mut b, 10), 0);
     let any = Literal::AnyValue {
         atom: Atom::new(SymbolId(SIZE), [v(0)]),
@@ -135,7 +165,14 @@ fn bad_queries_are_rejected() {
 // Differential property test: the indexed matcher against brute force.
 
 /// Symbols of the random vocabulary: (arity, is_function).
-const SYMS: [(usize, bool); 6] = [(0, false), (1, false), (2, false), (3, false), (1, true), (2, true)];
+const SYMS: [(usize, bool); 6] = [
+    (0, false),
+    (1, false),
+    (2, false),
+    (3, false),
+    (1, true),
+    (2, true),
+];
 
 fn holds(l: &Literal, s: &StateView<'_>, b: &[ObjectId], universal: &[bool]) -> bool {
     let g = |t: Term| -> ObjectId {
@@ -146,11 +183,17 @@ fn holds(l: &Literal, s: &StateView<'_>, b: &[ObjectId], universal: &[bool]) -> 
         }
     };
     match l {
-        Literal::Pred { atom, positive: true } => {
+        Literal::Pred {
+            atom,
+            positive: true,
+        } => {
             let key: Vec<_> = atom.args.iter().map(|&t| g(t)).collect();
             s.contains(atom.symbol, &key)
         }
-        Literal::Pred { atom, positive: false } => {
+        Literal::Pred {
+            atom,
+            positive: false,
+        } => {
             // Universal variables range over every object (and anything else:
             // only listed tuples can match).
             let t = s.tuples(atom.symbol, atom.args.len());
@@ -172,7 +215,8 @@ fn holds(l: &Literal, s: &StateView<'_>, b: &[ObjectId], universal: &[bool]) -> 
         }
         Literal::Cmp { atom, cmp, value } => {
             let key: Vec<_> = atom.args.iter().map(|&t| g(t)).collect();
-            s.value(atom.symbol, &key).is_some_and(|x| cmp.holds(x, *value))
+            s.value(atom.symbol, &key)
+                .is_some_and(|x| cmp.holds(x, *value))
         }
         Literal::AnyValue { atom } => {
             let key: Vec<_> = atom.args.iter().map(|&t| g(t)).collect();
@@ -204,7 +248,12 @@ fn brute(
         }
     }
     let universal: Vec<bool> = (0..num_vars)
-        .map(|i| mode == NegationMode::Universal && mentioned[i] && !binding_lit[i] && pre[i] == ObjectId::NONE)
+        .map(|i| {
+            mode == NegationMode::Universal
+                && mentioned[i]
+                && !binding_lit[i]
+                && pre[i] == ObjectId::NONE
+        })
         .collect();
     let free: Vec<usize> = (0..num_vars)
         .filter(|&i| mentioned[i] && !universal[i] && pre[i] == ObjectId::NONE)
@@ -238,8 +287,13 @@ fn arb_term(nvars: u32) -> impl Strategy<Value = Term> {
 }
 
 fn arb_literal(nvars: u32) -> impl Strategy<Value = Literal> {
-    (0..SYMS.len(), prop::collection::vec(arb_term(nvars), 3), 0u8..6, -1i64..4).prop_map(
-        move |(s, terms, kind, val)| {
+    (
+        0..SYMS.len(),
+        prop::collection::vec(arb_term(nvars), 3),
+        0u8..6,
+        -1i64..4,
+    )
+        .prop_map(move |(s, terms, kind, val)| {
             let (arity, func) = SYMS[s];
             let atom = Atom::new(SymbolId(s as u32), terms[..arity].iter().copied());
             if func {
@@ -259,8 +313,7 @@ fn arb_literal(nvars: u32) -> impl Strategy<Value = Literal> {
                     positive: kind < 3,
                 }
             }
-        },
-    )
+        })
 }
 
 fn arb_state() -> impl Strategy<Value = Vec<Fact>> {

@@ -28,9 +28,11 @@ use relkin_engine::{GroundAtom, StateView, Vocabulary};
 
 pub mod nn;
 pub mod random;
+pub mod rules;
 
 pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
 pub use random::RandomAgent;
+pub use rules::{Relearn, RuleAgent};
 
 /// What an agent sees when it has to act.
 #[derive(Clone, Copy, Debug)]

@@ -1,0 +1,163 @@
+//! The rule-learning agents (experiments.md §5.3–5.4): Pasula's learner with
+//! the default score and the task-sensitive learner, on top of
+//! relkin-rules' incremental [`Model`].
+//!
+//! The agent keeps every experience. After each one it asks whether the
+//! current rules *explain* it; if not, it re-learns the rule set of that
+//! action symbol incrementally (warm-started from its current rules). The
+//! greedy action maximises the value of the explaining rule (the mean reward
+//! of each outcome's experiences, weighted by the outcome probabilities),
+//! ties broken uniformly at random.
+//!
+//! Two readings of "explained" ([`Relearn`]): the *loose* one of the
+//! reference (a unique non-default rule with a non-noise outcome that
+//! reproduces s′) and a *reward-aware* one that additionally requires the
+//! experience's reward to equal the mean reward that outcome predicts. Under
+//! the loose reading, repeating a revealing action on an already open joint
+//! reproduces s′ (the outcome re-asserts literals that already hold), so the
+//! rules are never revised and keep promising +1.
+
+use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
+use rand::Rng;
+use relkin_engine::{Deriver, ExperienceSet, StateView};
+use relkin_rules::{LearnConfig, Model, ScoreParams};
+use std::time::Instant;
+
+/// When a rule agent re-learns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Relearn {
+    /// When no unique non-default rule with a non-noise outcome reproduces
+    /// the post-state.
+    Loose,
+    /// As `Loose`, and also when the explaining outcome's mean reward differs
+    /// from the experience's reward.
+    #[default]
+    RewardAware,
+}
+
+/// A rule-learning agent.
+pub struct RuleAgent {
+    name: String,
+    model: Model,
+    data: ExperienceSet,
+    deriver: Deriver,
+    trigger: Relearn,
+    relearns: usize,
+}
+
+impl RuleAgent {
+    /// A rule agent named `name` learning with `cfg`; `deriver` must belong to
+    /// the world's vocabulary.
+    pub fn new(name: &str, cfg: LearnConfig, deriver: Deriver, trigger: Relearn) -> RuleAgent {
+        RuleAgent {
+            name: name.to_string(),
+            model: Model::new(cfg),
+            data: ExperienceSet::new(),
+            deriver,
+            trigger,
+            relearns: 0,
+        }
+    }
+
+    /// The default (Pasula-score) learner with the paper's α and p_min.
+    pub fn pasula(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
+        let cfg = LearnConfig {
+            seed,
+            ..LearnConfig::with_score(ScoreParams::paper_pasula())
+        };
+        RuleAgent::new("default", cfg, deriver, trigger)
+    }
+
+    /// The task-sensitive learner with the paper's α, p_min and β.
+    pub fn task_sensitive(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
+        let cfg = LearnConfig {
+            seed,
+            ..LearnConfig::with_score(ScoreParams::paper_ts())
+        };
+        RuleAgent::new("ts", cfg, deriver, trigger)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The experiences seen so far.
+    pub fn data(&self) -> &ExperienceSet {
+        &self.data
+    }
+
+    /// How many times the rules were re-learned.
+    pub fn relearns(&self) -> usize {
+        self.relearns
+    }
+
+    fn explained(&self, t: &Transition<'_>, i: usize) -> bool {
+        let ex = self.model.explain(t.vocab, &self.data, i);
+        let (Some(r), Some(o)) = (ex.rule, ex.outcome) else {
+            return false;
+        };
+        match self.trigger {
+            Relearn::Loose => true,
+            Relearn::RewardAware => {
+                let predicted = self.model.rules().rules[r].outcomes[o].reward;
+                predicted.is_some_and(|p| (p - t.reward).abs() < 1e-9)
+            }
+        }
+    }
+
+    fn value(&self, ctx: &Choice<'_>, state: StateView<'_>, a: usize) -> f64 {
+        self.model.value(ctx.vocab, state, &ctx.actions[a])
+    }
+}
+
+impl Agent for RuleAgent {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize {
+        let keys: Vec<(f64, f64)> = (0..ctx.actions.len())
+            .map(|a| (self.value(ctx, ctx.state, a), 0.0))
+            .collect();
+        argmax_ties(&keys, rng)
+    }
+
+    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+        let start = Instant::now();
+        let pushed = self.data.push(
+            t.vocab,
+            &self.deriver,
+            t.pre.facts().collect(),
+            t.action.clone(),
+            t.post.facts().collect(),
+            [t.reward],
+            1.0,
+        );
+        let Ok(i) = pushed else {
+            return LearnInfo::default();
+        };
+        let mut relearned = false;
+        if !self.explained(t, i) && self.model.update(t.vocab, &self.data, i..i + 1).is_ok() {
+            relearned = true;
+            self.relearns += 1;
+        }
+        LearnInfo {
+            stored: true,
+            relearned,
+            seconds: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    fn model_size(&self) -> usize {
+        self.model.rules().rules.len()
+    }
+
+    fn values(&mut self, ctx: &Choice<'_>) -> Option<Vec<f64>> {
+        Some(
+            (0..ctx.actions.len())
+                .map(|a| self.value(ctx, ctx.state, a))
+                .collect(),
+        )
+    }
+}
