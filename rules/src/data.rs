@@ -65,6 +65,10 @@ pub struct ActionData<'a> {
     pub reward_range: SmallVec<[(f64, f64); 2]>,
     /// Average number of facts per symbol in the pre-states.
     pub stats: AvgCounts,
+    /// Per symbol: does some pre-state list a fact of it?
+    pub in_pre: Vec<bool>,
+    /// Per symbol: does some pre-state list a fact of it with a repeated object?
+    pub reflexive: Vec<bool>,
     /// Values of every integer-valued function symbol observed in any pre- or
     /// post-state, in order of first appearance (algorithm.md §5.12).
     pub values: HashMap<SymbolId, Vec<f64>>,
@@ -164,6 +168,25 @@ impl<'a> ActionData<'a> {
         let mut seen = vec![false; vocab.num_symbols()];
         let mut counts = vec![0.0; vocab.num_symbols()];
         let mut values: HashMap<SymbolId, Vec<f64>> = HashMap::new();
+        let mut in_pre = vec![false; vocab.num_symbols()];
+        let mut reflexive = vec![false; vocab.num_symbols()];
+        for x in &exps {
+            let pre = set.pre(x.index);
+            for s in pre.symbols() {
+                if s.index() >= vocab.num_symbols() {
+                    continue;
+                }
+                in_pre[s.index()] = true;
+                let arity = vocab.symbol(s).arity as usize;
+                if arity >= 2 && !reflexive[s.index()] {
+                    let t = pre.tuples(s, arity);
+                    reflexive[s.index()] = (0..t.len()).any(|j| {
+                        let a = t.get(j);
+                        (0..a.len()).any(|p| a[p + 1..].contains(&a[p]))
+                    });
+                }
+            }
+        }
         for x in &exps {
             for (k, v) in [set.pre(x.index), set.post(x.index)]
                 .into_iter()
@@ -229,6 +252,8 @@ impl<'a> ActionData<'a> {
             reward_shift,
             reward_range,
             stats: AvgCounts(counts),
+            in_pre,
+            reflexive,
             values,
         })
     }

@@ -183,8 +183,9 @@ fn pzk_strategy_is_a_local_optimum_too() {
 }
 
 /// The reference's search (its operator weights, one run) gets stuck
-/// (baseline.md §7.12): our search with 4 parallel restarts scores higher on
-/// every data set and score tried; warm-starting our operators (MergeRules,
+/// (baseline.md §7.12): our search with 4 parallel restarts scores higher in
+/// most cases and by far in total (the TS runs, where the reference explains
+/// discoveries as noise); warm-starting our operators (MergeRules,
 /// exhaustive DropLiterals) from the reference's optimum never loses.
 #[test]
 fn improved_search_beats_the_reference_search() {

@@ -12,7 +12,8 @@ use relkin_engine::{Atom, Cmp, Literal, NegationMode, ObjectId, Query, SymbolKin
 /// deictic references for the changed objects (fewer than 6), every true
 /// literal over the mapped objects and every true negated binary literal
 /// over them. Falls back to the empty context when the references are not
-/// unique or not admissible.
+/// unique or not admissible. Negated literals that hold in every pre-state of
+/// the action whatever the binding are left out.
 pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
     let vocab = data.vocab;
     let action = data.action_of(e);
@@ -83,6 +84,14 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
         }
         let arity = vocab.symbol(s).arity as usize;
         for t in super::tuples(&vars, arity) {
+            // Negations that hold in every pre-state under every binding
+            // (the atom never occurs, or needs a repeated object that never
+            // occurs) change no coverage: left out (REF would drop them one by
+            // one, each step gaining α).
+            let repeated = (0..t.len()).any(|p| t[p + 1..].contains(&t[p]));
+            if !data.in_pre[s.index()] || (repeated && !data.reflexive[s.index()]) {
+                continue;
+            }
             let ground: Vec<ObjectId> = t
                 .iter()
                 .map(|x| objs[x.as_var().expect("var").index()])
