@@ -5,15 +5,18 @@
 //!   several colliders** (physics.md §2: no fixed joints that could bend).
 //!   A chain is therefore three bodies (left group, middle group, end box), a
 //!   door one body per plane+rigid handle, plus one body per lever and key.
-//! * The non-rigid joints are rapier impulse joints (prismatic / revolute) with
+//! * The non-rigid joints (prismatic / revolute) have
 //!   **joint friction** (a zero-velocity motor with a force cap) and **locks as
 //!   limits**: a locked joint has the range `[0, 0]`; after every step the
 //!   unlocking joint's coordinate is checked and, once it has moved past its
 //!   threshold (45°), the locked joint's limits are widened to the open range
 //!   and both bodies are woken. Unlocks are permanent.
-//! * Object bodies never collide with each other (collision groups); chain
-//!   boxes rest on a fixed table with friction 0.25. Gravity is −z (the robot
-//!   frame), bodies never sleep, thin parts have CCD.
+//! * Each action runs in a fresh small rapier world (see `scene`): the free
+//!   bodies are dynamic, the braced bodies they hang from are fixed roots, and
+//!   the joints are **multibody joints** (reduced coordinates, so no drift or
+//!   creep of locked or fixed axes under load; impulse joints crept several
+//!   degrees under a 20 N push). Idle bodies are not simulated at all.
+//!   Gravity is −z (the robot frame), bodies never sleep, thin parts have CCD.
 //!
 //! # Actuation (why physics agrees with the symbolic tables)
 //! * **Local actuation / bracing.** An action on X can only move the joints of
@@ -32,13 +35,12 @@
 //!   `push_force` (or twists X about the action axis at `twist_speed` with at
 //!   most `twist_torque`). Implicit motors stay stable for 10 g keys and 3 kg
 //!   doors alike. Directions come from [`crate::geometry::actuation`].
-//!   In the chain world a twist is a torque on the box (it swings about its
-//!   hinge); in the furniture world it is a *wrist twist* that also holds the
-//!   grasp point in place, so only a part whose joint axis passes through the
-//!   grasp point — a key — can turn (a lever pivots 7 cm away and cannot).
+//!   A twist is a torque: it turns a key (no friction) and swings a chain box
+//!   about its hinge, but stays below the lever's friction (0.2 vs 0.5 N·m),
+//!   which only `pushDown` (20 N at 7 cm from the pivot) overcomes.
 //! * Magnitudes are chosen so that revealing actions travel past the detection
 //!   threshold and wrong ones stay below the sensing threshold even with ±20 %
-//!   force and ±0.1 direction jitter: joint friction (door hinge 4 N·m, drawer
+//!   force and ±0.1 direction jitter: joint friction (door hinge 3 N·m, drawer
 //!   8 N, lever 0.5 N·m, chain prismatic 3 N, chain revolute
 //!   0.2 N·m) exceeds the worst lateral component of a wrong push. Keys have no
 //!   friction (nothing but a twist torques them about their axis; a friction
@@ -65,7 +67,7 @@ use crate::world::{
     Action, Belief, ConnId, JointKind, ObjectSpec, PartId, StepOutcome, World, WorldKind,
     WorldOptions,
 };
-use scene::{Scene, axis_frame, to_pose};
+use scene::{ActionWorld, Scene, axis_frame, to_pose};
 
 /// Strength and speed of the robot's hand.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,7 +97,7 @@ impl Actuator {
     pub fn furniture() -> Self {
         Self {
             push_speed: 0.6,
-            push_force: 30.0,
+            push_force: 20.0,
             twist_speed: 4.0,
             twist_torque: 0.2,
         }
@@ -164,7 +166,7 @@ impl Default for PhysicsConfig {
             chain: Actuator::chain(),
             furniture: Actuator::furniture(),
             solver_iterations: 4,
-            pgs_iterations: 4,
+            pgs_iterations: 1,
         }
     }
 }
@@ -244,9 +246,8 @@ impl PhysicsSim {
             .iter()
             .map(|c| c.locked_until.is_none())
             .collect();
-        let locked: Vec<bool> = unlocked.iter().map(|u| !u).collect();
         let solver = (config.solver_iterations, config.pgs_iterations);
-        let scene = Scene::build(world, &locked, config.jitter.as_ref(), solver, rng);
+        let scene = Scene::build(world, config.jitter.as_ref(), solver, rng);
         (scene, unlocked)
     }
 
@@ -289,7 +290,7 @@ impl PhysicsSim {
 
     /// Bodies free to move for an action on `x` (see module docs).
     fn free_bodies(&self, x: PartId) -> Vec<bool> {
-        let n = self.scene.bodies.len();
+        let n = self.scene.body_count();
         let mut free = vec![false; n];
         let Some(&bx) = self.scene.body_of_part.get(x.index()) else {
             return free;
@@ -343,7 +344,10 @@ impl PhysicsSim {
             .collect()
     }
 
-    fn check_unlocks(&mut self) {
+    /// Opens every lock whose unlocking joint has moved past its threshold in
+    /// the configuration `bp` (body poses); returns the connections unlocked.
+    fn check_unlocks(&mut self, bp: &[Isometry3<f64>]) -> Vec<usize> {
+        let mut opened = Vec::new();
         for c in self.world.connections() {
             let i = c.id.index();
             if self.unlocked[i] {
@@ -353,11 +357,16 @@ impl PhysicsSim {
             let threshold = self.world.layout().joints[u.index()]
                 .as_ref()
                 .map_or(f64::INFINITY, |j| j.unlock_threshold);
-            if self.scene.coordinate(u.index()).is_some_and(|q| q.abs() >= threshold) {
+            if self
+                .scene
+                .coordinate_with(u.index(), bp)
+                .is_some_and(|q| q.abs() >= threshold)
+            {
                 self.unlocked[i] = true;
-                self.scene.unlock(i);
+                opened.push(i);
             }
         }
+        opened
     }
 
     fn jittered(&mut self, act: Actuation) -> (Actuation, f64) {
@@ -408,52 +417,36 @@ impl PhysicsSim {
         let mut max_change: Vec<Option<f64>> = coords_before.iter().map(|c| c.map(|_| 0.0)).collect();
         let mut actuation_used = None;
         if free.iter().any(|f| *f) {
-            // Brace / release.
-            for (b, &is_free) in free.iter().enumerate() {
-                if self.scene.grounded[b] {
-                    continue;
-                }
-                if let Some(rb) = self.scene.physics.bodies.get_mut(self.scene.bodies[b]) {
-                    let ty = if is_free {
-                        RigidBodyType::Dynamic
-                    } else {
-                        RigidBodyType::Fixed
-                    };
-                    rb.set_body_type(ty, true);
-                    rb.set_linvel(Vector::ZERO, false);
-                    rb.set_angvel(Vector::ZERO, false);
-                    rb.wake_up(true);
-                }
-            }
+            let locked: Vec<bool> = self.unlocked.iter().map(|u| !u).collect();
+            let mut aw = ActionWorld::new(&self.scene, &free, &locked);
             let (act, scale) = self.jittered(actuation(&self.world, &poses0, a));
             actuation_used = Some(act);
-            let hand = self.attach_hand(a.x, &act, scale);
+            let hand = self.attach_hand(&mut aw, a.x, &act, scale);
             let steps = self.config.drive_steps + self.config.settle_steps;
+            let mut bp = self.scene.body_pose.clone();
             for s in 0..steps {
                 if s == self.config.drive_steps {
                     if let Some(h) = hand {
-                        self.scene.physics.remove_impulse_joint(h);
+                        aw.physics.remove_impulse_joint(h);
                     }
                 }
-                self.scene.physics.step();
-                self.check_unlocks();
-                for (t, p) in trajectories.iter_mut().zip(self.scene.part_poses()) {
+                aw.physics.step();
+                bp = aw.body_poses(&self.scene);
+                for c in self.check_unlocks(&bp) {
+                    aw.unlock(&self.scene, c);
+                }
+                for (t, p) in trajectories.iter_mut().zip(self.scene.part_poses_with(&bp)) {
                     t.push(p);
                 }
-                for (m, (now, before)) in max_change
-                    .iter_mut()
-                    .zip(self.coords().into_iter().zip(&coords_before))
-                {
-                    if let (Some(m), Some(now), Some(before)) = (m.as_mut(), now, before) {
+                for (c, (m, before)) in max_change.iter_mut().zip(&coords_before).enumerate() {
+                    if let (Some(m), Some(before), Some(now)) =
+                        (m.as_mut(), before, self.scene.coordinate_with(c, &bp))
+                    {
                         *m = f64::max(*m, (now - before).abs());
                     }
                 }
             }
-            if self.config.settle_steps == 0 {
-                if let Some(h) = hand {
-                    self.scene.physics.remove_impulse_joint(h);
-                }
-            }
+            self.scene.body_pose = bp;
         }
         let perception = perceive(&self.world, &trajectories, &self.config.perception);
         ActionRecord {
@@ -470,9 +463,16 @@ impl PhysicsSim {
 
     /// Attaches the hand (a motorised, otherwise free joint from a fixed base to
     /// X's body) that drives the grasp point.
-    fn attach_hand(&mut self, x: PartId, act: &Actuation, scale: f64) -> Option<ImpulseJointHandle> {
+    fn attach_hand(
+        &self,
+        aw: &mut ActionWorld,
+        x: PartId,
+        act: &Actuation,
+        scale: f64,
+    ) -> Option<ImpulseJointHandle> {
         let act_cfg = self.actuator();
         let body = self.scene.body_of_part[x.index()];
+        let handle = aw.handles.get(body).copied().flatten()?;
         let (point, axis, joint_axis, speed, cap) = match *act {
             Actuation::Push { point, dir } => (
                 point,
@@ -490,30 +490,15 @@ impl PhysicsSim {
             ),
         };
         let w = axis_frame(point.coords, &axis);
-        let body_pose = self.scene.body_pose(body);
-        let frame2 = body_pose.inverse() * w;
-        // Furniture twists are wrist twists: the grasp point is held while the
-        // hand turns, so only a part whose joint axis passes through the grasp
-        // point (a key) can turn; a lever pivoting 7 cm away cannot. Chain
-        // twists are torques on a box lying on the table.
-        let wrist = matches!(act, Actuation::Twist { .. }) && self.world.kind() == WorldKind::Furniture;
-        let mask = if wrist {
-            JointAxesMask::LIN_AXES
-        } else {
-            JointAxesMask::empty()
-        };
-        let joint = GenericJointBuilder::new(mask)
+        let frame2 = self.scene.body_pose[body].inverse() * w;
+        let joint = GenericJointBuilder::new(JointAxesMask::empty())
             .local_frame1(to_pose(&w))
             .local_frame2(to_pose(&frame2))
             .motor_velocity(joint_axis, speed as f32, scene::MOTOR_STIFFNESS)
             .motor_max_force(joint_axis, cap as f32)
             .contacts_enabled(false)
             .build();
-        Some(self.scene.physics.insert_impulse_joint(
-            self.scene.hand_base,
-            self.scene.bodies[body],
-            joint,
-        ))
+        Some(aw.physics.insert_impulse_joint(aw.hand_base, handle, joint))
     }
 }
 

@@ -233,7 +233,7 @@ fn furniture_layout(f: &FurnitureSpec, parts: &[Part], conns: &[Connection]) -> 
                     anchor: Point3::new(xh, -t, pa.pose.translation.z),
                     axis,
                     open_limits: [0.0, 100.0 * DEG],
-                    friction: 4.0,
+                    friction: 3.0,
                     unlock_threshold: 45.0 * DEG,
                 }
             }
@@ -320,7 +320,9 @@ fn element_part_layout(p: &Part, kind: &ElementKind, xc: f64, yf: f64) -> PartLa
                             cuboid(0.07, 0.01, 0.01),
                             cuboid_at(Vector3::new(s_free * 0.06, 0.02, 0.0), 0.01, 0.01, 0.01),
                         ],
-                        density: 1000.0,
+                        // A solid metal lever: a 1:10 mass ratio to the door keeps
+                        // the iterative joint solver accurate under a 20 N push.
+                        density: 6000.0,
                         gravity_scale: 0.0,
                     }
                 }
