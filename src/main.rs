@@ -19,6 +19,20 @@ enum Command {
     Check(cli::check::CheckArgs),
     /// Convert between the native and the libPRADA syntax.
     Convert(cli::convert::ConvertArgs),
+    /// Learn NID rules from experiences.
+    Learn(cli::learn::LearnArgs),
+    /// Score a rule set on experiences.
+    Score(cli::learn::ScoreArgs),
+    /// Show which rules cover and explain each experience.
+    Cover(cli::learn::CoverArgs),
+    /// Predict the outcomes of an action in a state.
+    Predict(cli::learn::PredictArgs),
+    /// Export a rule set (PPDDL).
+    Export(cli::learn::ExportArgs),
+    /// Run one of the paper's experiments (chain, furniture, generalize, compactness).
+    Experiment(cli::experiment::ExperimentArgs),
+    /// Run all of the paper's experiments: records, summary, figures and REPORT.md.
+    Reproduce(cli::experiment::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -26,6 +40,13 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(a) => cli::check::run(a),
         Command::Convert(a) => cli::convert::run(a),
+        Command::Learn(a) => cli::learn::run_learn(a),
+        Command::Score(a) => cli::learn::run_score(a),
+        Command::Cover(a) => cli::learn::run_cover(a),
+        Command::Predict(a) => cli::learn::run_predict(a),
+        Command::Export(a) => cli::learn::run_export(a),
+        Command::Experiment(a) => cli::experiment::run_experiment(a),
+        Command::Reproduce(a) => cli::experiment::run_reproduce(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

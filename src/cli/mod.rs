@@ -3,6 +3,8 @@
 
 pub mod check;
 pub mod convert;
+pub mod experiment;
+pub mod learn;
 
 use std::fmt;
 

@@ -1,0 +1,454 @@
+//! `relkin experiment …` and `relkin reproduce`: the paper's experiments,
+//! their records, summary, figures and report.
+
+use super::{CliError, CliResult};
+use relkin::engine::io::write_atomic;
+use relkin::sim::agent::Relearn;
+use relkin::sim::experiment::{self, Backend, Learner, Outcome, Protocol};
+use relkin::sim::report::{EpisodeRecord, LearnerSummary, mean_sd, summarize, write_csv};
+use relkin::sim::world::WorldKind;
+use serde_json::{Value as Json, json};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Which experiment.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Which {
+    /// Fig. 4: 4-box chains, all four learners.
+    Chain,
+    /// Fig. 5: cupboards, all four learners.
+    Furniture,
+    /// Models learned on 4-box chains applied to chains of 7–10 boxes.
+    Generalize,
+    /// Rules (TS) vs stored unique experiences (NN) in both worlds.
+    Compactness,
+}
+
+/// Relearn trigger of the rule agents.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Trigger {
+    /// Relearn when no non-noise outcome of a unique rule reproduces s'.
+    Loose,
+    /// Also relearn when the outcome's mean reward differs from the reward.
+    #[default]
+    Reward,
+}
+
+/// Options shared by `experiment` and `reproduce`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Options {
+    /// Independent runs.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Episodes per run.
+    #[arg(long, default_value_t = 30)]
+    pub episodes: usize,
+    /// Seed of everything.
+    #[arg(long, default_value_t = 2014)]
+    pub seed: u64,
+    /// Worker threads (results do not depend on it).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Use rapier3d physics (default).
+    #[arg(long, conflicts_with = "symbolic")]
+    pub physics: bool,
+    /// Use the symbolic twin instead of physics.
+    #[arg(long)]
+    pub symbolic: bool,
+    /// Relearn trigger of the rule learners.
+    #[arg(long, value_enum, default_value_t = Trigger::Reward)]
+    pub relearn: Trigger,
+    /// Largest number of cupboard elements (1–4; the paper's set is 4).
+    #[arg(long, default_value_t = 4)]
+    pub max_elements: usize,
+    /// Action cap per episode.
+    #[arg(long, default_value_t = 5000)]
+    pub action_cap: usize,
+    /// Chains per run in the generalisation test (paper: 100 in all).
+    #[arg(long, default_value_t = 20)]
+    pub generalize_chains: usize,
+    /// Learners to run (default: all four).
+    #[arg(long, value_delimiter = ',')]
+    pub learners: Option<Vec<String>>,
+}
+
+/// Arguments of `relkin experiment`.
+#[derive(clap::Args, Debug)]
+pub struct ExperimentArgs {
+    /// The experiment.
+    #[arg(value_enum)]
+    pub which: Which,
+    /// Options.
+    #[command(flatten)]
+    pub opts: Options,
+}
+
+/// Arguments of `relkin reproduce`.
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// Options.
+    #[command(flatten)]
+    pub opts: Options,
+}
+
+fn protocol(world: WorldKind, o: &Options) -> Result<Protocol, CliError> {
+    let mut p = Protocol::paper(world, o.seed);
+    p.runs = o.runs;
+    p.episodes = o.episodes;
+    p.backend = if o.symbolic {
+        Backend::Symbolic
+    } else {
+        Backend::Physics
+    };
+    p.relearn = match o.relearn {
+        Trigger::Loose => Relearn::Loose,
+        Trigger::Reward => Relearn::RewardAware,
+    };
+    p.max_elements = o.max_elements;
+    p.action_cap = o.action_cap;
+    if let Some(ls) = &o.learners {
+        p.learners = ls
+            .iter()
+            .map(|n| {
+                Learner::ALL
+                    .into_iter()
+                    .find(|l| l.name() == n.as_str())
+                    .ok_or_else(|| {
+                        CliError::input(format!("unknown learner `{n}` (random, nn, default, ts)"))
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    Ok(p)
+}
+
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new(label: &str) -> Progress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(0);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{msg:>12} [{bar:40}] {pos}/{len} episodes, {elapsed}",
+                )
+                .expect("template")
+                .progress_chars("=> "),
+            );
+            b.set_message(label.to_string());
+            b
+        });
+        Progress { bar }
+    }
+    fn tick(&self, done: usize, total: usize) {
+        if let Some(b) = &self.bar {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn run(world: WorldKind, o: &Options) -> Result<(Protocol, Outcome, f64), CliError> {
+    let p = protocol(world, o)?;
+    let prog = Progress::new(&p.name);
+    let t = Instant::now();
+    let out = experiment::run_protocol(&p, &|d, n| prog.tick(d, n)).map_err(CliError::other)?;
+    prog.finish();
+    Ok((p, out, t.elapsed().as_secs_f64()))
+}
+
+fn summary_json(s: &BTreeMap<String, LearnerSummary>) -> Json {
+    serde_json::to_value(s).unwrap_or(Json::Null)
+}
+
+/// Everything one invocation produced.
+#[derive(Default)]
+struct Results {
+    records: Vec<EpisodeRecord>,
+    summary: serde_json::Map<String, Json>,
+    report: String,
+}
+
+fn pooled(records: &[EpisodeRecord], learner: &str) -> (f64, f64) {
+    let xs: Vec<f64> = records
+        .iter()
+        .filter(|r| r.learner == learner)
+        .map(|r| r.actions as f64)
+        .collect();
+    mean_sd(&xs)
+}
+
+fn learning_figure(
+    name: &str,
+    records: &[EpisodeRecord],
+    ceiling: Option<f64>,
+    optimum: f64,
+    out: &Path,
+) -> CliResult {
+    use relkin::sim::report::{Figure, Series, draw_png};
+    let mut by: BTreeMap<&str, BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
+    for r in records {
+        by.entry(r.learner.as_str())
+            .or_default()
+            .entry(r.episode)
+            .or_default()
+            .push(r.reward);
+    }
+    let order = ["random", "nn", "default", "ts"];
+    let series = order
+        .iter()
+        .filter_map(|l| by.get(l).map(|eps| (l, eps)))
+        .map(|(l, eps)| {
+            let (mean, sd): (Vec<f64>, Vec<f64>) = eps.values().map(|xs| mean_sd(xs)).unzip();
+            Series {
+                name: match *l {
+                    "ts" => "task-sensitive".into(),
+                    "default" => "default (Pasula)".into(),
+                    "nn" => "nearest neighbour".into(),
+                    x => x.to_string(),
+                },
+                mean,
+                sd,
+            }
+        })
+        .collect();
+    let mut references = vec![("optimum".to_string(), optimum)];
+    if let Some(c) = ceiling {
+        references.push(("ε-limited ceiling".to_string(), c));
+    }
+    let fig = Figure {
+        title: format!("{name}: episode reward (mean ± σ over runs)"),
+        y_label: "episode reward".into(),
+        series,
+        references,
+    };
+    draw_png(&fig, &out.join(format!("{name}.png"))).map_err(CliError::other)
+}
+
+fn table_rows(s: &BTreeMap<String, LearnerSummary>) -> String {
+    let mut t = String::from(
+        "| learner | final reward (mean ± sd) | actions (final) | model size | learning s |\n|---|---|---|---|---|\n",
+    );
+    for l in ["random", "nn", "default", "ts"] {
+        if let Some(x) = s.get(l) {
+            t.push_str(&format!(
+                "| {l} | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.1} ± {:.1} | {:.1} |\n",
+                x.final_reward_mean,
+                x.final_reward_sd,
+                x.actions_mean,
+                x.actions_sd,
+                x.model_size_mean,
+                x.model_size_sd,
+                x.learn_seconds
+            ));
+        }
+    }
+    t
+}
+
+fn do_world(
+    world: WorldKind,
+    o: &Options,
+    res: &mut Results,
+    keep: bool,
+) -> Result<Option<(Protocol, Outcome)>, CliError> {
+    let (p, out, secs) = run(world, o)?;
+    let s = summarize(&out.records, 5);
+    res.summary.insert(p.name.clone(), summary_json(&s));
+    let (paper, ceiling, optimum) = match world {
+        WorldKind::Chain => (
+            "Fig. 4: TS and NN approach 3.5; default 'performs poorly'",
+            3.36,
+            3.5,
+        ),
+        WorldKind::Furniture => (
+            "Fig. 5: TS close to 1.0, the only strategy that succeeds",
+            0.95,
+            1.0,
+        ),
+    };
+    res.report.push_str(&format!(
+        "## {} ({} runs × {} episodes, {:?}, {:.0} s)\n\nPaper: {paper}. ε-limited ceiling ≈ {ceiling}.\n\n{}\n![{}]({}.png)\n\n",
+        p.name, p.runs, p.episodes, p.backend, secs, table_rows(&s), p.name, p.name
+    ));
+    let ceiling = (p.episodes == 30).then_some(ceiling);
+    learning_figure(&p.name, &out.records, ceiling, optimum, &o.out)?;
+    res.records.extend(out.records.iter().cloned());
+    Ok(keep.then_some((p, out)))
+}
+
+fn do_generalize(p: &Protocol, out: &mut Outcome, o: &Options, res: &mut Results) -> CliResult {
+    let prog = Progress::new("generalize");
+    let recs = experiment::generalize(p, &mut out.trained, o.generalize_chains, 7..=10, &|d, n| {
+        prog.tick(d, n)
+    })
+    .map_err(CliError::other)?;
+    prog.finish();
+    let s = summarize(&recs, o.generalize_chains);
+    let mut g = serde_json::Map::new();
+    let mut rows = String::from(
+        "| learner | actions on 7–10 chains (mean ± σ over chains) | final reward |\n|---|---|---|\n",
+    );
+    for (l, x) in &s {
+        let (m, sd) = pooled(&recs, l);
+        let mut v = serde_json::to_value(x).unwrap_or(Json::Null);
+        if let Json::Object(map) = &mut v {
+            map.insert("actions_pooled_mean".into(), json!(m));
+            map.insert("actions_pooled_sd".into(), json!(sd));
+            map.insert(
+                "chains".into(),
+                json!(recs.iter().filter(|r| &r.learner == l).count()),
+            );
+        }
+        g.insert(l.clone(), v);
+        rows.push_str(&format!(
+            "| {l} | {m:.2} ± {sd:.2} | {:.2} |\n",
+            x.final_reward_mean
+        ));
+    }
+    res.summary.insert("generalize".into(), Json::Object(g));
+    res.report.push_str(&format!(
+        "## generalize ({} chains of 7–10 boxes per run, learning on, ε = e⁻³)\n\nPaper: TS 2.1 (σ 0.3), NN 5.8 (σ 3.8) actions.\n\n{rows}\n",
+        o.generalize_chains
+    ));
+    res.records.extend(recs);
+    Ok(())
+}
+
+fn do_compactness(chain: &Outcome, furniture: &Outcome, res: &mut Results) {
+    let mut c = serde_json::Map::new();
+    let mut rows = String::from(
+        "| world | TS rules (mean ± sd) | NN stored experiences (mean ± sd) | ratio | paper |\n|---|---|---|---|---|\n",
+    );
+    for (name, out, paper) in [
+        ("chain", chain, "TS 25.0 ± 9.6 vs NN 210.8 ± 34.9"),
+        ("furniture", furniture, "TS 34.0 ± 3.8 vs NN 567.8 ± 94.4"),
+    ] {
+        let size = |l: Learner| -> Vec<f64> {
+            out.trained
+                .iter()
+                .filter(|t| t.learner == l)
+                .map(|t| t.agent.model_size() as f64)
+                .collect()
+        };
+        let (tm, ts) = mean_sd(&size(Learner::Ts));
+        let (nm, ns) = mean_sd(&size(Learner::Nn));
+        let (dm, ds) = mean_sd(&size(Learner::Default));
+        c.insert(
+            name.into(),
+            json!({"ts_rules_mean": tm, "ts_rules_sd": ts, "default_rules_mean": dm, "default_rules_sd": ds,
+                   "nn_experiences_mean": nm, "nn_experiences_sd": ns, "ratio_nn_over_ts": nm / tm}),
+        );
+        rows.push_str(&format!(
+            "| {name} | {tm:.1} ± {ts:.1} | {nm:.1} ± {ns:.1} | {:.1} | {paper} |\n",
+            nm / tm
+        ));
+    }
+    res.summary.insert("compactness".into(), Json::Object(c));
+    res.report.push_str(&format!(
+        "## compactness (non-default rules vs unique experiences, end of runs)\n\n{rows}\n"
+    ));
+}
+
+fn write_outputs(o: &Options, res: &Results, title: &str) -> CliResult {
+    let io = |e: std::io::Error| CliError::other(format!("writing {}: {e}", o.out.display()));
+    write_atomic(o.out.join("episodes.csv"), write_csv(&res.records)).map_err(io)?;
+    let summary = serde_json::to_string_pretty(&Json::Object(res.summary.clone()))
+        .map_err(CliError::other)?;
+    write_atomic(o.out.join("summary.json"), summary + "\n").map_err(io)?;
+    let report = format!(
+        "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger {:?}. Files: `episodes.csv`, `summary.json`.\n\n{}",
+        o.seed,
+        o.runs,
+        o.episodes,
+        if o.symbolic { "symbolic" } else { "physics" },
+        o.relearn,
+        res.report
+    );
+    write_atomic(o.out.join("REPORT.md"), report).map_err(io)?;
+    Ok(())
+}
+
+fn pool<T: Send>(o: &Options, f: impl FnOnce() -> T + Send) -> Result<T, CliError> {
+    match o.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(CliError::other)
+            .map(|p| p.install(f)),
+        None => Ok(f()),
+    }
+}
+
+fn prepare(o: &Options) -> CliResult {
+    std::fs::create_dir_all(&o.out)
+        .map_err(|e| CliError::other(format!("creating {}: {e}", o.out.display())))
+}
+
+/// Run `relkin experiment`.
+pub fn run_experiment(a: &ExperimentArgs) -> CliResult {
+    let o = &a.opts;
+    prepare(o)?;
+    pool(o, || -> CliResult {
+        let mut res = Results::default();
+        match a.which {
+            Which::Chain => {
+                do_world(WorldKind::Chain, o, &mut res, false)?;
+            }
+            Which::Furniture => {
+                do_world(WorldKind::Furniture, o, &mut res, false)?;
+            }
+            Which::Generalize => {
+                if let Some((p, mut out)) = do_world(WorldKind::Chain, o, &mut res, true)? {
+                    do_generalize(&p, &mut out, o, &mut res)?;
+                }
+            }
+            Which::Compactness => {
+                let c = do_world(WorldKind::Chain, o, &mut res, true)?;
+                let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
+                if let (Some((_, c)), Some((_, f))) = (c, f) {
+                    do_compactness(&c, &f, &mut res);
+                }
+            }
+        }
+        write_outputs(o, &res, &format!("experiment {:?}", a.which))?;
+        println!("{}", res.report);
+        Ok(())
+    })?
+}
+
+/// Run `relkin reproduce`: every experiment, one report.
+pub fn run_reproduce(a: &ReproduceArgs) -> CliResult {
+    let o = &a.opts;
+    prepare(o)?;
+    pool(o, || -> CliResult {
+        let t = Instant::now();
+        let mut res = Results::default();
+        let c = do_world(WorldKind::Chain, o, &mut res, true)?;
+        let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
+        if let (Some((p, mut c)), Some((_, f))) = (c, f) {
+            do_generalize(&p, &mut c, o, &mut res)?;
+            do_compactness(&c, &f, &mut res);
+        }
+        res.report.push_str(&format!(
+            "Total wall time: {:.0} s.\n",
+            t.elapsed().as_secs_f64()
+        ));
+        write_outputs(o, &res, "reproduction of Höfer, Lang & Brock (ICRA 2014)")?;
+        println!("{}", res.report);
+        println!("outputs in {}", o.out.display());
+        Ok(())
+    })?
+}

@@ -1,0 +1,444 @@
+//! `relkin learn`, `relkin score`, `relkin cover`, `relkin predict` and
+//! `relkin export`: the rule learner and the use of a learned model.
+
+use super::check::FormatArg;
+use super::{CliError, CliResult};
+use relkin::engine::io::{self, Syntax, write_atomic};
+use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
+use relkin::rules::io as rules_io;
+use relkin::rules::{
+    LearnConfig, RoundLog, RuleSet, ScoreParams, ScoreParts, cover, learn, score_rules,
+};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Which score function.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ScoreArg {
+    /// Pasula's score (ICRA Eq. 3).
+    Pasula,
+    /// The task-sensitive score (ICRA Eq. 4).
+    #[default]
+    Ts,
+}
+
+/// Score options shared by `learn` and `score`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScoreOpts {
+    /// Score function.
+    #[arg(long, value_enum, default_value_t = ScoreArg::Ts)]
+    pub score: ScoreArg,
+    /// Penalty weight α.
+    #[arg(long, default_value_t = 1e-5)]
+    pub alpha: f64,
+    /// Noise state probability p_min (also used for the default rule unless --pmin-nid).
+    #[arg(long, default_value_t = 1e-7)]
+    pub pmin: f64,
+    /// p_min of the default rule.
+    #[arg(long)]
+    pub pmin_nid: Option<f64>,
+    /// β of the task-sensitive score (one per reward function, comma separated).
+    #[arg(long, value_delimiter = ',', default_value = "30")]
+    pub beta: Vec<f64>,
+}
+
+impl ScoreOpts {
+    fn params(&self) -> Result<ScoreParams, CliError> {
+        let mut p = match self.score {
+            ScoreArg::Pasula => ScoreParams::pasula(self.alpha, self.pmin),
+            ScoreArg::Ts => {
+                let first = *self
+                    .beta
+                    .first()
+                    .ok_or_else(|| CliError::input("--beta needs a value"))?;
+                let mut p = ScoreParams::task_sensitive(self.alpha, self.pmin, first);
+                if let relkin::rules::ScoreKind::TaskSensitive(ts) = &mut p.kind {
+                    ts.betas = self.beta.clone();
+                }
+                p
+            }
+        };
+        if let Some(n) = self.pmin_nid {
+            p.p_min_nid = n;
+        }
+        for (name, v) in [
+            ("alpha", self.alpha),
+            ("pmin", self.pmin),
+            ("pmin-nid", p.p_min_nid),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CliError::input(format!(
+                    "--{name} must be a non-negative number"
+                )));
+            }
+        }
+        Ok(p)
+    }
+}
+
+/// Input files shared by the commands.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Inputs {
+    /// Symbols file (libPRADA or native).
+    #[arg(long)]
+    pub symbols: PathBuf,
+    /// Syntax of the input files (detected by default).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+}
+
+fn vocab(i: &Inputs) -> Result<Vocabulary, CliError> {
+    io::load_symbols(&i.symbols, i.format.map(Syntax::from)).map_err(CliError::input)
+}
+
+fn data(i: &Inputs, path: &Path, v: &mut Vocabulary) -> Result<ExperienceSet, CliError> {
+    Ok(
+        io::load_experiences(path, i.format.map(Syntax::from), v, None)
+            .map_err(CliError::input)?
+            .experiences,
+    )
+}
+
+fn rules(i: &Inputs, path: &Path, v: &mut Vocabulary) -> Result<RuleSet, CliError> {
+    rules_io::load_rules(path, i.format.map(Syntax::from), v).map_err(CliError::input)
+}
+
+fn syntax_for_output(path: &Path, to: Option<FormatArg>) -> Syntax {
+    match to {
+        Some(f) => f.into(),
+        None if path.extension().is_some_and(|e| e == "rk") => Syntax::Native,
+        None => Syntax::LibPrada,
+    }
+}
+
+/// Arguments of `relkin learn`.
+#[derive(clap::Args, Debug)]
+pub struct LearnArgs {
+    /// Inputs.
+    #[command(flatten)]
+    pub inputs: Inputs,
+    /// Experiences (SAS_SAS, SASAS or native).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Score options.
+    #[command(flatten)]
+    pub score: ScoreOpts,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Independent restarts per action (in parallel; the best is kept).
+    #[arg(long, default_value_t = 1)]
+    pub restarts: usize,
+    /// Wall-time limit in seconds.
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Round limit per action and restart.
+    #[arg(long)]
+    pub max_rounds: Option<usize>,
+    /// Worker threads (results do not depend on it).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write one row per search round (CSV; `.jsonl` for JSON lines).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Output rules file.
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+    /// Output syntax (default: by extension, `.rk` native, else libPRADA).
+    #[arg(long, value_enum)]
+    pub to: Option<FormatArg>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parts_json(p: &ScoreParts) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    m.insert("score".into(), json!(p.score));
+    m.insert("log_likelihood".into(), json!(p.log_likelihood));
+    m.insert("penalty".into(), json!(p.penalty));
+    m.insert("variance".into(), json!(p.variance));
+    m
+}
+
+/// Run `relkin learn`.
+pub fn run_learn(a: &LearnArgs) -> CliResult {
+    let mut v = vocab(&a.inputs)?;
+    let d = data(&a.inputs, &a.data, &mut v)?;
+    let mut cfg = LearnConfig::with_score(a.score.params()?);
+    cfg.seed = a.seed;
+    cfg.restarts = a.restarts.max(1);
+    cfg.time_limit = match a.time_limit {
+        Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
+        Some(_) => {
+            return Err(CliError::input(
+                "--time-limit must be a non-negative number of seconds",
+            ));
+        }
+        None => None,
+    };
+    cfg.max_rounds = a.max_rounds;
+    cfg.threads = a.threads;
+    cfg.progress = !a.json;
+    cfg.log = a.log.as_ref().map(RoundLog::file);
+    let report = learn(&v, &d, &cfg).map_err(CliError::other)?;
+    let syntax = syntax_for_output(&a.output, a.to);
+    let text = rules_io::write_rules(&v, &report.rules, syntax).map_err(CliError::other)?;
+    write_atomic(&a.output, text)
+        .map_err(|e| CliError::other(format!("writing {}: {e}", a.output.display())))?;
+    if a.json {
+        let mut m = parts_json(&report.parts);
+        m.insert("rules".into(), json!(report.rules.rules.len()));
+        m.insert(
+            "stop_reason".into(),
+            json!(format!("{:?}", report.stop_reason)),
+        );
+        m.insert("rounds".into(), json!(report.rounds));
+        m.insert("seconds".into(), json!(report.seconds));
+        println!("{}", serde_json::Value::Object(m));
+    } else {
+        println!(
+            "score {:.6} (log-likelihood {:.6}, penalty {:.6}, variance {:.6}); {} rules; stop: {:?}; {} rounds; {:.3} s; wrote {}",
+            report.parts.score,
+            report.parts.log_likelihood,
+            report.parts.penalty,
+            report.parts.variance,
+            report.rules.rules.len(),
+            report.stop_reason,
+            report.rounds,
+            report.seconds,
+            a.output.display()
+        );
+    }
+    Ok(())
+}
+
+/// Arguments of `relkin score`.
+#[derive(clap::Args, Debug)]
+pub struct ScoreArgs {
+    /// Inputs.
+    #[command(flatten)]
+    pub inputs: Inputs,
+    /// Rules file (libPRADA or native).
+    #[arg(long)]
+    pub rules: PathBuf,
+    /// Experiences.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Score options.
+    #[command(flatten)]
+    pub score: ScoreOpts,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Run `relkin score`.
+pub fn run_score(a: &ScoreArgs) -> CliResult {
+    let mut v = vocab(&a.inputs)?;
+    let r = rules(&a.inputs, &a.rules, &mut v)?;
+    let d = data(&a.inputs, &a.data, &mut v)?;
+    let p = score_rules(&v, &d, &r, &a.score.params()?);
+    if a.json {
+        let mut m = parts_json(&p);
+        m.insert("rules".into(), json!(r.rules.len()));
+        println!("{}", serde_json::Value::Object(m));
+    } else {
+        println!(
+            "score {:.6} (log-likelihood {:.6}, penalty {:.6}, variance {:.6}); {} rules, {} experiences",
+            p.score,
+            p.log_likelihood,
+            p.penalty,
+            p.variance,
+            r.rules.len(),
+            d.len()
+        );
+    }
+    Ok(())
+}
+
+/// Arguments of `relkin cover`.
+#[derive(clap::Args, Debug)]
+pub struct CoverArgs {
+    /// Inputs.
+    #[command(flatten)]
+    pub inputs: Inputs,
+    /// Rules file.
+    #[arg(long)]
+    pub rules: PathBuf,
+    /// Experiences.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// One JSON object per experience per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn action_text(v: &Vocabulary, a: &GroundAtom) -> String {
+    let args: Vec<&str> = a.args.iter().map(|&o| v.object_name(o)).collect();
+    format!("{}({})", v.symbol(a.symbol).name, args.join(" "))
+}
+
+/// Run `relkin cover`.
+pub fn run_cover(a: &CoverArgs) -> CliResult {
+    let mut v = vocab(&a.inputs)?;
+    let r = rules(&a.inputs, &a.rules, &mut v)?;
+    let d = data(&a.inputs, &a.data, &mut v)?;
+    let mut out = String::new();
+    for (i, e) in d.iter().enumerate() {
+        let c = cover(&v, &r, d.pre(i), &e.action);
+        let act = action_text(&v, &e.action);
+        if a.json {
+            let covering: Vec<serde_json::Value> =
+                c.covering.iter().map(|&(ri, n)| json!([ri, n])).collect();
+            let by = match c.explained_by {
+                Some(ri) => json!(ri),
+                None => json!("default"),
+            };
+            out.push_str(
+                &json!({"experience": i, "action": act, "covering": covering, "explained_by": by})
+                    .to_string(),
+            );
+        } else {
+            let covering: Vec<String> = c
+                .covering
+                .iter()
+                .map(|(ri, n)| format!("rule {ri} ({n})"))
+                .collect();
+            out.push_str(&format!(
+                "{i}: {act}: covered by [{}]; explained by {}",
+                covering.join(", "),
+                c.explained_by
+                    .map_or("default".to_string(), |x| format!("rule {x}"))
+            ));
+        }
+        out.push('\n');
+    }
+    print!("{out}");
+    Ok(())
+}
+
+/// Arguments of `relkin predict`.
+#[derive(clap::Args, Debug)]
+pub struct PredictArgs {
+    /// Inputs.
+    #[command(flatten)]
+    pub inputs: Inputs,
+    /// Rules file.
+    #[arg(long)]
+    pub rules: PathBuf,
+    /// State file.
+    #[arg(long)]
+    pub state: PathBuf,
+    /// Ground action, e.g. `push_right(31)`.
+    #[arg(long)]
+    pub action: String,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_action(v: &Vocabulary, text: &str) -> Result<GroundAtom, CliError> {
+    let t = text.trim();
+    let (name, rest) = t
+        .split_once('(')
+        .ok_or_else(|| CliError::input(format!("action `{t}`: expected name(args)")))?;
+    let inner = rest
+        .strip_suffix(')')
+        .ok_or_else(|| CliError::input(format!("action `{t}`: missing `)`")))?;
+    let sym = v.lookup(name.trim()).ok_or_else(|| {
+        CliError::input(format!("action `{t}`: unknown symbol `{}`", name.trim()))
+    })?;
+    let args: Vec<_> = inner
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .map(|o| {
+            v.lookup_object(o)
+                .ok_or_else(|| CliError::input(format!("action `{t}`: unknown object `{o}`")))
+        })
+        .collect::<Result<_, _>>()?;
+    if args.len() != v.symbol(sym).arity as usize {
+        return Err(CliError::input(format!(
+            "action `{t}`: `{}` takes {} arguments",
+            v.symbol(sym).name,
+            v.symbol(sym).arity
+        )));
+    }
+    Ok(GroundAtom::new(sym, args))
+}
+
+/// Run `relkin predict`.
+pub fn run_predict(a: &PredictArgs) -> CliResult {
+    let mut v = vocab(&a.inputs)?;
+    let r = rules(&a.inputs, &a.rules, &mut v)?;
+    let facts = io::load_state(&a.state, a.inputs.format.map(Syntax::from), &mut v)
+        .map_err(CliError::input)?;
+    let deriver = relkin::engine::Deriver::new(&v).map_err(CliError::input)?;
+    let all = deriver.derive(&v, facts).map_err(CliError::input)?;
+    let state = State::new(all).map_err(CliError::input)?;
+    let act = parse_action(&v, &a.action)?;
+    let p = relkin::rules::model::predict(&v, &r, state.view(), &act);
+    let value = match p.rule {
+        Some(i) => relkin::rules::model::rule_value(&r.rules[i]),
+        None => {
+            let d = r.default_for(act.symbol);
+            d.no_change * d.rewards.0.unwrap_or(0.0) + d.noise * d.rewards.1.unwrap_or(0.0)
+        }
+    };
+    let write_facts = |f: &[relkin::engine::Fact]| {
+        io::write_state(&v, f, Syntax::LibPrada).map(|s| s.trim().to_string())
+    };
+    if a.json {
+        let outs: Vec<serde_json::Value> = p
+            .outcomes
+            .iter()
+            .map(|(q, f)| {
+                Ok::<_, CliError>(
+                    json!({"probability": q, "state": write_facts(f).map_err(CliError::other)?}),
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        println!(
+            "{}",
+            json!({"action": a.action, "rule": p.rule.map_or(json!("default"), |i| json!(i)), "value": value, "outcomes": outs, "noise": p.noise})
+        );
+    } else {
+        println!(
+            "{}: explained by {}; value {value:.4}; noise {:.4}",
+            a.action,
+            p.rule
+                .map_or("the default rule".to_string(), |i| format!("rule {i}")),
+            p.noise
+        );
+        for (q, f) in &p.outcomes {
+            println!("  {q:.4}  {}", write_facts(f).map_err(CliError::other)?);
+        }
+    }
+    Ok(())
+}
+
+/// Arguments of `relkin export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// Inputs.
+    #[command(flatten)]
+    pub inputs: Inputs,
+    /// Rules file to export as a PPDDL domain.
+    #[arg(long)]
+    pub ppddl: PathBuf,
+    /// Output file.
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+}
+
+/// Run `relkin export`.
+pub fn run_export(a: &ExportArgs) -> CliResult {
+    let mut v = vocab(&a.inputs)?;
+    let r = rules(&a.inputs, &a.ppddl, &mut v)?;
+    let text = relkin::rules::to_ppddl(&v, &r);
+    write_atomic(&a.output, text)
+        .map_err(|e| CliError::other(format!("writing {}: {e}", a.output.display())))?;
+    println!("wrote {} ({} rules)", a.output.display(), r.rules.len());
+    Ok(())
+}
