@@ -216,6 +216,18 @@ pub fn make_sim(
     }
 }
 
+/// The NN agent's configuration in the experiments: every state literal is a
+/// feature except the chain world's `rightTC`, an auxiliary closure (it only
+/// defines `numLeft`/`numRight`) that is not among the paper's relations and
+/// would connect every pair of boxes, defeating the connected matching that
+/// experiments.md §5.2 prescribes (and making it exponential).
+pub fn nn_config() -> NnConfig {
+    NnConfig {
+        exclude: vec!["rightTC".to_string()],
+        ..NnConfig::default()
+    }
+}
+
 /// A fresh agent (ε-greedy except the random one).
 pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -> Box<dyn Agent> {
     match learner {
