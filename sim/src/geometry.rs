@@ -133,6 +133,8 @@ pub struct SnapJoint {
     pub anchor: Point3<f64>,
     /// Unit axis, world.
     pub axis: Vector3<f64>,
+    /// Object names of the two parts.
+    pub names: (String, String),
 }
 
 /// Everything needed to draw an object in its current configuration.
@@ -178,6 +180,10 @@ impl GeometrySnapshot {
                     kind: c.kind,
                     anchor: m.transform_point(&j.anchor),
                     axis: m.transform_vector(&j.axis),
+                    names: (
+                        world.parts()[c.a.index()].name.clone(),
+                        world.parts()[c.b.index()].name.clone(),
+                    ),
                 })
             })
             .collect();

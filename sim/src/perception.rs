@@ -120,7 +120,11 @@ fn angle_axis(m: &Isometry3<f64>) -> (f64, Vector3<f64>) {
 
 /// Classifies the motion of B relative to A. Both trajectories must have the
 /// same length (samples at the same times); shorter input gives `Static`.
-pub fn classify(traj_a: &[Isometry3<f64>], traj_b: &[Isometry3<f64>], cfg: &PerceptionConfig) -> Motion {
+pub fn classify(
+    traj_a: &[Isometry3<f64>],
+    traj_b: &[Isometry3<f64>],
+    cfg: &PerceptionConfig,
+) -> Motion {
     let n = traj_a.len().min(traj_b.len());
     if n < 2 {
         return Motion::Static;
@@ -161,11 +165,11 @@ fn fit_line(disp: &[Vector3<f64>], cfg: &PerceptionConfig) -> Option<Motion> {
         cov += c * c.transpose();
     }
     let eig = SymmetricEigen::new(cov / n);
-    let (imax, _) = eig
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .fold((0, f64::MIN), |b, (i, v)| if *v > b.1 { (i, *v) } else { b });
+    let (imax, _) =
+        eig.eigenvalues.iter().enumerate().fold(
+            (0, f64::MIN),
+            |b, (i, v)| if *v > b.1 { (i, *v) } else { b },
+        );
     let mut axis: Vector3<f64> = eig.eigenvectors.column(imax).into_owned();
     // Orient along the largest displacement.
     let far = disp
@@ -197,10 +201,7 @@ fn fit_axis(
     max_angle: f64,
     cfg: &PerceptionConfig,
 ) -> Option<Motion> {
-    let (_, ref_axis) = angles
-        .iter()
-        .copied()
-        .max_by(|a, b| a.0.total_cmp(&b.0))?;
+    let (_, ref_axis) = angles.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0))?;
     let mut sum = Vector3::zeros();
     let mut used = Vec::new();
     for (i, (ang, ax)) in angles.iter().enumerate() {
@@ -290,19 +291,20 @@ impl Perception {
 
 /// Classifies every attached pair of `world` from per-part pose trajectories
 /// (`trajectories[part][t]`).
-pub fn perceive(world: &World, trajectories: &[Vec<Isometry3<f64>>], cfg: &PerceptionConfig) -> Perception {
+pub fn perceive(
+    world: &World,
+    trajectories: &[Vec<Isometry3<f64>>],
+    cfg: &PerceptionConfig,
+) -> Perception {
     let motions = world
         .connections()
         .iter()
-        .map(|c| {
-            match (
-                trajectories.get(c.a.index()),
-                trajectories.get(c.b.index()),
-            ) {
+        .map(
+            |c| match (trajectories.get(c.a.index()), trajectories.get(c.b.index())) {
                 (Some(ta), Some(tb)) => classify(ta, tb, cfg),
                 _ => Motion::Static,
-            }
-        })
+            },
+        )
         .collect();
     Perception { motions }
 }
@@ -327,7 +329,13 @@ mod tests {
     fn slide_is_prismatic_and_detected_past_5cm() {
         let cfg = PerceptionConfig::default();
         let b: Vec<_> = (0..20)
-            .map(|t| iso(Vector3::new(0.3 + 0.004 * t as f64, 0.0, 0.0), Vector3::z(), 0.0))
+            .map(|t| {
+                iso(
+                    Vector3::new(0.3 + 0.004 * t as f64, 0.0, 0.0),
+                    Vector3::z(),
+                    0.0,
+                )
+            })
             .collect();
         let m = classify(&fixed(20), &b, &cfg);
         let Motion::Prismatic { axis, travel } = m else {
@@ -375,7 +383,9 @@ mod tests {
         let c = Vector3::new(-1.0, 0.0, 0.0);
         let b: Vec<_> = (0..10)
             .map(|t| {
-                let r = UnitQuaternion::from_scaled_axis(Vector3::z() * (t as f64 * 0.2f64.to_radians() ));
+                let r = UnitQuaternion::from_scaled_axis(
+                    Vector3::z() * (t as f64 * 0.2f64.to_radians()),
+                );
                 Isometry3::from_parts(Translation3::from(c + r * (-c)), r)
             })
             .collect();
@@ -388,11 +398,26 @@ mod tests {
     fn screw_motion_is_rejected_and_jitter_is_static() {
         let cfg = PerceptionConfig::default();
         let b: Vec<_> = (0..20)
-            .map(|t| iso(Vector3::new(0.0, 0.0, 0.005 * t as f64), Vector3::z(), 0.06 * t as f64))
+            .map(|t| {
+                iso(
+                    Vector3::new(0.0, 0.0, 0.005 * t as f64),
+                    Vector3::z(),
+                    0.06 * t as f64,
+                )
+            })
             .collect();
-        assert!(matches!(classify(&fixed(20), &b, &cfg), Motion::Ambiguous { .. }));
+        assert!(matches!(
+            classify(&fixed(20), &b, &cfg),
+            Motion::Ambiguous { .. }
+        ));
         let jitter: Vec<_> = (0..20)
-            .map(|t| iso(Vector3::new(0.003 * (t % 2) as f64, 0.0, 0.0), Vector3::x(), 0.01 * (t % 3) as f64))
+            .map(|t| {
+                iso(
+                    Vector3::new(0.003 * (t % 2) as f64, 0.0, 0.0),
+                    Vector3::x(),
+                    0.01 * (t % 3) as f64,
+                )
+            })
             .collect();
         assert_eq!(classify(&fixed(20), &jitter, &cfg), Motion::Static);
     }
@@ -404,8 +429,14 @@ mod tests {
         let traj: Vec<_> = (0..20)
             .map(|t| iso(Vector3::new(0.5, 0.0, 0.0), Vector3::z(), 0.08 * t as f64))
             .collect();
-        let a: Vec<_> = traj.iter().map(|p| p * iso(Vector3::new(0.1, 0.0, 0.0), Vector3::z(), 0.0)).collect();
-        let b: Vec<_> = traj.iter().map(|p| p * iso(Vector3::new(0.2, 0.0, 0.1), Vector3::y(), 0.3)).collect();
+        let a: Vec<_> = traj
+            .iter()
+            .map(|p| p * iso(Vector3::new(0.1, 0.0, 0.0), Vector3::z(), 0.0))
+            .collect();
+        let b: Vec<_> = traj
+            .iter()
+            .map(|p| p * iso(Vector3::new(0.2, 0.0, 0.1), Vector3::y(), 0.3))
+            .collect();
         assert_eq!(classify(&a, &b, &cfg), Motion::Static);
     }
 }

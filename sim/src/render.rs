@@ -174,8 +174,15 @@ fn err<E: std::fmt::Display>(e: E) -> SimError {
     SimError::Render(e.to_string())
 }
 
-fn arrow(area: &Area, a: (i32, i32), b: (i32, i32), style: ShapeStyle, head: f64) -> Result<(), SimError> {
-    area.draw(&PathElement::new(vec![a, b], style)).map_err(err)?;
+fn arrow(
+    area: &Area,
+    a: (i32, i32),
+    b: (i32, i32),
+    style: ShapeStyle,
+    head: f64,
+) -> Result<(), SimError> {
+    area.draw(&PathElement::new(vec![a, b], style))
+        .map_err(err)?;
     let (dx, dy) = (f64::from(b.0 - a.0), f64::from(b.1 - a.1));
     let len = (dx * dx + dy * dy).sqrt();
     if len < 1.0 {
@@ -188,8 +195,11 @@ fn arrow(area: &Area, a: (i32, i32), b: (i32, i32), style: ShapeStyle, head: f64
             b.1 - (head * (uy * 0.9 + s * ux * 0.5)).round() as i32,
         )
     };
-    area.draw(&Polygon::new(vec![b, wing(1.0), wing(-1.0)], style.color.filled()))
-        .map_err(err)?;
+    area.draw(&Polygon::new(
+        vec![b, wing(1.0), wing(-1.0)],
+        style.color.filled(),
+    ))
+    .map_err(err)?;
     Ok(())
 }
 
@@ -205,7 +215,10 @@ fn draw_panel(
         View::Top => "top view: x right, y away from the robot",
     };
     area.draw(&Rectangle::new(
-        [(panel.x0, panel.y0), (panel.x0 + panel.w, panel.y0 + panel.h)],
+        [
+            (panel.x0, panel.y0),
+            (panel.x0 + panel.w, panel.y0 + panel.h),
+        ],
         RGBColor(120, 120, 120).stroke_width(1),
     ))
     .map_err(err)?;
@@ -218,8 +231,16 @@ fn draw_panel(
     // Painter's algorithm: far cuboids first.
     let mut cs = cuboids(snap);
     cs.sort_by(|a, b| {
-        let da = a.corners.iter().map(|p| panel.view.project(p).2).sum::<f64>();
-        let db = b.corners.iter().map(|p| panel.view.project(p).2).sum::<f64>();
+        let da = a
+            .corners
+            .iter()
+            .map(|p| panel.view.project(p).2)
+            .sum::<f64>();
+        let db = b
+            .corners
+            .iter()
+            .map(|p| panel.view.project(p).2)
+            .sum::<f64>();
         da.total_cmp(&db)
     });
     for c in &cs {
@@ -227,7 +248,8 @@ fn draw_panel(
         if poly.len() < 3 {
             continue;
         }
-        area.draw(&Polygon::new(poly.clone(), c.fill.filled())).map_err(err)?;
+        area.draw(&Polygon::new(poly.clone(), c.fill.filled()))
+            .map_err(err)?;
         let mut outline = poly.clone();
         outline.push(poly[0]);
         area.draw(&PathElement::new(outline, BLACK.stroke_width(1)))
@@ -246,20 +268,25 @@ fn draw_panel(
         match j.kind {
             JointKind::Revolute | JointKind::Rigid => {
                 if end_on {
-                    area.draw(&Circle::new(a, 7, colour.filled())).map_err(err)?;
-                    area.draw(&Circle::new(a, 10, colour.stroke_width(2))).map_err(err)?;
+                    area.draw(&Circle::new(a, 7, colour.filled()))
+                        .map_err(err)?;
+                    area.draw(&Circle::new(a, 10, colour.stroke_width(2)))
+                        .map_err(err)?;
                 } else {
                     let p = panel.px(&(j.anchor + j.axis * 0.12));
                     let q = panel.px(&(j.anchor - j.axis * 0.12));
                     area.draw(&PathElement::new(vec![q, p], colour.stroke_width(4)))
                         .map_err(err)?;
-                    area.draw(&Circle::new(a, 5, colour.filled())).map_err(err)?;
+                    area.draw(&Circle::new(a, 5, colour.filled()))
+                        .map_err(err)?;
                 }
             }
             JointKind::Prismatic => {
                 if end_on {
-                    area.draw(&Circle::new(a, 8, colour.stroke_width(3))).map_err(err)?;
-                    area.draw(&Circle::new(a, 3, colour.filled())).map_err(err)?;
+                    area.draw(&Circle::new(a, 8, colour.stroke_width(3)))
+                        .map_err(err)?;
+                    area.draw(&Circle::new(a, 3, colour.filled()))
+                        .map_err(err)?;
                 } else {
                     let p = panel.px(&(j.anchor + j.axis * 0.09));
                     let q = panel.px(&(j.anchor - j.axis * 0.09));
@@ -287,7 +314,8 @@ fn draw_panel(
                 if (from.0 - to.0).abs() + (from.1 - to.1).abs() < 6 {
                     // Seen end-on: a circled dot (towards) or cross (away).
                     area.draw(&Circle::new(from, 9, st)).map_err(err)?;
-                    area.draw(&Circle::new(from, 3, green.filled())).map_err(err)?;
+                    area.draw(&Circle::new(from, 3, green.filled()))
+                        .map_err(err)?;
                 } else {
                     arrow(area, from, to, st, 16.0)?;
                 }
@@ -311,7 +339,8 @@ fn draw_panel(
                     })
                     .collect();
                 let n = pts.len();
-                area.draw(&PathElement::new(pts[..n - 1].to_vec(), st)).map_err(err)?;
+                area.draw(&PathElement::new(pts[..n - 1].to_vec(), st))
+                    .map_err(err)?;
                 arrow(area, pts[n - 3], pts[n - 1], st, 14.0)?;
             }
         }
@@ -374,11 +403,16 @@ fn draw(
     if found.is_empty() {
         sub.push_str("none");
     }
-    for (i, j) in snap.joints.iter().filter(|j| found.contains(&j.conn)).enumerate() {
+    for (i, j) in snap
+        .joints
+        .iter()
+        .filter(|j| found.contains(&j.conn))
+        .enumerate()
+    {
         if i > 0 {
             sub.push_str(", ");
         }
-        sub.push_str(&format!("{} #{}", j.kind.name(), j.conn.0));
+        sub.push_str(&format!("{}({} {})", j.kind.name(), j.names.0, j.names.1));
     }
     if let Some(a) = action {
         sub.push_str(&format!("    action: {}", a.label));
@@ -393,7 +427,12 @@ fn draw(
     // Common scale from the bounding boxes in both views.
     let all: Vec<Point3<f64>> = cuboids(snap).into_iter().flat_map(|c| c.corners).collect();
     let bounds = |v: View| {
-        let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for p in &all {
             let (u, w, _) = v.project(p);
             b = [b[0].min(u), b[1].max(u), b[2].min(w), b[3].max(w)];
@@ -426,10 +465,17 @@ fn draw(
     // Scale bar: 10 cm.
     let bar = (0.1 * scale).round() as i32;
     let (bx, by) = (front.x0 + 14, front.y0 + front.h - 16);
-    root.draw(&PathElement::new(vec![(bx, by), (bx + bar, by)], BLACK.stroke_width(3)))
-        .map_err(err)?;
-    root.draw(&Text::new("10 cm", (bx + bar + 6, by - 9), ("sans-serif", 15).into_font()))
-        .map_err(err)?;
+    root.draw(&PathElement::new(
+        vec![(bx, by), (bx + bar, by)],
+        BLACK.stroke_width(3),
+    ))
+    .map_err(err)?;
+    root.draw(&Text::new(
+        "10 cm",
+        (bx + bar + 6, by - 9),
+        ("sans-serif", 15).into_font(),
+    ))
+    .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
 }

@@ -79,7 +79,8 @@ pub fn table_joint(world: &World, a: &Action) -> Option<ConnId> {
             {
                 return Some(ConnId((n - 2) as u32));
             }
-            if (i == k || i == k + 1) && matches!(a.kind, PushLeft | PushRight | PushTowards | PullAway)
+            if (i == k || i == k + 1)
+                && matches!(a.kind, PushLeft | PushRight | PushTowards | PullAway)
             {
                 return Some(ConnId((k - 1) as u32));
             }
@@ -105,8 +106,8 @@ pub fn table_joint(world: &World, a: &Action) -> Option<ConnId> {
                     if opens { world.element_joint(e) } else { None }
                 }
                 Role::Key => {
-                    let turns = matches!(a.kind, RotateClockwise | RotateCounterClockwise)
-                        && behind(a.y);
+                    let turns =
+                        matches!(a.kind, RotateClockwise | RotateCounterClockwise) && behind(a.y);
                     if turns {
                         world
                             .connections()

@@ -11,11 +11,15 @@ use relkin_sim::symbolic::SymbolicSim;
 use relkin_sim::world::*;
 
 fn random_object(rng: &mut ChaCha8Rng, i: u64) -> ObjectSpec {
-    if i % 2 == 0 {
+    if i.is_multiple_of(2) {
         let n = rng.random_range(4..=10);
         ChainSpec::random(n, rng).unwrap().into()
     } else {
-        let sampling = if i % 4 == 1 { Sampling::UniformOverSet } else { Sampling::UniformElementCount };
+        let sampling = if i % 4 == 1 {
+            Sampling::UniformOverSet
+        } else {
+            Sampling::UniformElementCount
+        };
         FurnitureSpec::random(rng, sampling).into()
     }
 }
@@ -25,7 +29,11 @@ fn random_object(rng: &mut ChaCha8Rng, i: u64) -> ObjectSpec {
 fn pick(sym: &SymbolicSim, rng: &mut ChaCha8Rng, p_move: f64) -> Action {
     let legal = sym.legal_actions();
     if rng.random_bool(p_move) {
-        let moving: Vec<Action> = legal.iter().copied().filter(|a| sym.moved_joint(a).is_some()).collect();
+        let moving: Vec<Action> = legal
+            .iter()
+            .copied()
+            .filter(|a| sym.moved_joint(a).is_some())
+            .collect();
         if !moving.is_empty() {
             return moving[rng.random_range(0..moving.len())];
         }
@@ -36,7 +44,11 @@ fn pick(sym: &SymbolicSim, rng: &mut ChaCha8Rng, p_move: f64) -> Action {
 fn compare(seed: u64, jitter: Option<Jitter>, steps: usize) -> (usize, usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let object = random_object(&mut rng, seed);
-    let config = PhysicsConfig { seed, jitter, ..PhysicsConfig::default() };
+    let config = PhysicsConfig {
+        seed,
+        jitter,
+        ..PhysicsConfig::default()
+    };
     let mut phys = PhysicsSim::new(&object, config);
     let mut sym = SymbolicSim::new(&object, WorldOptions::default());
     let mut detections = 0;
@@ -44,12 +56,20 @@ fn compare(seed: u64, jitter: Option<Jitter>, steps: usize) -> (usize, usize) {
         let a = pick(&sym, &mut rng, 0.35);
         let s = sym.step(&a).unwrap();
         let p = phys.step(&a).unwrap();
-        let what = format!("seed {seed} step {t} {:?}: {}", object.kind(), common::lit(sym.world(), &a));
+        let what = format!(
+            "seed {seed} step {t} {:?}: {}",
+            object.kind(),
+            common::lit(sym.world(), &a)
+        );
         assert_eq!(p.reward, s.reward, "{what}: reward");
         assert_eq!(p.detected, s.detected, "{what}: detections");
         assert_eq!(p.done, s.done, "{what}: done");
         assert_eq!(phys.belief(), sym.belief(), "{what}: belief");
-        assert_eq!(phys.primitive_literals(), sym.primitive_literals(), "{what}: literals");
+        assert_eq!(
+            phys.primitive_literals(),
+            sym.primitive_literals(),
+            "{what}: literals"
+        );
         detections += s.detected.len();
         if s.done {
             return (t + 1, detections);
@@ -84,14 +104,20 @@ fn random_sequences_agree_jittered_physics() {
 fn scripted_optimal_episodes_agree() {
     for n in [4, 7, 10] {
         for k in 1..=n - 2 {
-            let spec: ObjectSpec = ChainSpec::with_default_colours(vec![Size::Middle; n], k).unwrap().into();
+            let spec: ObjectSpec = ChainSpec::with_default_colours(vec![Size::Middle; n], k)
+                .unwrap()
+                .into();
             let mut phys = PhysicsSim::new(&spec, PhysicsConfig::default());
             let mut sym = SymbolicSim::new(&spec, WorldOptions::default());
             let w = sym.world().clone();
             let jr = ConnId(n as u32 - 2);
             let jp = ConnId(k as u32 - 1);
             // Wrong order first: the prismatic is locked, then the right order.
-            let script = [common::revealing(&w, jp)[0], common::revealing(&w, jr)[0], common::revealing(&w, jp)[1]];
+            let script = [
+                common::revealing(&w, jp)[0],
+                common::revealing(&w, jr)[0],
+                common::revealing(&w, jp)[1],
+            ];
             let mut rewards = Vec::new();
             for a in script {
                 let s = sym.step(&a).unwrap();
@@ -99,7 +125,11 @@ fn scripted_optimal_episodes_agree() {
                 // `moved` may differ: physics also sees an already-known joint
                 // being dragged along (the end box swinging as its group slides).
                 let what = format!("n={n} k={k} {}", common::lit(&w, &a));
-                assert_eq!((p.reward, &p.detected, p.done), (s.reward, &s.detected, s.done), "{what}");
+                assert_eq!(
+                    (p.reward, &p.detected, p.done),
+                    (s.reward, &s.detected, s.done),
+                    "{what}"
+                );
                 assert!(s.moved.iter().all(|c| p.moved.contains(c)), "{what}");
                 rewards.push(p.reward);
             }
@@ -114,7 +144,11 @@ fn same_seed_same_outcome_different_seed_different_poses() {
     let run = |seed: u64| {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let object: ObjectSpec = FurnitureSpec::random(&mut rng, Sampling::UniformOverSet).into();
-        let config = PhysicsConfig { seed, jitter: Some(Jitter::default()), ..PhysicsConfig::default() };
+        let config = PhysicsConfig {
+            seed,
+            jitter: Some(Jitter::default()),
+            ..PhysicsConfig::default()
+        };
         let mut phys = PhysicsSim::new(&object, config);
         let sym = SymbolicSim::new(&object, WorldOptions::default());
         let mut outs = Vec::new();
@@ -139,7 +173,8 @@ fn simulators_run_in_parallel_threads() {
             std::thread::spawn(move || {
                 let mut rng = ChaCha8Rng::seed_from_u64(s);
                 let spec: ObjectSpec = ChainSpec::random(5, &mut rng).unwrap().into();
-                let mut sim: Box<dyn Simulator> = Box::new(PhysicsSim::new(&spec, PhysicsConfig::with_seed(s)));
+                let mut sim: Box<dyn Simulator> =
+                    Box::new(PhysicsSim::new(&spec, PhysicsConfig::with_seed(s)));
                 let a = sim.legal_actions()[4];
                 sim.step(&a).unwrap().reward
             })

@@ -14,22 +14,43 @@ use relkin_sim::world::*;
 /// beyond the sensing threshold (measured on the joint coordinates).
 fn assert_inert(sim: &mut PhysicsSim, what: &str) {
     let world = sim.world().clone();
-    let start: Vec<Option<f64>> = world.connections().iter().map(|c| sim.joint_coordinate(c.id)).collect();
+    let start: Vec<Option<f64>> = world
+        .connections()
+        .iter()
+        .map(|c| sim.joint_coordinate(c.id))
+        .collect();
     let found_before = sim.belief().clone();
     for a in inert(&world) {
         let out = sim.step(&a).unwrap();
-        assert!(out.detected.is_empty(), "{what}: {} detected {:?}", lit(&world, &a), out.detected);
+        assert!(
+            out.detected.is_empty(),
+            "{what}: {} detected {:?}",
+            lit(&world, &a),
+            out.detected
+        );
         assert_eq!(out.reward, -0.1);
         let rec = sim.last_action().unwrap();
         for c in world.joints() {
             let m = rec.coords_max_change[c.id.index()].unwrap();
-            assert!(m < sensing(c.kind), "{what}: {} moved joint {:?} by {m}", lit(&world, &a), c.id);
+            assert!(
+                m < sensing(c.kind),
+                "{what}: {} moved joint {:?} by {m}",
+                lit(&world, &a),
+                c.id
+            );
         }
     }
     assert_eq!(sim.belief(), &found_before);
     for c in world.joints() {
-        let (s, e) = (start[c.id.index()].unwrap(), sim.joint_coordinate(c.id).unwrap());
-        assert!((e - s).abs() < sensing(c.kind), "{what}: joint {:?} drifted {s} → {e}", c.id);
+        let (s, e) = (
+            start[c.id.index()].unwrap(),
+            sim.joint_coordinate(c.id).unwrap(),
+        );
+        assert!(
+            (e - s).abs() < sensing(c.kind),
+            "{what}: joint {:?} drifted {s} → {e}",
+            c.id
+        );
     }
 }
 
@@ -40,14 +61,31 @@ fn assert_locked(sim: &mut PhysicsSim, j: ConnId, what: &str) {
     let kind = world.connection(j).unwrap().kind;
     for a in revealing(&world, j) {
         let out = sim.step(&a).unwrap();
-        assert!(out.detected.is_empty(), "{what}: locked joint revealed by {}", lit(&world, &a));
+        assert!(
+            out.detected.is_empty(),
+            "{what}: locked joint revealed by {}",
+            lit(&world, &a)
+        );
         let m = sim.last_action().unwrap().coords_max_change[j.index()].unwrap();
-        let tol = if kind == JointKind::Prismatic { 0.005 } else { 1.0 * DEG };
-        assert!(m < tol, "{what}: locked joint moved {m} under {}", lit(&world, &a));
+        let tol = if kind == JointKind::Prismatic {
+            0.005
+        } else {
+            1.0 * DEG
+        };
+        assert!(
+            m < tol,
+            "{what}: locked joint moved {m} under {}",
+            lit(&world, &a)
+        );
         // Every other pair stays put as well.
         for c in world.joints().filter(|c| c.id != j) {
             let m = sim.last_action().unwrap().coords_max_change[c.id.index()].unwrap();
-            assert!(m < sensing(c.kind), "{what}: {} moved {:?} by {m}", lit(&world, &a), c.id);
+            assert!(
+                m < sensing(c.kind),
+                "{what}: {} moved {:?} by {m}",
+                lit(&world, &a),
+                c.id
+            );
         }
     }
 }
@@ -58,7 +96,10 @@ fn assert_reveals(sim: &mut PhysicsSim, a: &Action, j: ConnId, what: &str) {
     let out = sim.step(a).unwrap();
     assert_eq!(
         out.detected,
-        vec![Detection { conn: j, kind: c.kind }],
+        vec![Detection {
+            conn: j,
+            kind: c.kind
+        }],
         "{what}: {} should reveal {:?}",
         lit(&world, a),
         c
@@ -112,10 +153,21 @@ fn furniture_mechanisms_open_lock_and_ignore_wrong_parts() {
 #[test]
 fn four_element_cupboard_elements_are_independent() {
     let kinds = [
-        ElementKind::Door { hinge: HingeSide::Right, mechanism: DoorMechanism::Lever },
-        ElementKind::Drawer { handle: DrawerHandle::VerticalBar },
-        ElementKind::Door { hinge: HingeSide::Left, mechanism: DoorMechanism::KnobKey },
-        ElementKind::Door { hinge: HingeSide::Left, mechanism: DoorMechanism::Knob },
+        ElementKind::Door {
+            hinge: HingeSide::Right,
+            mechanism: DoorMechanism::Lever,
+        },
+        ElementKind::Drawer {
+            handle: DrawerHandle::VerticalBar,
+        },
+        ElementKind::Door {
+            hinge: HingeSide::Left,
+            mechanism: DoorMechanism::KnobKey,
+        },
+        ElementKind::Door {
+            hinge: HingeSide::Left,
+            mechanism: DoorMechanism::Knob,
+        },
     ];
     let spec = cupboard(&kinds);
     let mut sim = physics(&spec);
@@ -136,7 +188,9 @@ fn four_element_cupboard_elements_are_independent() {
 
 fn chain(n: usize, k: usize, seed: u64) -> ObjectSpec {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let sizes = (0..n).map(|_| Size::ALL[rand::RngExt::random_range(&mut rng, 0..3)]).collect();
+    let sizes = (0..n)
+        .map(|_| Size::ALL[rand::RngExt::random_range(&mut rng, 0..3)])
+        .collect();
     ChainSpec::with_default_colours(sizes, k).unwrap().into()
 }
 
@@ -158,12 +212,20 @@ fn chains_4_to_10_reveal_revolute_then_prismatic() {
             for a in &rev {
                 let mut s = physics(&spec);
                 assert_reveals(&mut s, a, jr, &what);
-                assert!(s.is_unlocked(jp), "{what}: J_P not unlocked by {}", lit(&world, a));
+                assert!(
+                    s.is_unlocked(jp),
+                    "{what}: J_P not unlocked by {}",
+                    lit(&world, a)
+                );
             }
             // Then each revealing action of J_P.
             let pri = revealing(&world, jp);
             let degree = |i: usize| if i == 1 || i == n { 1 } else { 2 };
-            assert_eq!(pri.len(), 4 + 2 * (degree(k) + degree(k + 1)), "{what}: J_P revealing actions");
+            assert_eq!(
+                pri.len(),
+                4 + 2 * (degree(k) + degree(k + 1)),
+                "{what}: J_P revealing actions"
+            );
             for a in &pri {
                 let mut s = physics(&spec);
                 s.step(&rev[0]).unwrap();

@@ -27,16 +27,28 @@ struct Tally {
 fn trial(world_kind: WorldKind, seed: u64, tally: &mut Tally) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let object: ObjectSpec = match world_kind {
-        WorldKind::Chain => ChainSpec::random(rng.random_range(4..=10), &mut rng).unwrap().into(),
-        WorldKind::Furniture => FurnitureSpec::random(&mut rng, Sampling::UniformElementCount).into(),
+        WorldKind::Chain => ChainSpec::random(rng.random_range(4..=10), &mut rng)
+            .unwrap()
+            .into(),
+        WorldKind::Furniture => {
+            FurnitureSpec::random(&mut rng, Sampling::UniformElementCount).into()
+        }
     };
-    let config = PhysicsConfig { seed, jitter: Some(Jitter::default()), ..PhysicsConfig::default() };
+    let config = PhysicsConfig {
+        seed,
+        jitter: Some(Jitter::default()),
+        ..PhysicsConfig::default()
+    };
     let mut phys = PhysicsSim::new(&object, config);
     let mut sym = SymbolicSim::new(&object, WorldOptions::default());
     let prefix = rng.random_range(0..3);
     let pick = |sym: &SymbolicSim, rng: &mut ChaCha8Rng, p: f64| {
         let legal = sym.legal_actions();
-        let moving: Vec<Action> = legal.iter().copied().filter(|a| sym.moved_joint(a).is_some()).collect();
+        let moving: Vec<Action> = legal
+            .iter()
+            .copied()
+            .filter(|a| sym.moved_joint(a).is_some())
+            .collect();
         if !moving.is_empty() && rng.random_bool(p) {
             moving[rng.random_range(0..moving.len())]
         } else {
@@ -74,7 +86,12 @@ fn trial(world_kind: WorldKind, seed: u64, tally: &mut Tally) {
         }
     }
     if !ok {
-        eprintln!("disagreement: seed {seed} {} {:?} {:?}", lit(world, &a), detected, rec.coords_max_change);
+        eprintln!(
+            "disagreement: seed {seed} {} {:?} {:?}",
+            lit(world, &a),
+            detected,
+            rec.coords_max_change
+        );
     }
     tally.trials += 1;
     tally.agree += usize::from(ok);

@@ -8,7 +8,10 @@ use relkin_sim::{SimError, Simulator, symbolic::SymbolicSim};
 #[test]
 fn cupboard_count_is_1727604() {
     assert_eq!(CUPBOARD_COUNT, 1_727_604);
-    assert_eq!(FurnitureSpec::count(), 36 + 36u64.pow(2) + 36u64.pow(3) + 36u64.pow(4));
+    assert_eq!(
+        FurnitureSpec::count(),
+        36 + 36u64.pow(2) + 36u64.pow(3) + 36u64.pow(4)
+    );
     assert_eq!(ELEMENT_KINDS, 36);
 }
 
@@ -21,7 +24,10 @@ fn element_kinds_are_a_bijection() {
         assert!(seen.insert(e));
     }
     assert_eq!(seen.len(), 36);
-    let doors = seen.iter().filter(|e| matches!(e.kind, ElementKind::Door { .. })).count();
+    let doors = seen
+        .iter()
+        .filter(|e| matches!(e.kind, ElementKind::Door { .. }))
+        .count();
     assert_eq!(doors, 24);
     assert!(Element::from_index(36).is_err());
 }
@@ -59,16 +65,26 @@ fn sampling_modes_differ_as_expected() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let n = 4000;
     let four = (0..n)
-        .filter(|_| FurnitureSpec::random(&mut rng, Sampling::UniformOverSet).elements().len() == 4)
+        .filter(|_| {
+            FurnitureSpec::random(&mut rng, Sampling::UniformOverSet)
+                .elements()
+                .len()
+                == 4
+        })
         .count();
     // 36^4 / 1727604 = 97.2 %.
     assert!((four as f64 / n as f64 - 0.972).abs() < 0.015, "{four}");
     let mut counts = [0usize; 5];
     for _ in 0..n {
-        counts[FurnitureSpec::random(&mut rng, Sampling::UniformElementCount).elements().len()] += 1;
+        counts[FurnitureSpec::random(&mut rng, Sampling::UniformElementCount)
+            .elements()
+            .len()] += 1;
     }
     for k in 1..=4 {
-        assert!((counts[k] as f64 / n as f64 - 0.25).abs() < 0.03, "{counts:?}");
+        assert!(
+            (counts[k] as f64 / n as f64 - 0.25).abs() < 0.03,
+            "{counts:?}"
+        );
     }
 }
 
@@ -93,16 +109,31 @@ fn chain_generator_follows_the_spec() {
             assert_eq!(*col, expect, "box {} of {c:?}", i + 1);
         }
         let w = World::new(&c.clone().into(), WorldOptions::default());
-        let rev: Vec<_> = w.joints().filter(|j| j.kind == JointKind::Revolute).collect();
+        let rev: Vec<_> = w
+            .joints()
+            .filter(|j| j.kind == JointKind::Revolute)
+            .collect();
         assert_eq!(rev.len(), 1);
-        assert_eq!((rev[0].a, rev[0].b), (PartId(n as u32 - 2), PartId(n as u32 - 1)));
-        let pri: Vec<_> = w.joints().filter(|j| j.kind == JointKind::Prismatic).collect();
-        assert_eq!((pri[0].a, pri[0].b), (PartId(k as u32 - 1), PartId(k as u32)));
+        assert_eq!(
+            (rev[0].a, rev[0].b),
+            (PartId(n as u32 - 2), PartId(n as u32 - 1))
+        );
+        let pri: Vec<_> = w
+            .joints()
+            .filter(|j| j.kind == JointKind::Prismatic)
+            .collect();
+        assert_eq!(
+            (pri[0].a, pri[0].b),
+            (PartId(k as u32 - 1), PartId(k as u32))
+        );
         assert_eq!(pri[0].locked_until, Some(rev[0].id));
     }
     // 4-box chains: k in {1, 2}; both occur.
     assert!(ks.contains(&(4, 1)) && ks.contains(&(4, 2)));
-    assert!(matches!(ChainSpec::random(2, &mut rng), Err(SimError::ChainTooShort(2))));
+    assert!(matches!(
+        ChainSpec::random(2, &mut rng),
+        Err(SimError::ChainTooShort(2))
+    ));
     assert!(ChainSpec::with_default_colours(vec![Size::Big; 5], 4).is_err());
     assert!(ChainSpec::new(vec![Colour::Blue; 4], vec![Size::Big; 4], 1).is_err());
 }
@@ -136,7 +167,9 @@ fn action_counts() {
     }
     assert_eq!(
         World::new(
-            &ChainSpec::with_default_colours(vec![Size::Big; 4], 2).unwrap().into(),
+            &ChainSpec::with_default_colours(vec![Size::Big; 4], 2)
+                .unwrap()
+                .into(),
             WorldOptions::default()
         )
         .legal_actions()
@@ -150,10 +183,21 @@ fn action_counts() {
         let q = f
             .elements()
             .iter()
-            .filter(|e| matches!(e.kind, ElementKind::Door { mechanism: DoorMechanism::KnobKey, .. }))
+            .filter(|e| {
+                matches!(
+                    e.kind,
+                    ElementKind::Door {
+                        mechanism: DoorMechanism::KnobKey,
+                        ..
+                    }
+                )
+            })
             .count();
         let w = World::new(&f.into(), WorldOptions::default());
-        assert_eq!(w.legal_actions().len(), 6 * (1 + 2 * k + q) + 12 * (2 * k + q));
+        assert_eq!(
+            w.legal_actions().len(),
+            6 * (1 + 2 * k + q) + 12 * (2 * k + q)
+        );
         let mut v = w.legal_actions();
         v.sort();
         v.dedup();
@@ -170,17 +214,34 @@ fn actions_validate_and_round_trip_as_literals() {
         assert_eq!(w.parse_action(&name, &args).unwrap(), a);
     }
     let (name, args) = w
-        .action_literal(&Action::binary(ActionKind::PushPerpendicularForward, PartId(3), PartId(2)).unwrap())
+        .action_literal(
+            &Action::binary(ActionKind::PushPerpendicularForward, PartId(3), PartId(2)).unwrap(),
+        )
         .unwrap();
-    assert_eq!((name.as_str(), args), ("pushPerpendicularForward", vec!["13".to_string(), "12".to_string()]));
+    assert_eq!(
+        (name.as_str(), args),
+        (
+            "pushPerpendicularForward",
+            vec!["13".to_string(), "12".to_string()]
+        )
+    );
     // Not attached → illegal unless all_pairs.
     let far = Action::binary(ActionKind::PushTowards, PartId(0), PartId(3)).unwrap();
     assert!(matches!(w.validate(&far), Err(SimError::IllegalAction(_))));
-    assert!(matches!(w.validate(&Action::unary(ActionKind::PushUp, PartId(9)).unwrap()), Err(SimError::UnknownPart(_))));
+    assert!(matches!(
+        w.validate(&Action::unary(ActionKind::PushUp, PartId(9)).unwrap()),
+        Err(SimError::UnknownPart(_))
+    ));
     assert!(Action::unary(ActionKind::PullAway, PartId(0)).is_err());
     assert!(Action::binary(ActionKind::PushUp, PartId(0), PartId(1)).is_err());
-    assert!(matches!(w.parse_action("jump", &[]), Err(SimError::UnknownAction(_))));
-    assert!(matches!(w.parse_action("pushUp", &["10".into(), "11".into()]), Err(SimError::Arity { .. })));
+    assert!(matches!(
+        w.parse_action("jump", &[]),
+        Err(SimError::UnknownAction(_))
+    ));
+    assert!(matches!(
+        w.parse_action("pushUp", &["10".into(), "11".into()]),
+        Err(SimError::Arity { .. })
+    ));
     let mut sim = SymbolicSim::new(w.spec(), WorldOptions::default());
     assert!(sim.step(&far).is_err());
     assert_eq!(sim.belief().found_count(), 0);
@@ -195,10 +256,23 @@ fn chain_vocabulary_is_a_libprada_symbols_file() {
         assert!(f.len() >= 4, "{l}");
         assert!(!f[0].chars().next().unwrap().is_uppercase());
         f[1].parse::<usize>().unwrap();
-        assert!(["action", "primitive", "conjunction", "transclosure", "count"].contains(&f[2]), "{l}");
+        assert!(
+            [
+                "action",
+                "primitive",
+                "conjunction",
+                "transclosure",
+                "count"
+            ]
+            .contains(&f[2]),
+            "{l}"
+        );
         assert!(["binary", "integers"].contains(&f[3]), "{l}");
     }
-    let names: Vec<&str> = lines.iter().map(|l| l.split_whitespace().next().unwrap()).collect();
+    let names: Vec<&str> = lines
+        .iter()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
     let mut uniq = names.clone();
     uniq.sort();
     uniq.dedup();
@@ -221,20 +295,43 @@ fn chain_vocabulary_is_a_libprada_symbols_file() {
     ] {
         assert!(lines.contains(&must), "missing {must:?}");
     }
-    assert_eq!(lines.iter().filter(|l| l.contains(" conjunction ")).count(), 2 + 21);
+    assert_eq!(
+        lines.iter().filter(|l| l.contains(" conjunction ")).count(),
+        2 + 21
+    );
 }
 
 #[test]
 fn furniture_vocabulary_is_table_one() {
     let v = vocabulary(WorldKind::Furniture);
     for s in [
-        "frame", "plane", "handle", "knob", "key", "keyAttached", "singleAttached", "doubleAttached",
-        "vertical", "horizontal", "black", "red", "blue", "green", "isPrismatic", "isRevolute",
+        "frame",
+        "plane",
+        "handle",
+        "knob",
+        "key",
+        "keyAttached",
+        "singleAttached",
+        "doubleAttached",
+        "vertical",
+        "horizontal",
+        "black",
+        "red",
+        "blue",
+        "green",
+        "isPrismatic",
+        "isRevolute",
     ] {
-        assert!(v.lines().any(|l| l == format!("{s} 1 primitive binary")), "{s}");
+        assert!(
+            v.lines().any(|l| l == format!("{s} 1 primitive binary")),
+            "{s}"
+        );
     }
     for s in ["attached", "rigid", "prismatic", "revolute"] {
-        assert!(v.lines().any(|l| l == format!("{s} 2 primitive binary")), "{s}");
+        assert!(
+            v.lines().any(|l| l == format!("{s} 2 primitive binary")),
+            "{s}"
+        );
     }
     assert!(!v.contains("yellow"));
 }
@@ -250,7 +347,12 @@ fn primitive_literals_of_a_cupboard() {
     }])
     .unwrap();
     let mut sim = SymbolicSim::new(&f.into(), WorldOptions::default());
-    let lit = |p: &str, a: &[&str]| (p.to_string(), a.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let lit = |p: &str, a: &[&str]| {
+        (
+            p.to_string(),
+            a.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+        )
+    };
     let s = sim.primitive_literals();
     for l in [
         lit("frame", &["10"]),
@@ -275,7 +377,9 @@ fn primitive_literals_of_a_cupboard() {
         .unwrap();
     assert_eq!(out.reward, 1.0);
     let s = sim.primitive_literals();
-    assert!(s.contains(&lit("revolute", &["13", "11"])) && s.contains(&lit("revolute", &["11", "13"])));
+    assert!(
+        s.contains(&lit("revolute", &["13", "11"])) && s.contains(&lit("revolute", &["11", "13"]))
+    );
     assert!(!s.contains(&lit("rigid", &["13", "11"])));
     assert!(s.contains(&lit("isRevolute", &["13"])) && s.contains(&lit("isRevolute", &["11"])));
     assert!(!s.contains(&lit("isRevolute", &["12"])));
@@ -283,11 +387,20 @@ fn primitive_literals_of_a_cupboard() {
 
 #[test]
 fn chain_literals_have_direct_right_neighbours() {
-    let c = ChainSpec::with_default_colours(vec![Size::Small, Size::Big, Size::Middle, Size::Small], 2).unwrap();
+    let c =
+        ChainSpec::with_default_colours(vec![Size::Small, Size::Big, Size::Middle, Size::Small], 2)
+            .unwrap();
     let w = World::new(&c.into(), WorldOptions::default());
     let s = w.primitive_literals(&Belief::new(&w));
-    let rights: Vec<_> = s.iter().filter(|l| l.0 == "right").map(|l| l.1.clone()).collect();
-    assert_eq!(rights, vec![vec!["10", "11"], vec!["11", "12"], vec!["12", "13"]]);
+    let rights: Vec<_> = s
+        .iter()
+        .filter(|l| l.0 == "right")
+        .map(|l| l.1.clone())
+        .collect();
+    assert_eq!(
+        rights,
+        vec![vec!["10", "11"], vec!["11", "12"], vec!["12", "13"]]
+    );
     assert!(s.contains(&("yellow".into(), vec!["11".into()])));
     assert!(s.contains(&("red".into(), vec!["12".into()])));
     assert!(s.contains(&("big".into(), vec!["11".into()])));
@@ -311,8 +424,12 @@ fn rewards_and_episode_reward() {
         ..Default::default()
     };
     let mut sim = SymbolicSim::new(&c.into(), opts);
-    let r1 = sim.step(&Action::unary(ActionKind::PushBackward, PartId(3)).unwrap()).unwrap();
-    let r2 = sim.step(&Action::unary(ActionKind::PushLeft, PartId(1)).unwrap()).unwrap();
+    let r1 = sim
+        .step(&Action::unary(ActionKind::PushBackward, PartId(3)).unwrap())
+        .unwrap();
+    let r2 = sim
+        .step(&Action::unary(ActionKind::PushLeft, PartId(1)).unwrap())
+        .unwrap();
     assert_eq!((r1.reward, r2.reward, r2.done), (1.0, 6.0, true));
     assert_eq!(episode_reward(&[r1.reward, r2.reward], sim.world()), 3.5);
     // Furniture: no bonus, optimum 1.0.

@@ -414,7 +414,8 @@ impl PhysicsSim {
             .map(|p| p.id)
             .collect();
         let mut trajectories: Vec<Vec<Isometry3<f64>>> = poses0.iter().map(|p| vec![*p]).collect();
-        let mut max_change: Vec<Option<f64>> = coords_before.iter().map(|c| c.map(|_| 0.0)).collect();
+        let mut max_change: Vec<Option<f64>> =
+            coords_before.iter().map(|c| c.map(|_| 0.0)).collect();
         let mut actuation_used = None;
         if free.iter().any(|f| *f) {
             let locked: Vec<bool> = self.unlocked.iter().map(|u| !u).collect();
@@ -425,10 +426,10 @@ impl PhysicsSim {
             let steps = self.config.drive_steps + self.config.settle_steps;
             let mut bp = self.scene.body_pose.clone();
             for s in 0..steps {
-                if s == self.config.drive_steps {
-                    if let Some(h) = hand {
-                        aw.physics.remove_impulse_joint(h);
-                    }
+                if s == self.config.drive_steps
+                    && let Some(h) = hand
+                {
+                    aw.physics.remove_impulse_joint(h);
                 }
                 aw.physics.step();
                 bp = aw.body_poses(&self.scene);

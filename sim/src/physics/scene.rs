@@ -326,11 +326,12 @@ impl ActionWorld {
             let h = physics.insert_body(rb);
             if free[b] {
                 for c in &scene.colliders[b] {
-                    let col = ColliderBuilder::cuboid(c.half.x as f32, c.half.y as f32, c.half.z as f32)
-                        .position(to_pose(&c.local))
-                        .density(c.density as f32)
-                        .friction(FRICTION)
-                        .collision_groups(object_groups);
+                    let col =
+                        ColliderBuilder::cuboid(c.half.x as f32, c.half.y as f32, c.half.z as f32)
+                            .position(to_pose(&c.local))
+                            .density(c.density as f32)
+                            .friction(FRICTION)
+                            .collision_groups(object_groups);
                     physics.insert_collider(col, Some(h));
                 }
             }
@@ -424,10 +425,12 @@ impl ActionWorld {
             [lo - aj.start, hi - aj.start]
         };
         let axis = sj.axis();
-        if let Some((mb, id)) = self.physics.multibody_joints.get_mut(aj.handle) {
-            if let Some(link) = mb.link_mut(id) {
-                link.joint.data.set_limits(axis, [lim[0] as f32, lim[1] as f32]);
-            }
+        if let Some((mb, id)) = self.physics.multibody_joints.get_mut(aj.handle)
+            && let Some(link) = mb.link_mut(id)
+        {
+            link.joint
+                .data
+                .set_limits(axis, [lim[0] as f32, lim[1] as f32]);
         }
         let hs: Vec<RigidBodyHandle> = self.handles.iter().flatten().copied().collect();
         for h in hs {

@@ -99,13 +99,16 @@ impl Belief {
 
     /// Whether every true joint of `world` has been found.
     pub fn all_found(&self, world: &World) -> bool {
-        world
-            .joints()
-            .all(|c| self.joint(c.id) != JointKind::Rigid)
+        world.joints().all(|c| self.joint(c.id) != JointKind::Rigid)
     }
 
     /// Applies detections, computes the reward and builds the outcome.
-    pub fn apply(&mut self, world: &World, detections: &[Detection], moved: Vec<ConnId>) -> StepOutcome {
+    pub fn apply(
+        &mut self,
+        world: &World,
+        detections: &[Detection],
+        moved: Vec<ConnId>,
+    ) -> StepOutcome {
         let was_done = self.all_found(world);
         let detected: Vec<Detection> = detections
             .iter()

@@ -502,8 +502,15 @@ impl World {
             }
             i
         }
-        for c in self.connections.iter().filter(|c| c.kind == JointKind::Rigid) {
-            let (ra, rb) = (find(&mut parent, c.a.index()), find(&mut parent, c.b.index()));
+        for c in self
+            .connections
+            .iter()
+            .filter(|c| c.kind == JointKind::Rigid)
+        {
+            let (ra, rb) = (
+                find(&mut parent, c.a.index()),
+                find(&mut parent, c.b.index()),
+            );
             if ra != rb {
                 let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
                 parent[hi] = lo;

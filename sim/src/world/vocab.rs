@@ -63,11 +63,46 @@ pub fn vocabulary(kind: WorldKind) -> String {
             for s in Size::ALL {
                 line(&mut out, s.name(), 1, "primitive", "binary", None);
             }
-            line(&mut out, "rightTC", 2, "transclosure", "binary", Some("+ right"));
-            line(&mut out, "numLeft", 1, "count", "integers", Some("Num Y rightTC(Y X)"));
-            line(&mut out, "numRight", 1, "count", "integers", Some("Num Y rightTC(X Y)"));
-            line(&mut out, "leftMost", 1, "conjunction", "binary", Some("numLeft(X)=0"));
-            line(&mut out, "rightMost", 1, "conjunction", "binary", Some("numRight(X)=0"));
+            line(
+                &mut out,
+                "rightTC",
+                2,
+                "transclosure",
+                "binary",
+                Some("+ right"),
+            );
+            line(
+                &mut out,
+                "numLeft",
+                1,
+                "count",
+                "integers",
+                Some("Num Y rightTC(Y X)"),
+            );
+            line(
+                &mut out,
+                "numRight",
+                1,
+                "count",
+                "integers",
+                Some("Num Y rightTC(X Y)"),
+            );
+            line(
+                &mut out,
+                "leftMost",
+                1,
+                "conjunction",
+                "binary",
+                Some("numLeft(X)=0"),
+            );
+            line(
+                &mut out,
+                "rightMost",
+                1,
+                "conjunction",
+                "binary",
+                Some("numRight(X)=0"),
+            );
             for (name, def) in pair_conjunctions() {
                 line(&mut out, &name, 1, "conjunction", "binary", Some(&def));
             }

@@ -10,12 +10,20 @@ pub const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Every kind of single-element cupboard we test (all mechanisms, both hinges).
 pub fn all_element_kinds() -> Vec<ElementKind> {
     let mut v = Vec::new();
-    for mechanism in [DoorMechanism::Knob, DoorMechanism::Lever, DoorMechanism::KnobKey] {
+    for mechanism in [
+        DoorMechanism::Knob,
+        DoorMechanism::Lever,
+        DoorMechanism::KnobKey,
+    ] {
         for hinge in [HingeSide::Left, HingeSide::Right] {
             v.push(ElementKind::Door { hinge, mechanism });
         }
     }
-    for handle in [DrawerHandle::Knob, DrawerHandle::VerticalBar, DrawerHandle::HorizontalBar] {
+    for handle in [
+        DrawerHandle::Knob,
+        DrawerHandle::VerticalBar,
+        DrawerHandle::HorizontalBar,
+    ] {
         v.push(ElementKind::Drawer { handle });
     }
     v
