@@ -233,7 +233,7 @@ pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -
     match learner {
         Learner::Random => Box::new(RandomAgent::new()),
         Learner::Nn => Box::new(EpsilonGreedy::new(
-            NnAgent::new(NnConfig::default()),
+            NnAgent::new(nn_config()),
             p.epsilon,
         )),
         Learner::Default => Box::new(EpsilonGreedy::new(
