@@ -29,7 +29,10 @@ fn config(score: &ScoreParams) -> LearnConfig {
 
 fn bench(c: &mut Criterion) {
     let world = chain::Chain::new(false);
-    let scores = [("ts", ScoreParams::paper_ts()), ("pasula", ScoreParams::paper_pasula())];
+    let scores = [
+        ("ts", ScoreParams::paper_ts()),
+        ("pasula", ScoreParams::paper_pasula()),
+    ];
     let mut group = c.benchmark_group("learn_chain");
     group.sample_size(10);
     group.warm_up_time(Duration::from_millis(500));

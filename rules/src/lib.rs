@@ -30,10 +30,16 @@ pub mod search;
 pub mod state;
 
 pub use coverage::{Cover, cover};
-pub use learner::{ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn, learn_from_rules};
+pub use learner::{
+    ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn,
+    learn_from_rules,
+};
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
 pub use ppddl::to_ppddl;
 pub use rule::{DefaultRule, Outcome, Rule, RuleSet};
-pub use score::{Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance, score_rules};
+pub use score::{
+    Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,
+    score_rules,
+};
 pub use search::{StopReason, Strategy};

@@ -78,7 +78,12 @@ impl Rule {
 
     /// Pasula's penalty: context literals plus outcome literals.
     pub fn penalty(&self) -> usize {
-        self.context.len() + self.outcomes.iter().map(|o| o.literals.len()).sum::<usize>()
+        self.context.len()
+            + self
+                .outcomes
+                .iter()
+                .map(|o| o.literals.len())
+                .sum::<usize>()
     }
 
     /// A rule with no context and only the noise outcome.

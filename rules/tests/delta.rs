@@ -111,7 +111,10 @@ fn check(seed: u64, n: usize, score: ScoreParams, action: usize) -> Result<(), T
         let p = plans[rng.random_range(0..plans.len())].clone();
         state.apply(&data, &ev.params, ev.scorer.as_ref(), p);
     }
-    prop_assert!(checked >= 3 || data.len() < 5, "only {checked} candidates checked");
+    prop_assert!(
+        checked >= 3 || data.len() < 5,
+        "only {checked} candidates checked"
+    );
     eprintln!("checked {checked}, final rules {}", state.rules.len());
     Ok(())
 }

@@ -232,10 +232,7 @@ pub fn nn_config() -> NnConfig {
 pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -> Box<dyn Agent> {
     match learner {
         Learner::Random => Box::new(RandomAgent::new()),
-        Learner::Nn => Box::new(EpsilonGreedy::new(
-            NnAgent::new(nn_config()),
-            p.epsilon,
-        )),
+        Learner::Nn => Box::new(EpsilonGreedy::new(NnAgent::new(nn_config()), p.epsilon)),
         Learner::Default => Box::new(EpsilonGreedy::new(
             RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn),
             p.epsilon,

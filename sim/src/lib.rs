@@ -37,12 +37,12 @@ pub mod error;
 pub mod experiment;
 pub mod geometry;
 pub mod perception;
-pub mod relational;
-pub mod report;
 #[cfg(feature = "physics")]
 pub mod physics;
+pub mod relational;
 #[cfg(feature = "render")]
 pub mod render;
+pub mod report;
 mod sim;
 pub mod symbolic;
 pub mod world;
