@@ -36,7 +36,7 @@ fn workload(states: usize, rules: usize, seed: u64) -> Workload {
         // A few random exploration steps so beliefs vary.
         for _ in 0..rng.random_range(0..6) {
             let acts = sim.legal_actions();
-            let a = acts.choose(&mut rng).expect("actions").clone();
+            let a = *acts.choose(&mut rng).expect("actions");
             sim.step(&a).expect("step");
         }
         let facts = rel.facts(&sim.primitive_literals()).expect("facts");
@@ -106,10 +106,10 @@ fn workload(states: usize, rules: usize, seed: u64) -> Workload {
                 if !s.contains(sym, &[chosen[v as usize]]) {
                     ctx.push(Literal::neg(Atom::new(sym, [Term::var(VarId(v))])));
                 }
-            } else if let Some(l) = pos.choose(&mut rng) {
-                if !ctx.contains(l) {
-                    ctx.push(l.clone());
-                }
+            } else if let Some(l) = pos.choose(&mut rng)
+                && !ctx.contains(l)
+            {
+                ctx.push(l.clone());
             }
         }
         for d in 1..=ndrefs as u32 {
@@ -128,8 +128,8 @@ fn workload(states: usize, rules: usize, seed: u64) -> Workload {
 
 fn run(w: &Workload) -> usize {
     let mut unique = 0;
-    let mut b = vec![ObjectId::NONE; 4];
-    let mut out = vec![ObjectId::NONE; 4];
+    let mut b = [ObjectId::NONE; 4];
+    let mut out = [ObjectId::NONE; 4];
     for q in &w.queries {
         for (id, &a) in w.pool.ids().zip(&w.action_objects) {
             b.fill(ObjectId::NONE);

@@ -99,6 +99,7 @@ pub struct CheckArgs {
 }
 
 /// A loaded model.
+#[allow(clippy::large_enum_variant)]
 pub enum Model {
     /// A vocabulary.
     Symbols,

@@ -108,6 +108,15 @@ pub struct LearnerSummary {
     pub capped_episodes: usize,
 }
 
+/// Per-run statistics of one learner.
+struct RunStats {
+    reward: f64,
+    actions: f64,
+    size: f64,
+    secs: f64,
+    capped: usize,
+}
+
 /// Summaries per learner over the records of one experiment; "final" means
 /// the mean over the last `final_window` episodes of each run.
 pub fn summarize(
@@ -118,7 +127,7 @@ pub fn summarize(
     for r in records {
         by.entry((r.learner.clone(), r.run)).or_default().push(r);
     }
-    let mut per_learner: BTreeMap<String, Vec<(f64, f64, f64, f64, usize)>> = BTreeMap::new();
+    let mut per_learner: BTreeMap<String, Vec<RunStats>> = BTreeMap::new();
     for ((learner, _), mut eps) in by {
         eps.sort_by_key(|r| r.episode);
         let tail = &eps[eps.len().saturating_sub(final_window.max(1))..];
@@ -127,24 +136,22 @@ pub fn summarize(
         let size = eps.last().map_or(0.0, |r| r.model_size as f64);
         let secs: f64 = eps.iter().map(|r| r.learn_seconds).sum();
         let capped = eps.iter().filter(|r| r.capped).count();
-        per_learner.entry(learner).or_default().push((
-            mean_sd(&rew).0,
-            mean_sd(&act).0,
+        per_learner.entry(learner).or_default().push(RunStats {
+            reward: mean_sd(&rew).0,
+            actions: mean_sd(&act).0,
             size,
             secs,
             capped,
-        ));
+        });
     }
     per_learner
         .into_iter()
         .map(|(learner, runs)| {
-            let col = |f: fn(&(f64, f64, f64, f64, usize)) -> f64| -> Vec<f64> {
-                runs.iter().map(f).collect()
-            };
-            let (rm, rs) = mean_sd(&col(|r| r.0));
-            let (am, as_) = mean_sd(&col(|r| r.1));
-            let (mm, ms) = mean_sd(&col(|r| r.2));
-            let (ls, _) = mean_sd(&col(|r| r.3));
+            let col = |f: fn(&RunStats) -> f64| -> Vec<f64> { runs.iter().map(f).collect() };
+            let (rm, rs) = mean_sd(&col(|r| r.reward));
+            let (am, as_) = mean_sd(&col(|r| r.actions));
+            let (mm, ms) = mean_sd(&col(|r| r.size));
+            let (ls, _) = mean_sd(&col(|r| r.secs));
             (
                 learner,
                 LearnerSummary {
@@ -156,7 +163,7 @@ pub fn summarize(
                     model_size_sd: ms,
                     learn_seconds: ls,
                     runs: runs.len(),
-                    capped_episodes: runs.iter().map(|r| r.4).sum(),
+                    capped_episodes: runs.iter().map(|r| r.capped).sum(),
                 },
             )
         })
