@@ -106,9 +106,21 @@ fn explain_experiences_builds_overfitted_rules_with_deictic_references() {
         first.contains(&c_on[0]),
         "the changed object b is a deictic reference: {first:?}"
     );
+    // `-inhand(X)` holds in every pre-state of the action, so it cannot
+    // discriminate anything and is deliberately left out; negations that do
+    // discriminate (here `-red(X)` / `-big(X)` where they hold) stay.
     assert!(
-        first.contains(&c_negin[0]),
-        "negated literals over the objects are included"
+        !first.contains(&c_negin[0]),
+        "negations true in every pre-state are left out: {first:?}"
+    );
+    let negated: Vec<&Literal> = cands
+        .iter()
+        .flat_map(|c| c.add[0].key.context.iter())
+        .filter(|l| l.is_negated_pred())
+        .collect();
+    assert!(
+        !negated.is_empty(),
+        "discriminating negated literals over the objects are included"
     );
     assert!(cands[0].must_cover.is_some());
     let p = best(&d, &ev, &s, &cands).unwrap();

@@ -1,0 +1,114 @@
+//! End-to-end runs of `relkin experiment` on the symbolic worlds: the output
+//! files and their schema, and determinism across thread counts.
+
+use std::path::Path;
+use std::process::Command;
+
+fn run(out: &Path, threads: usize, extra: &[&str]) {
+    let status = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args([
+            "experiment",
+            "chain",
+            "--symbolic",
+            "--runs",
+            "2",
+            "--episodes",
+            "6",
+            "--seed",
+            "7",
+        ])
+        .arg("--threads")
+        .arg(threads.to_string())
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("run relkin");
+    assert!(
+        status.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("relkin-exp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn short_chain_experiment_writes_every_file_with_its_schema() {
+    let out = tmp("schema");
+    run(&out, 2, &[]);
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "experiment",
+        "run",
+        "learner",
+        "episode",
+        "reward",
+        "actions",
+        "model_size",
+        "learn_seconds",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 4 * 6, "runs x learners x episodes");
+    let li = header.iter().position(|c| *c == "learner").unwrap();
+    for l in ["random", "nn", "default", "ts"] {
+        assert_eq!(rows.iter().filter(|r| r[li] == l).count(), 12);
+    }
+    let ai = header.iter().position(|c| *c == "actions").unwrap();
+    assert!(
+        rows.iter().all(|r| r[ai].parse::<usize>().unwrap() >= 2),
+        "every chain needs two actions"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for l in ["random", "nn", "default", "ts"] {
+        let s = &summary["chain"][l];
+        for key in [
+            "final_reward_mean",
+            "final_reward_sd",
+            "actions_mean",
+            "actions_sd",
+            "model_size_mean",
+            "model_size_sd",
+            "learn_seconds",
+        ] {
+            assert!(s[key].is_number(), "summary.chain.{l}.{key} missing: {s}");
+        }
+    }
+    assert_eq!(summary["chain"]["random"]["model_size_mean"], 0.0);
+    assert!(summary["chain"]["ts"]["model_size_mean"].as_f64().unwrap() > 0.0);
+    let png = std::fs::read(out.join("chain.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(report.contains("| ts |") && report.contains("Paper:"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn records_do_not_depend_on_the_thread_count() {
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    run(&a, 1, &["--learners", "nn,ts"]);
+    run(&b, 2, &["--learners", "nn,ts"]);
+    // Learning times differ between runs; every other column must not.
+    let strip = |p: &Path| -> Vec<String> {
+        let csv = std::fs::read_to_string(p.join("episodes.csv")).unwrap();
+        csv.lines()
+            .map(|l| {
+                let mut c: Vec<&str> = l.split(',').collect();
+                c.remove(13);
+                c.join(",")
+            })
+            .collect()
+    };
+    assert_eq!(strip(&a), strip(&b));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
