@@ -29,6 +29,10 @@ enum Command {
     Predict(cli::learn::PredictArgs),
     /// Export a rule set (PPDDL).
     Export(cli::learn::ExportArgs),
+    /// Run actions in a world and print what is perceived.
+    Sim(cli::sim::SimArgs),
+    /// Generate random-exploration experiences and the world's symbols.
+    Gen(cli::sim::GenArgs),
     /// Run one of the paper's experiments (chain, furniture, generalize, compactness).
     Experiment(cli::experiment::ExperimentArgs),
     /// Run all of the paper's experiments: records, summary, figures and REPORT.md.
@@ -45,6 +49,8 @@ fn main() -> ExitCode {
         Command::Cover(a) => cli::learn::run_cover(a),
         Command::Predict(a) => cli::learn::run_predict(a),
         Command::Export(a) => cli::learn::run_export(a),
+        Command::Sim(a) => cli::sim::run_sim(a),
+        Command::Gen(a) => cli::sim::run_gen(a),
         Command::Experiment(a) => cli::experiment::run_experiment(a),
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
     };

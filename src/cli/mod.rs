@@ -5,6 +5,7 @@ pub mod check;
 pub mod convert;
 pub mod experiment;
 pub mod learn;
+pub mod sim;
 
 use std::fmt;
 
