@@ -1,0 +1,198 @@
+//! `relkin learn`, `score`, `cover`, `predict` and `export` on the reference's
+//! task-sensitive demo data (paper parameters: α 1e-5, p_min 1e-7, β 30).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+const DEMO: &str = "tests/fixtures/libprada/tasksensitive_example";
+
+fn relkin(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(args)
+        .output()
+        .expect("run relkin")
+}
+
+fn demo(f: &str) -> String {
+    format!("{}/{DEMO}/{f}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("relkin-cli-learn-{}-{name}", std::process::id()))
+}
+
+fn json(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn learn_then_score_cover_predict_and_export() {
+    let (syms, data) = (demo("symbols.dat"), demo("data.dat"));
+    let rules = tmp("rules.rk");
+    let r = rules.to_str().unwrap();
+    let learned = json(&relkin(&[
+        "learn",
+        "--symbols",
+        &syms,
+        "--data",
+        &data,
+        "--score",
+        "ts",
+        "--alpha",
+        "1e-5",
+        "--pmin",
+        "1e-7",
+        "--beta",
+        "30",
+        "--seed",
+        "1",
+        "--json",
+        "-o",
+        r,
+    ]));
+    for k in [
+        "score",
+        "log_likelihood",
+        "penalty",
+        "variance",
+        "rules",
+        "stop_reason",
+        "rounds",
+        "seconds",
+    ] {
+        assert!(!learned[k].is_null(), "learn --json lacks {k}: {learned}");
+    }
+    // The reference's TS score on this data is −9.03720 (higher is better).
+    assert!(learned["score"].as_f64().unwrap() >= -9.0373, "{learned}");
+    let scored = json(&relkin(&[
+        "score",
+        "--symbols",
+        &syms,
+        "--rules",
+        r,
+        "--data",
+        &data,
+        "--score",
+        "ts",
+        "--json",
+    ]));
+    assert!((scored["score"].as_f64().unwrap() - learned["score"].as_f64().unwrap()).abs() < 1e-6);
+
+    let out = relkin(&[
+        "cover",
+        "--symbols",
+        &syms,
+        "--rules",
+        r,
+        "--data",
+        &data,
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 4);
+    for (i, l) in lines.iter().enumerate() {
+        assert_eq!(l["experience"], i);
+        assert!(l["action"].as_str().unwrap().starts_with("push_"));
+        // The learned rules explain every demo experience with a unique rule.
+        let by = l["explained_by"].as_u64().expect("a rule, not the default");
+        assert!(
+            l["covering"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c[0] == by && c[1] == 1)
+        );
+    }
+
+    // The discovery push_forward(33) in the first state is predicted with value ≈ +1.
+    let state = tmp("state.dat");
+    let first_state = std::fs::read_to_string(&data)
+        .unwrap()
+        .lines()
+        .nth(1)
+        .unwrap()
+        .to_string();
+    std::fs::write(&state, first_state).unwrap();
+    let p = json(&relkin(&[
+        "predict",
+        "--symbols",
+        &syms,
+        "--rules",
+        r,
+        "--state",
+        state.to_str().unwrap(),
+        "--action",
+        "push_forward(33)",
+        "--json",
+    ]));
+    assert!((p["value"].as_f64().unwrap() - 1.0).abs() < 1e-3, "{p}");
+    assert!(
+        p["outcomes"][0]["state"]
+            .as_str()
+            .unwrap()
+            .contains("rev(32 33)"),
+        "{p}"
+    );
+
+    let pddl = tmp("domain.ppddl");
+    let out = relkin(&[
+        "export",
+        "--symbols",
+        &syms,
+        "--ppddl",
+        r,
+        "-o",
+        pddl.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&pddl).unwrap();
+    assert!(text.contains("(define (domain") && text.contains("probabilistic"));
+    for f in [rules, state, pddl] {
+        let _ = std::fs::remove_file(f);
+    }
+}
+
+#[test]
+fn bad_parameters_and_files_exit_2_with_one_line() {
+    let out = relkin(&[
+        "learn",
+        "--symbols",
+        &demo("symbols.dat"),
+        "--data",
+        "/nonexistent.dat",
+        "-o",
+        "/tmp/x",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
+    let out = relkin(&[
+        "learn",
+        "--symbols",
+        &demo("symbols.dat"),
+        "--data",
+        &demo("data.dat"),
+        "--alpha",
+        "-1",
+        "-o",
+        "/tmp/x",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
