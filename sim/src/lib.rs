@@ -2,7 +2,7 @@
 //!
 //! Two articulated-object worlds in which a robot discovers joints by acting:
 //! kinematic **chains** of boxes and **cupboards** with doors and drawers
-//! (`/work/shared/docs/experiments.md` §1–4).
+//! (the experimental protocol of the ICRA 2014 paper, reconstructed).
 //!
 //! * [`world`] — physics-free object description shared by both simulators:
 //!   specs and seeded generators, parts with libPRADA object names, attached

@@ -9,7 +9,8 @@ use relkin_engine::{
     Symbol, SymbolKind, Term, Value, VarId, Vocabulary,
 };
 
-pub const FIXTURES: &str = "/work/shared/fixtures/libprada";
+/// The reference's fixture files, as copied into the repository.
+pub const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/libprada");
 
 fn var_index(s: &str) -> Option<u32> {
     match s {
