@@ -4,7 +4,8 @@
 //! with the ICRA parameters (α 1e-5, p_min 1e-7, β 30), one thread, one run.
 //!
 //! `LEARN_SIZES=100,400` restricts the sizes; `LEARN_TABLE=1` also prints
-//! one line per configuration (wall time, rules, scores) before measuring.
+//! one line per configuration (wall time, rules, scores) before measuring;
+//! `LEARN_TABLE=only` prints the lines and skips the criterion measurement.
 
 #[path = "../rules/tests/common/chain.rs"]
 mod chain;
@@ -53,6 +54,9 @@ fn bench(c: &mut Criterion) {
                     ts.score,
                     pa.score
                 );
+            }
+            if std::env::var("LEARN_TABLE").as_deref() == Ok("only") {
+                continue;
             }
             group.bench_with_input(BenchmarkId::new(*name, n), &data, |b, data| {
                 b.iter(|| learn(&world.vocab, data, &cfg).expect("learn"))

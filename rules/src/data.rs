@@ -72,6 +72,11 @@ pub struct ActionData<'a> {
     /// Values of every integer-valued function symbol observed in any pre- or
     /// post-state, in order of first appearance (algorithm.md §5.12).
     pub values: HashMap<SymbolId, Vec<f64>>,
+    /// Pre-state views, by experience id (built once: a view is a dozen
+    /// slices, and the matcher asks for them millions of times).
+    pre_views: Vec<StateView<'a>>,
+    /// Post-state views, by experience id.
+    post_views: Vec<StateView<'a>>,
 }
 
 /// Problems building a learning problem.
@@ -241,7 +246,11 @@ impl<'a> ActionData<'a> {
                     })
             })
             .collect();
+        let pre_views = exps.iter().map(|x| set.pre(x.index)).collect();
+        let post_views = exps.iter().map(|x| set.post(x.index)).collect();
         Ok(ActionData {
+            pre_views,
+            post_views,
             vocab,
             set,
             action,
@@ -277,13 +286,13 @@ impl<'a> ActionData<'a> {
     /// Pre-state of `e`.
     #[inline]
     pub fn pre(&self, e: ExpId) -> StateView<'a> {
-        self.set.pre(self.exps[e.index()].index)
+        self.pre_views[e.index()]
     }
 
     /// Post-state of `e`.
     #[inline]
     pub fn post(&self, e: ExpId) -> StateView<'a> {
-        self.set.post(self.exps[e.index()].index)
+        self.post_views[e.index()]
     }
 
     /// The ground action of `e`.

@@ -15,7 +15,6 @@ use crate::rule::{DefaultRule, RuleSet};
 use crate::score::{
     DefaultTerm, Moments, OutcomeTerm, Score, ScoreParams, ScoreParts, default_probabilities,
 };
-use hashbrown::HashMap;
 use smallvec::SmallVec;
 use std::sync::Arc;
 
@@ -35,7 +34,8 @@ pub struct DefaultStats {
 }
 
 impl DefaultStats {
-    fn empty(nr: usize) -> DefaultStats {
+    /// Sums over no experience.
+    pub fn empty(nr: usize) -> DefaultStats {
         DefaultStats {
             all: smallvec::smallvec![Moments::default(); nr],
             nc: smallvec::smallvec![Moments::default(); nr],
@@ -44,8 +44,9 @@ impl DefaultStats {
         }
     }
 
+    /// Add (`add`) or remove experience `e`.
     #[inline]
-    fn change(&mut self, data: &ActionData, e: ExpId, add: bool) {
+    pub fn change(&mut self, data: &ActionData, e: ExpId, add: bool) {
         let x = data.exp(e);
         let w = x.weight;
         let (wsum, part) = if x.no_change {
@@ -114,6 +115,22 @@ pub struct Plan {
     pub add: Vec<Arc<RuleEval>>,
     /// The candidate rule set's score.
     pub score: ScoreParts,
+}
+
+/// Do two sorted lists share an element?
+fn overlap(a: &[ExpId], b: &[ExpId]) -> bool {
+    let (mut i, mut j) = (0, 0);
+    if a.is_empty() || b.is_empty() || a[a.len() - 1] < b[0] || b[b.len() - 1] < a[0] {
+        return false;
+    }
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => return true,
+        }
+    }
+    false
 }
 
 /// The current rule set of one action with its cached terms.
@@ -192,21 +209,29 @@ impl SearchState {
         remove: &[RuleIdx],
         add: &[Arc<RuleEval>],
     ) -> Option<Plan> {
-        let mut removed: Vec<RuleIdx> = remove.to_vec();
-        let mut alive = vec![true; add.len()];
-        let mut claim: HashMap<ExpId, usize> = HashMap::new();
-        for (j, a) in add.iter().enumerate() {
-            for &e in &a.covered {
-                if let Some(&k) = claim.get(&e) {
+        let mut removed: SmallVec<[RuleIdx; 8]> = remove.iter().copied().collect();
+        // An added rule dies if a later one shares an experience with it; the
+        // alive ones are therefore pairwise disjoint.
+        let mut alive: SmallVec<[bool; 4]> = smallvec::smallvec![true; add.len()];
+        for j in 1..add.len() {
+            for k in 0..j {
+                if alive[k] && overlap(&add[k].covered, &add[j].covered) {
                     alive[k] = false;
                 }
-                let o = self.owner[e.index()];
-                if o.is_some() && !removed.contains(&o) {
-                    removed.push(o);
-                }
             }
+        }
+        // Every rule sharing an experience with an added one (alive or not)
+        // is removed.
+        let mut last = RuleIdx::NONE;
+        for a in add {
             for &e in &a.covered {
-                claim.insert(e, j);
+                let o = self.owner[e.index()];
+                if o.is_some() && o != last {
+                    last = o;
+                    if !removed.contains(&o) {
+                        removed.push(o);
+                    }
+                }
             }
         }
         removed.sort();
@@ -214,19 +239,39 @@ impl SearchState {
         if removed.is_empty() && !alive.iter().any(|&a| a) {
             return None;
         }
-        let claimed = |e: &ExpId| claim.get(e).is_some_and(|&k| alive[k]);
+        // The default rule gains the removed rules' experiences that no alive
+        // added rule claims, and loses the alive added rules' experiences it
+        // explained (experience by experience, in this order: the sums are
+        // bit-identical to a full recount in the same order).
         let mut d = self.def.clone();
         let mut sum = self.rule_sum;
+        let mut pos: SmallVec<[usize; 4]> = smallvec::smallvec![0; add.len()];
         for &k in &removed {
             let r = &self.rules[k.index()];
             sum = sum - r.term;
-            for e in &r.covered {
-                if !claimed(e) {
-                    d.change(data, *e, true);
+            pos.iter_mut().for_each(|p| *p = 0);
+            for &e in &r.covered {
+                let mut claimed = false;
+                for (j, a) in add.iter().enumerate() {
+                    if !alive[j] {
+                        continue;
+                    }
+                    let c = &a.covered;
+                    let p = &mut pos[j];
+                    while *p < c.len() && c[*p] < e {
+                        *p += 1;
+                    }
+                    if *p < c.len() && c[*p] == e {
+                        claimed = true;
+                        break;
+                    }
+                }
+                if !claimed {
+                    d.change(data, e, true);
                 }
             }
         }
-        let mut kept = Vec::new();
+        let mut kept = Vec::with_capacity(add.len());
         for (j, a) in add.iter().enumerate() {
             if !alive[j] {
                 continue;
@@ -241,7 +286,7 @@ impl SearchState {
         }
         let (t, _) = default_term(data, params, scorer, &d);
         Some(Plan {
-            remove: removed,
+            remove: removed.into_vec(),
             add: kept,
             score: sum + t,
         })
