@@ -231,6 +231,104 @@ impl Model {
         self.default_stats = dacc.into_iter().map(|(a, x)| (a, st(x))).collect();
     }
 
+    /// Take a newly appended experience `i` into account *without* changing
+    /// the rules' structure (experiments.md §5.3: "covered → append the
+    /// experience and refresh outcome probabilities/values by counting"):
+    /// the rule that explains `i` (the unique covering non-default rule)
+    /// gets its outcome probabilities re-fitted (maximum likelihood with the
+    /// score's `p_min`, exactly as the learner fits them) and its outcome
+    /// rewards re-estimated over every experience it now explains. Returns
+    /// the refreshed rule's index, `None` when `i` falls to the default rule
+    /// (which only a re-learning changes).
+    pub fn refresh(&mut self, vocab: &Vocabulary, data: &ExperienceSet, i: usize) -> Option<usize> {
+        if i >= data.len() {
+            return None;
+        }
+        let action = data.get(i).action.clone();
+        let (r, _) = explaining_rule(&self.rules, data.pre(i), &action)?;
+        let rule = self.rules.rules[r].clone();
+        // Every experience of the symbol that this rule explains.
+        let mut rows = vec![Vec::new(); rule.outcomes.len()];
+        let mut weights = Vec::new();
+        let mut rewards = Vec::new();
+        for (j, e) in data.iter().enumerate() {
+            if e.action.symbol != action.symbol || e.weight <= 0.0 {
+                continue;
+            }
+            let Some((rj, b)) = explaining_rule(&self.rules, data.pre(j), &e.action) else {
+                continue;
+            };
+            if rj != r {
+                continue;
+            }
+            let delta = delta_of(e);
+            let s = Sample {
+                pre: data.pre(j),
+                post: data.post(j),
+                delta: &delta,
+                binding: &b,
+                weight: e.weight,
+            };
+            for (o, out) in rule.outcomes.iter().enumerate() {
+                if outcomes::covers(vocab, &out.literals, &s) {
+                    rows[o].push(weights.len());
+                }
+            }
+            weights.push(e.weight);
+            rewards.push(e.reward());
+        }
+        let n = weights.len();
+        let bits: Vec<crate::bits::Bits> = rows
+            .iter()
+            .map(|ones| {
+                let mut b = crate::bits::Bits::zeros(n);
+                for &k in ones {
+                    b.set(k, true);
+                }
+                b
+            })
+            .collect();
+        let mut fit = outcomes::fit(&bits, &weights, self.cfg.score.p_min);
+        // The learner's outcomes are ordered by decreasing probability
+        // before its noise floor applies; keep the order, apply the floor
+        // to that order.
+        let mut order: Vec<usize> = (0..fit.probs.len()).collect();
+        order.sort_by(|&a, &b| fit.probs[b].total_cmp(&fit.probs[a]).then(a.cmp(&b)));
+        let mut sorted: Vec<f64> = order.iter().map(|&o| fit.probs[o]).collect();
+        outcomes::noise_floor(&mut sorted, &mut fit.noise, self.cfg.score.p_min);
+        for (k, &o) in order.iter().enumerate() {
+            fit.probs[o] = sorted[k];
+        }
+        let mean = |idx: &mut dyn Iterator<Item = usize>| {
+            let (w, s) = idx.fold((0.0, 0.0), |(w, s), k| {
+                (w + weights[k], s + weights[k] * rewards[k])
+            });
+            (w > 0.0).then(|| s / w)
+        };
+        let mut new = rule;
+        for (o, out) in new.outcomes.iter_mut().enumerate() {
+            out.probability = fit.probs[o];
+            out.reward = mean(&mut rows[o].iter().copied());
+        }
+        new.noise = fit.noise;
+        new.noise_reward = mean(&mut (0..n).filter(|&k| bits.iter().all(|b| !b.get(k))));
+        // The same rule in the per-action store (rules are laid out as
+        // `per_action.values().flatten()`).
+        let mut offset = 0;
+        for (sym, rs) in self.per_action.iter_mut() {
+            if *sym == action.symbol {
+                if let Some(slot) = rs.get_mut(r - offset) {
+                    *slot = new.clone();
+                }
+                break;
+            }
+            offset += rs.len();
+        }
+        self.rules.rules[r] = new;
+        self.recompute_stats(vocab, data);
+        Some(r)
+    }
+
     /// The rule and outcome that explain experience `i` of `data`.
     pub fn explain(&self, vocab: &Vocabulary, data: &ExperienceSet, i: usize) -> Explanation {
         if i >= data.len() {

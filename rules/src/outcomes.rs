@@ -549,13 +549,7 @@ pub fn learn(
     });
     let mut probs: Vec<f64> = order.iter().map(|&i| best_fit.probs[i]).collect();
     let mut noise = best_fit.noise;
-    if p.p_min > 0.0 {
-        noise += 1e-5;
-        match probs.iter_mut().find(|x| **x > 1e-5) {
-            Some(x) => *x -= 1e-5,
-            None => noise -= 1e-5,
-        }
-    }
+    noise_floor(&mut probs, &mut noise, p.p_min);
     let outcomes = order.iter().map(|&i| pool[set[i]].lits.clone()).collect();
     let rows = order.iter().map(|&i| pool[set[i]].row.clone()).collect();
     Learned {
@@ -563,5 +557,18 @@ pub fn learn(
         probs,
         noise,
         rows,
+    }
+}
+
+/// REF's noise floor on fitted probabilities (outcomes ordered by decreasing
+/// probability): with `p_min > 0` the noise outcome gets 1e-5 more, taken
+/// from the first outcome that can spare it.
+pub fn noise_floor(probs: &mut [f64], noise: &mut f64, p_min: f64) {
+    if p_min > 0.0 {
+        *noise += 1e-5;
+        match probs.iter_mut().find(|x| **x > 1e-5) {
+            Some(x) => *x -= 1e-5,
+            None => *noise -= 1e-5,
+        }
     }
 }

@@ -480,4 +480,7 @@ impl Agent for FinalEpsilon<'_> {
     fn model_size(&self) -> usize {
         self.inner.model_size()
     }
+    fn rules(&self) -> Option<&relkin_rules::RuleSet> {
+        self.inner.rules()
+    }
 }

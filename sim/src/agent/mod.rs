@@ -25,6 +25,7 @@
 
 use rand::{Rng, RngExt};
 use relkin_engine::{GroundAtom, StateView, Vocabulary};
+use relkin_rules::RuleSet;
 
 pub mod nn;
 pub mod random;
@@ -116,6 +117,12 @@ pub trait Agent: Send {
         let _ = ctx;
         None
     }
+
+    /// The learned rule set, for rule learners (written out by the
+    /// experiments and used to explain their behaviour); `None` otherwise.
+    fn rules(&self) -> Option<&RuleSet> {
+        None
+    }
 }
 
 impl<A: Agent + ?Sized> Agent for Box<A> {
@@ -133,6 +140,9 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     }
     fn values(&mut self, ctx: &Choice<'_>) -> Option<Vec<f64>> {
         (**self).values(ctx)
+    }
+    fn rules(&self) -> Option<&RuleSet> {
+        (**self).rules()
     }
 }
 
@@ -255,6 +265,10 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
 
     fn values(&mut self, ctx: &Choice<'_>) -> Option<Vec<f64>> {
         self.inner.values(ctx)
+    }
+
+    fn rules(&self) -> Option<&RuleSet> {
+        self.inner.rules()
     }
 }
 

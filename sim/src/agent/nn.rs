@@ -39,8 +39,14 @@
 //! anchored at the action arguments (module `search`). Q(s, a) is the reward
 //! of the best-scoring stored experience, the mean reward of the tied ones
 //! when several score best, and 0 when no experience has `a`'s symbol. The
-//! greedy action maximises Q, then the match score, then is drawn uniformly
-//! among the remaining ties.
+//! greedy action maximises Q, then the match score for Q > 0 and the
+//! *negated* match score for Q < 0, then is drawn uniformly among the
+//! remaining ties. (experiments.md §5.2 item 6 says "ties → higher match
+//! score"; for negative values that prefers the action whose own failure was
+//! just stored — it matches exactly — and loops forever once every action
+//! is predicted to fail, as seen on long chains. A close match is
+//! confidence; for a predicted loss the least confident prediction is the
+//! one to try.)
 //!
 //! Variant [`NnConfig::positive_only`] (§5.2 item 7): only experiences with
 //! ρ > 0 are matched; the action with the best match score is taken (ties:
@@ -450,7 +456,24 @@ impl Agent for NnAgent {
         let values = self.evaluate(ctx);
         let score = |v: &ActionValue| v.score.map_or(-1.0, |s| s as f64);
         if !self.config.positive_only {
-            let keys: Vec<(f64, f64)> = values.iter().map(|v| (v.value, score(v))).collect();
+            // Among equal values, trust the closest match when it promises a
+            // gain and doubt it when it predicts a loss: with a negative
+            // value a better match only means stronger evidence of failure
+            // (the exact match of the action that just failed scores best,
+            // and preferring it would repeat that action forever).
+            let keys: Vec<(f64, f64)> = values
+                .iter()
+                .map(|v| {
+                    let sign = if v.value > 0.0 {
+                        1.0
+                    } else if v.value < 0.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    };
+                    (v.value, score(v) * sign)
+                })
+                .collect();
             return argmax_ties(&keys, rng);
         }
         let failed = self.failed_here(ctx);

@@ -20,7 +20,7 @@
 use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
 use relkin_engine::{Deriver, ExperienceSet, StateView};
-use relkin_rules::{LearnConfig, Model, ScoreParams};
+use relkin_rules::{LearnConfig, Model, RuleSet, ScoreParams};
 use std::time::Instant;
 
 /// When a rule agent re-learns.
@@ -138,7 +138,11 @@ impl Agent for RuleAgent {
             return LearnInfo::default();
         };
         let mut relearned = false;
-        if !self.explained(t, i) && self.model.update(t.vocab, &self.data, i..i + 1).is_ok() {
+        if self.explained(t, i) {
+            // Covered: keep the rules, refresh the explaining rule's outcome
+            // probabilities and values by counting (experiments.md §5.3).
+            self.model.refresh(t.vocab, &self.data, i);
+        } else if self.model.update(t.vocab, &self.data, i..i + 1).is_ok() {
             relearned = true;
             self.relearns += 1;
         }
@@ -159,5 +163,71 @@ impl Agent for RuleAgent {
                 .map(|a| self.value(ctx, ctx.state, a))
                 .collect(),
         )
+    }
+
+    fn rules(&self) -> Option<&RuleSet> {
+        Some(self.model.rules())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Simulator;
+    use crate::relational::Relational;
+    use crate::symbolic::SymbolicSim;
+    use crate::world::{ChainSpec, WorldKind, WorldOptions};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use relkin_engine::GroundAtom;
+
+    /// Random episodes on 4-box chains; after every experience that did not
+    /// trigger a re-learning, the agent's rules must equal its rules before
+    /// the experience, refreshed by counting (experiments.md §5.3).
+    #[test]
+    fn explained_experiences_refresh_the_explaining_rule() {
+        let rel = Relational::new(WorldKind::Chain).unwrap();
+        let v = rel.vocab();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for trigger in [Relearn::Loose, Relearn::RewardAware] {
+            let mut agent = RuleAgent::task_sensitive(rel.deriver().clone(), 1, trigger);
+            let (mut kept, mut changed) = (0, 0);
+            for _ in 0..8 {
+                let spec = ChainSpec::random(4, &mut rng).unwrap();
+                let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
+                let mut state = rel.state(&sim.primitive_literals()).unwrap();
+                for _ in 0..25 {
+                    if sim.done() {
+                        break;
+                    }
+                    let acts = sim.legal_actions();
+                    let a = &acts[rng.random_range(0..acts.len())];
+                    let atom: GroundAtom = rel.action(sim.world(), a).unwrap();
+                    let out = sim.step(a).unwrap();
+                    let post = rel.state(&sim.primitive_literals()).unwrap();
+                    let before = agent.model().clone();
+                    let info = agent.learn(&Transition {
+                        vocab: v,
+                        pre: state.view(),
+                        action: &atom,
+                        post: post.view(),
+                        reward: out.reward,
+                        episode: 0,
+                    });
+                    if !info.relearned {
+                        kept += 1;
+                        let mut expected = before.clone();
+                        expected.refresh(v, agent.data(), agent.data().len() - 1);
+                        assert_eq!(expected.rules(), agent.model().rules());
+                        changed += usize::from(before.rules() != agent.model().rules());
+                    }
+                    state = post;
+                }
+            }
+            assert!(
+                kept > 20 && changed > 10,
+                "{trigger:?}: {kept} kept, {changed} changed"
+            );
+        }
     }
 }

@@ -746,6 +746,40 @@ fn ties_in_score_average_the_rewards() {
     assert!((x.value - 0.45).abs() < 1e-12);
 }
 
+/// Once every action is predicted to fail, NN must not repeat the action
+/// whose own failure it just stored (it matches that failure exactly, so a
+/// "higher match score wins" tie-break would pick it again forever).
+#[test]
+fn all_failing_predictions_do_not_repeat_the_last_failure() {
+    let mut nn = NnAgent::new(primitive());
+    // Every action fails once on one chain (nothing is revealed here)...
+    let c1 = Chain::with_ids(&[Y, R, W, W], &["small"; 4], &[0, 1, 2, 3], false);
+    for a in c1.actions.clone() {
+        learn_with(&mut nn, &c1, (false, false), &a, (false, false), -0.1);
+    }
+    // ... and on another chain every action matches those failures only
+    // partially (other sizes), until it fails there too.
+    let c = Chain::with_ids(&[Y, R, W, W], &["big"; 4], &[4, 5, 6, 7], false);
+    let s = c.state(false, false);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut tried = std::collections::BTreeSet::new();
+    for step in 0..12 {
+        let ctx = c.choice(&s, 0, 1);
+        let v = nn.evaluate(&ctx);
+        assert!(v.iter().all(|x| (x.value + 0.1).abs() < 1e-12));
+        let i = nn.choose(&ctx, &mut rng);
+        assert!(tried.insert(i), "step {step}: repeated a stored failure");
+        learn_with(
+            &mut nn,
+            &c,
+            (false, false),
+            &c.actions[i],
+            (false, false),
+            -0.1,
+        );
+    }
+}
+
 #[test]
 fn cached_values_equal_fresh_values() {
     let mut rng = ChaCha8Rng::seed_from_u64(9);

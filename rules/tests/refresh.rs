@@ -1,0 +1,103 @@
+//! `Model::refresh`: keeping a learned rule set's parameters current when a
+//! new experience is explained (experiments.md §5.3, "covered → append the
+//! experience and refresh outcome probabilities/values by counting").
+
+mod common;
+
+use relkin_rules::model::Model;
+use relkin_rules::{LearnConfig, ScoreParams};
+
+fn learned(n: usize, seed: u64) -> (common::chain::Chain, relkin_engine::ExperienceSet, Model) {
+    let world = common::chain::Chain::new(true);
+    let data = world.generate(n, seed);
+    let mut model = Model::new(LearnConfig::with_score(ScoreParams::paper_ts()));
+    model.update(&world.vocab, &data, 0..data.len()).unwrap();
+    (world, data, model)
+}
+
+/// Refreshing with data the rules were just fitted on changes nothing: the
+/// refit is the learner's own maximum-likelihood fit.
+#[test]
+fn refresh_reproduces_the_learners_fit() {
+    for seed in [3, 4] {
+        let (world, data, mut model) = learned(250, seed);
+        let before = model.rules().clone();
+        let mut refreshed = 0;
+        for i in 0..data.len() {
+            if let Some(r) = model.refresh(&world.vocab, &data, i) {
+                refreshed += 1;
+                let (a, b) = (&before.rules[r], &model.rules().rules[r]);
+                assert_eq!(a.context, b.context);
+                assert!(
+                    (a.noise - b.noise).abs() < 1e-9,
+                    "rule {r} (experience {i}): noise {} vs {}\n{a:?}\n{b:?}",
+                    a.noise,
+                    b.noise
+                );
+                for (x, y) in a.outcomes.iter().zip(&b.outcomes) {
+                    assert_eq!(x.literals, y.literals);
+                    assert!((x.probability - y.probability).abs() < 1e-9);
+                    match (x.reward, y.reward) {
+                        (Some(p), Some(q)) => assert!((p - q).abs() < 1e-9, "{p} vs {q}"),
+                        (p, q) => assert_eq!(p, q),
+                    }
+                }
+            }
+        }
+        assert!(refreshed > data.len() / 2, "most experiences are explained");
+    }
+}
+
+/// More weight on an explained experience moves its rule's parameters to
+/// the weighted counts: probability = explained weight of the outcome over
+/// the rule's weight, reward = the weighted mean, value accordingly.
+#[test]
+fn refresh_counts_new_evidence() {
+    let (world, mut data, mut model) = learned(250, 7);
+    // An experience explained by a rule with one non-noise outcome.
+    let i = (0..data.len())
+        .find(|&i| {
+            let ex = model.explain(&world.vocab, &data, i);
+            ex.outcome == Some(0)
+                && ex
+                    .rule
+                    .is_some_and(|r| model.rules().rules[r].outcomes.len() == 1)
+        })
+        .expect("a single-outcome rule explains something");
+    data.get_mut(i).weight = 25.0;
+    let r = model.refresh(&world.vocab, &data, i).expect("explained");
+    // Brute force over the rule's explained experiences.
+    let (mut total, mut covered, mut reward) = (0.0, 0.0, 0.0);
+    for j in 0..data.len() {
+        let ex = model.explain(&world.vocab, &data, j);
+        if ex.rule != Some(r) {
+            continue;
+        }
+        let e = data.get(j);
+        total += e.weight;
+        if ex.outcome == Some(0) {
+            covered += e.weight;
+            reward += e.weight * e.reward();
+        }
+    }
+    let rule = &model.rules().rules[r];
+    assert!(covered >= 25.0);
+    // REF's noise floor moves 1e-5 from the outcome to the noise.
+    assert!((rule.outcomes[0].probability - (covered / total - 1e-5)).abs() < 1e-9);
+    assert!((rule.noise - (1.0 - covered / total + 1e-5)).abs() < 1e-9);
+    assert!((rule.outcomes[0].reward.unwrap() - reward / covered).abs() < 1e-9);
+}
+
+/// An experience that falls to the default rule refreshes nothing.
+#[test]
+fn refresh_ignores_default_rule_experiences() {
+    let (world, data, mut model) = learned(250, 9);
+    let before = model.rules().clone();
+    for i in 0..data.len() {
+        if model.explain(&world.vocab, &data, i).rule.is_none() {
+            assert_eq!(model.refresh(&world.vocab, &data, i), None);
+        }
+    }
+    assert_eq!(&before, model.rules());
+    assert_eq!(model.refresh(&world.vocab, &data, data.len()), None);
+}
