@@ -3,7 +3,8 @@
 //! all-operators steepest ascent ("pzk").
 
 use crate::data::ActionData;
-use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
+use crate::eval::{Evaluated, Evaluator, Origin, RuleEval, RuleSpec};
+use crate::ids::RuleIdx;
 use crate::operators::{
     self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights,
 };
@@ -12,6 +13,7 @@ use hashbrown::HashMap;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::borrow::Borrow;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -124,6 +126,8 @@ pub struct RunResult {
 #[derive(Default)]
 pub struct Cache {
     map: HashMap<u128, Option<Arc<RuleEval>>>,
+    /// Refinements found [`Evaluated::Pruned`], by (rule, parent) key.
+    pruned: hashbrown::HashSet<(u128, u128)>,
     bytes: usize,
 }
 
@@ -137,6 +141,7 @@ impl Cache {
             });
         if self.bytes + sz > CACHE_BYTES {
             self.map.clear();
+            self.pruned.clear();
             self.bytes = 0;
         }
         self.bytes += sz;
@@ -144,21 +149,35 @@ impl Cache {
     }
 }
 
+/// The parent key of a refinement spec (0 for specs built from scratch).
+fn parent_fp(s: &RuleSpec) -> u128 {
+    match &s.origin {
+        Origin::Refine { parent, .. } => parent.fp,
+        Origin::Scratch => 0,
+    }
+}
+
 /// Evaluate candidates and return the scored plans, in candidate order.
-pub fn score_candidates(
+pub fn score_candidates<C: Borrow<Candidate>>(
     data: &ActionData,
     ev: &Evaluator,
     state: &SearchState,
-    cands: &[Candidate],
+    cands: &[C],
     cache: &mut Cache,
     parallel: bool,
 ) -> Vec<Plan> {
     let mut pending: Vec<&RuleSpec> = Vec::new();
     let mut pending_keys: hashbrown::HashSet<u128> = hashbrown::HashSet::new();
+    let mut local: HashMap<u128, Option<Arc<RuleEval>>> = HashMap::new();
     for c in cands {
-        for s in &c.add {
+        for s in &c.borrow().add {
             if !cache.map.contains_key(&s.fp) && pending_keys.insert(s.fp) {
-                pending.push(s);
+                // The first spec of a key decides, as if evaluated again.
+                if cache.pruned.contains(&(s.fp, parent_fp(s))) {
+                    local.insert(s.fp, None);
+                } else {
+                    pending.push(s);
+                }
             }
         }
     }
@@ -167,7 +186,6 @@ pub fn score_candidates(
     } else {
         pending.iter().map(|s| ev.evaluate(s)).collect()
     };
-    let mut local: HashMap<u128, Option<Arc<RuleEval>>> = HashMap::new();
     for (s, r) in pending.iter().zip(results) {
         match r {
             Evaluated::Rule(e) => {
@@ -180,6 +198,7 @@ pub fn score_candidates(
             }
             Evaluated::Pruned => {
                 local.insert(s.fp, None);
+                cache.pruned.insert((s.fp, parent_fp(s)));
             }
         }
     }
@@ -190,7 +209,9 @@ pub fn score_candidates(
         }
     };
     let mut out = Vec::new();
+    let mut seen: hashbrown::HashSet<(Vec<RuleIdx>, Vec<u128>)> = hashbrown::HashSet::new();
     for c in cands {
+        let c: &Candidate = c.borrow();
         let mut add: Vec<Arc<RuleEval>> = c.add.iter().filter_map(|s| lookup(s.fp)).collect();
         if c.reject_ambiguous && add.iter().any(|e| e.ambiguous) {
             continue;
@@ -230,11 +251,89 @@ pub fn score_candidates(
         if add.is_empty() && c.remove.is_empty() {
             continue;
         }
-        if let Some(p) = state.plan(data, &ev.params, ev.scorer.as_ref(), &c.remove, &add) {
-            out.push(p);
+        let Some(diff) = state.diff(&c.remove, &add) else {
+            continue;
+        };
+        // A candidate with the same removals and surviving rules as an
+        // earlier one scores the same and cannot win (the first best does).
+        let key: (Vec<RuleIdx>, Vec<u128>) = (
+            diff.removed.clone(),
+            add.iter()
+                .zip(&diff.alive)
+                .filter(|(_, a)| **a)
+                .map(|(r, _)| r.fp)
+                .collect(),
+        );
+        if !seen.insert(key) {
+            continue;
         }
+        out.push(state.score_diff(data, &ev.params, ev.scorer.as_ref(), &diff, &add));
     }
     out
+}
+
+/// Candidates of the operators that depend on single rules or pairs of rules
+/// only, kept for the rules of the current state (operators are re-applied
+/// after every improvement, mostly to unchanged rules).
+#[derive(Default)]
+struct GenMemo {
+    per_rule: HashMap<(OperatorKind, u128), Arc<[Arc<Candidate>]>>,
+    merge: HashMap<(u128, u128), Option<RuleSpec>>,
+}
+
+impl GenMemo {
+    /// The candidates of operator `k`, as `operators::generate` makes them.
+    fn generate(&mut self, k: OperatorKind, ctx: &mut GenCtx) -> Vec<Arc<Candidate>> {
+        if operators::is_per_rule(k) {
+            let mut out = Vec::new();
+            for r in &ctx.state.rules {
+                let list = self
+                    .per_rule
+                    .entry((k, r.fp))
+                    .or_insert_with(|| {
+                        operators::generate_for_rule(k, ctx.data, r)
+                            .into_iter()
+                            .map(Arc::new)
+                            .collect()
+                    })
+                    .clone();
+                out.extend(list.iter().cloned());
+            }
+            out
+        } else if k == OperatorKind::MergeRules {
+            let rules = &ctx.state.rules;
+            let mut out = Vec::new();
+            for (a, ra) in rules.iter().enumerate() {
+                for (b, rb) in rules.iter().enumerate().skip(a + 1) {
+                    let spec = self
+                        .merge
+                        .entry((ra.fp, rb.fp))
+                        .or_insert_with(|| operators::merge::merged(ra, rb));
+                    if let Some(spec) = spec {
+                        out.push(Arc::new(operators::merge::merge_candidate(
+                            a.into(),
+                            b.into(),
+                            spec.clone(),
+                        )));
+                    }
+                }
+            }
+            out
+        } else {
+            operators::generate(k, ctx)
+                .into_iter()
+                .map(Arc::new)
+                .collect()
+        }
+    }
+
+    /// Forget the candidates of rules no longer in the state.
+    fn retain(&mut self, state: &SearchState) {
+        let live: hashbrown::HashSet<u128> = state.rules.iter().map(|r| r.fp).collect();
+        self.per_rule.retain(|(_, fp), _| live.contains(fp));
+        self.merge
+            .retain(|(a, b), _| live.contains(a) && live.contains(b));
+    }
 }
 
 fn better(a: f64, cur: f64) -> bool {
@@ -259,6 +358,7 @@ pub fn run(
     let t0 = Instant::now();
     let name = data.vocab.symbol(data.action).name.clone();
     let mut cache = Cache::default();
+    let mut memo = GenMemo::default();
     let mut approx = ApproxState::default();
     let ops = settings.weights.active();
     let mut rows = Vec::new();
@@ -324,11 +424,7 @@ pub fn run(
                     approx: &mut approx,
                     explain_limit: settings.explain_limit,
                 };
-                (
-                    ops[i].0.name(),
-                    Some(i),
-                    operators::generate(ops[i].0, &mut ctx),
-                )
+                (ops[i].0.name(), Some(i), memo.generate(ops[i].0, &mut ctx))
             }
             Strategy::Pzk => {
                 let mut all = Vec::new();
@@ -357,7 +453,7 @@ pub fn run(
                         approx: &mut approx,
                         explain_limit: settings.explain_limit,
                     };
-                    all.extend(operators::generate(k, &mut ctx));
+                    all.extend(memo.generate(k, &mut ctx));
                 }
                 ("all", None, all)
             }
@@ -377,6 +473,7 @@ pub fn run(
             .is_some_and(|b| better(b.score.score, state.total.score));
         if improved {
             state.apply(data, &ev.params, ev.scorer.as_ref(), best.expect("best"));
+            memo.retain(&state);
         }
         if let (Strategy::Libprada, Some(i)) = (settings.strategy, op_index) {
             {

@@ -133,6 +133,21 @@ fn overlap(a: &[ExpId], b: &[ExpId]) -> bool {
     false
 }
 
+thread_local! {
+    /// Per experience, the stamp of the last plan whose added rules claim it.
+    static CLAIM: std::cell::RefCell<(Vec<u32>, u32)> = const { std::cell::RefCell::new((Vec::new(), 0)) };
+}
+
+/// What a candidate changes: the rules it removes (sorted) and which of its
+/// added rules survive integration.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Diff {
+    /// Removed rules, sorted.
+    pub removed: Vec<RuleIdx>,
+    /// Per added rule: does it survive?
+    pub alive: SmallVec<[bool; 4]>,
+}
+
 /// The current rule set of one action with its cached terms.
 #[derive(Clone, Debug)]
 pub struct SearchState {
@@ -209,7 +224,15 @@ impl SearchState {
         remove: &[RuleIdx],
         add: &[Arc<RuleEval>],
     ) -> Option<Plan> {
-        let mut removed: SmallVec<[RuleIdx; 8]> = remove.iter().copied().collect();
+        let d = self.diff(remove, add)?;
+        Some(self.score_diff(data, params, scorer, &d, add))
+    }
+
+    /// The rules a candidate removes and the added rules that survive
+    /// integration (the first half of [`SearchState::plan`]); `None` if it
+    /// changes nothing.
+    pub fn diff(&self, remove: &[RuleIdx], add: &[Arc<RuleEval>]) -> Option<Diff> {
+        let mut removed: Vec<RuleIdx> = remove.to_vec();
         // An added rule dies if a later one shares an experience with it; the
         // alive ones are therefore pairwise disjoint.
         let mut alive: SmallVec<[bool; 4]> = smallvec::smallvec![true; add.len()];
@@ -239,39 +262,55 @@ impl SearchState {
         if removed.is_empty() && !alive.iter().any(|&a| a) {
             return None;
         }
+        Some(Diff { removed, alive })
+    }
+
+    /// The score of a diff (the second half of [`SearchState::plan`]).
+    pub fn score_diff(
+        &self,
+        data: &ActionData,
+        params: &ScoreParams,
+        scorer: &dyn Score,
+        diff: &Diff,
+        add: &[Arc<RuleEval>],
+    ) -> Plan {
+        let alive = &diff.alive;
         // The default rule gains the removed rules' experiences that no alive
         // added rule claims, and loses the alive added rules' experiences it
         // explained (experience by experience, in this order: the sums are
-        // bit-identical to a full recount in the same order).
+        // bit-identical to a recount in the same order).
         let mut d = self.def.clone();
         let mut sum = self.rule_sum;
-        let mut pos: SmallVec<[usize; 4]> = smallvec::smallvec![0; add.len()];
-        for &k in &removed {
-            let r = &self.rules[k.index()];
-            sum = sum - r.term;
-            pos.iter_mut().for_each(|p| *p = 0);
-            for &e in &r.covered {
-                let mut claimed = false;
-                for (j, a) in add.iter().enumerate() {
-                    if !alive[j] {
-                        continue;
+        let mut kept = Vec::with_capacity(add.len());
+        CLAIM.with(|m| {
+            let mut m = m.borrow_mut();
+            let (mark, stamp) = &mut *m;
+            if mark.len() < data.len() {
+                mark.resize(data.len(), 0);
+            }
+            *stamp = stamp.wrapping_add(1);
+            if *stamp == 0 {
+                mark.iter_mut().for_each(|x| *x = 0);
+                *stamp = 1;
+            }
+            let stamp = *stamp;
+            for (j, a) in add.iter().enumerate() {
+                if alive[j] {
+                    for &e in &a.covered {
+                        mark[e.index()] = stamp;
                     }
-                    let c = &a.covered;
-                    let p = &mut pos[j];
-                    while *p < c.len() && c[*p] < e {
-                        *p += 1;
-                    }
-                    if *p < c.len() && c[*p] == e {
-                        claimed = true;
-                        break;
-                    }
-                }
-                if !claimed {
-                    d.change(data, e, true);
                 }
             }
-        }
-        let mut kept = Vec::with_capacity(add.len());
+            for &k in &diff.removed {
+                let r = &self.rules[k.index()];
+                sum = sum - r.term;
+                for &e in &r.covered {
+                    if mark[e.index()] != stamp {
+                        d.change(data, e, true);
+                    }
+                }
+            }
+        });
         for (j, a) in add.iter().enumerate() {
             if !alive[j] {
                 continue;
@@ -285,11 +324,11 @@ impl SearchState {
             kept.push(a.clone());
         }
         let (t, _) = default_term(data, params, scorer, &d);
-        Some(Plan {
-            remove: removed.into_vec(),
+        Plan {
+            remove: diff.removed.clone(),
             add: kept,
             score: sum + t,
-        })
+        }
     }
 
     /// Apply a plan.

@@ -6,7 +6,7 @@ mod add;
 mod drop;
 mod explain;
 mod functions;
-mod merge;
+pub mod merge;
 mod split;
 
 use crate::data::ActionData;
@@ -286,6 +286,61 @@ pub fn generate(k: OperatorKind, ctx: &mut GenCtx) -> Vec<Candidate> {
         OperatorKind::MakeInterval => functions::make_interval(ctx),
         OperatorKind::MergeRules => merge::merge_rules(ctx),
     }
+}
+
+/// Is operator `k`'s candidate list the concatenation, over the rules in
+/// order, of lists that depend only on the rule and the data (so that
+/// [`generate_for_rule`] can be cached per rule)?
+pub fn is_per_rule(k: OperatorKind) -> bool {
+    use OperatorKind::*;
+    matches!(
+        k,
+        DropLiterals
+            | DropReferences
+            | AddLiterals
+            | AddReferences
+            | SplitOnLiterals
+            | SplitOnLiteralConjunctions
+            | AddAbstractEquality
+            | AbstractEquality
+            | SplitOnEqualities
+            | SplitOnInequalities
+            | GeneralizeEquality
+            | ChangeRange
+            | MakeInterval
+    )
+}
+
+/// The candidates of a per-rule operator ([`is_per_rule`]) for one rule:
+/// `generate(k, ctx)` is the concatenation of these over `ctx`'s rules.
+pub fn generate_for_rule(
+    k: OperatorKind,
+    data: &ActionData,
+    rule: &Arc<RuleEval>,
+) -> Vec<Candidate> {
+    debug_assert!(is_per_rule(k));
+    // Per-rule operators read only the rules of the state, never the owners
+    // or sums, the random stream or the dropper's state.
+    let state = SearchState {
+        rules: vec![rule.clone()],
+        owner: Vec::new(),
+        def: Default::default(),
+        rule_sum: Default::default(),
+        def_term: Default::default(),
+        default: Default::default(),
+        total: Default::default(),
+    };
+    let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
+    let mut approx = ApproxState::default();
+    let mut ctx = GenCtx {
+        data,
+        state: &state,
+        rng: &mut rng,
+        explain_only: None,
+        approx: &mut approx,
+        explain_limit: 0,
+    };
+    generate(k, &mut ctx)
 }
 
 /// All argument tuples of length `arity` over `vars` (with repetition).
