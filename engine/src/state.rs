@@ -52,6 +52,7 @@ struct Meta {
     bits: u32,
     local: u32,
     num_local: u32,
+    masks: u32,
 }
 
 /// All states of a data set in flat arrays (an arena of states).
@@ -70,7 +71,15 @@ pub struct StatePool {
     bit_off: Vec<u32>,
     bits: Vec<u64>,
     local: Vec<u16>,
+    mask_off: Vec<u32>,
+    masks: Vec<u64>,
 }
+
+/// Largest number of objects of a state that stores object masks (one `u64`
+/// word per object set).
+pub(crate) const MASK_OBJECTS: usize = 64;
+/// The mask block of a symbol without facts (large enough for any arity ≤ 2).
+static ZERO_MASKS: [u64; 2 + 2 * MASK_OBJECTS] = [0; 2 + 2 * MASK_OBJECTS];
 
 /// No bitset for this symbol.
 const NO_BITS: u32 = u32::MAX;
@@ -141,6 +150,7 @@ impl StatePool {
             bits: self.bits.len() as u32,
             local: self.local.len() as u32,
             num_local: 0,
+            masks: self.masks.len() as u32,
         };
         // Objects.
         let obj_start = self.objects.len();
@@ -183,7 +193,10 @@ impl StatePool {
         let mut local_fact = 0u32;
         let mut local_arg = 0u32;
         let mut local_perm = 0u32;
+        let mut local_masks = 0u32;
+        let use_masks = n <= MASK_OBJECTS;
         for s in 0..num_symbols {
+            self.mask_off.push(local_masks);
             self.sym_off.push(local_fact);
             self.arg_off.push(local_arg);
             self.perm_off.push(local_perm);
@@ -251,6 +264,28 @@ impl StatePool {
             } else {
                 self.bit_off.push(NO_BITS);
             }
+            // Object masks: arity 1 one word (the set), arity 2 the sets of
+            // first and of second arguments, then per local object the set of
+            // its successors (rows) and of its predecessors (columns).
+            if use_masks && (arity == 1 || arity == 2) {
+                let base = self.masks.len();
+                let words = if arity == 1 { 1 } else { 2 + 2 * n };
+                self.masks.resize(base + words, 0);
+                let m = &mut self.masks[base..];
+                for f in block {
+                    let i = local_of(objs, f.atom.args[0]);
+                    if arity == 1 {
+                        m[0] |= 1 << i;
+                    } else {
+                        let j = local_of(objs, f.atom.args[1]);
+                        m[0] |= 1 << i;
+                        m[1] |= 1 << j;
+                        m[2 + i] |= 1 << j;
+                        m[2 + n + j] |= 1 << i;
+                    }
+                }
+                local_masks += words as u32;
+            }
             local_fact += nt;
             local_arg += nt * arity as u32;
             local_perm += nt * arity.saturating_sub(1) as u32;
@@ -260,6 +295,7 @@ impl StatePool {
         self.perm_off.push(local_perm);
         self.csr_off.push(local_csr);
         self.bit_off.push(NO_BITS);
+        self.mask_off.push(local_masks);
         let id = StateId::from(self.metas.len());
         self.metas.push(Meta {
             num_objects: k as u32,
@@ -282,6 +318,8 @@ impl StatePool {
         self.csr.truncate(m.csr as usize);
         self.bits.truncate(m.bits as usize);
         self.local.truncate(m.local as usize);
+        self.mask_off.truncate(m.offsets as usize);
+        self.masks.truncate(m.masks as usize);
     }
 
     /// The view of a state.
@@ -300,10 +338,9 @@ impl StatePool {
         let np = perm_off[ns] as usize;
         let csr_off = &self.csr_off[o..o + ns + 1];
         let nc = csr_off[ns] as usize;
-        let bits_end = self
-            .metas
-            .get(id.index() + 1)
-            .map_or(self.bits.len(), |next| next.bits as usize);
+        let next = self.metas.get(id.index() + 1);
+        let bits_end = next.map_or(self.bits.len(), |next| next.bits as usize);
+        let masks_end = next.map_or(self.masks.len(), |next| next.masks as usize);
         StateView {
             objects: &self.objects[m.objects as usize..(m.objects + m.num_objects) as usize],
             sym_off,
@@ -317,6 +354,8 @@ impl StatePool {
             bit_off: &self.bit_off[o..o + ns + 1],
             bits: &self.bits[m.bits as usize..bits_end],
             local: &self.local[m.local as usize..(m.local + m.num_local) as usize],
+            mask_off: &self.mask_off[o..o + ns + 1],
+            masks: &self.masks[m.masks as usize..masks_end],
         }
     }
 
@@ -336,6 +375,8 @@ impl StatePool {
             + (self.csr_off.capacity() + self.csr.capacity() + self.bit_off.capacity()) * 4
             + self.bits.capacity() * 8
             + self.local.capacity() * 2
+            + self.mask_off.capacity() * 4
+            + self.masks.capacity() * 8
     }
 }
 
@@ -384,6 +425,8 @@ pub struct StateView<'a> {
     bit_off: &'a [u32],
     bits: &'a [u64],
     local: &'a [u16],
+    mask_off: &'a [u32],
+    masks: &'a [u64],
 }
 
 /// Maps objects to their index among a state's sorted objects.
@@ -533,6 +576,48 @@ fn partition(n: usize, mut pred: impl FnMut(usize) -> bool) -> usize {
 }
 
 impl<'a> StateView<'a> {
+    /// Does the state store object masks ([`StateView::masks`])? True iff it
+    /// has at most [`MASK_OBJECTS`] objects.
+    #[inline]
+    pub(crate) fn has_masks(&self) -> bool {
+        self.objects.len() <= MASK_OBJECTS
+    }
+
+    /// The object masks of a symbol of arity 1 or 2 over the local object
+    /// indices (bit `i` = `objects()[i]`), all zero if the state has no facts
+    /// of the symbol with that arity. Arity 1: `[set]`; arity 2:
+    /// `[firsts, seconds, rows[0..n], cols[0..n]]` with `rows[i]` the set of
+    /// `j` such that `p(i, j)` and `cols[j]` the set of such `i`. Only for
+    /// states with [`StateView::has_masks`].
+    #[inline]
+    pub(crate) fn masks(&self, symbol: SymbolId, arity: usize) -> &'a [u64] {
+        let n = self.objects.len();
+        debug_assert!(n <= MASK_OBJECTS);
+        let want = match arity {
+            1 => 1,
+            2 => 2 + 2 * n,
+            _ => 0,
+        };
+        let s = symbol.index();
+        if s + 1 < self.mask_off.len() {
+            let (a, b) = (self.mask_off[s] as usize, self.mask_off[s + 1] as usize);
+            if b - a == want {
+                return &self.masks[a..b];
+            }
+        }
+        ZERO_MASKS.get(..want).unwrap_or(&[])
+    }
+
+    /// The index of an object among [`StateView::objects`].
+    #[inline]
+    pub(crate) fn local_index(&self, o: ObjectId) -> Option<usize> {
+        Local {
+            table: self.local,
+            objects: self.objects,
+        }
+        .get(o)
+    }
+
     /// The objects that occur in the state, sorted.
     #[inline]
     pub fn objects(&self) -> &'a [ObjectId] {

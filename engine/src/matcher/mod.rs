@@ -20,6 +20,9 @@ use crate::vocab::MAX_ARITY;
 use smallvec::SmallVec;
 use thiserror::Error;
 
+mod bits;
+use bits::BitPlan;
+
 /// How negated literals with variables that no positive literal binds are read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum NegationMode {
@@ -116,6 +119,8 @@ pub struct Query {
     /// Variables that the query binds (appear in some literal, not pre-bound,
     /// not universally quantified away).
     binds: Vec<VarId>,
+    /// The bit-parallel plan, for states with object masks.
+    bits: Option<Box<BitPlan>>,
 }
 
 /// Optional statistics used to order literals: the expected number of facts
@@ -307,11 +312,13 @@ impl Query {
                 }
             }
         }
+        let bits = BitPlan::compile(literals, num_vars, bound, mode, &binds).map(Box::new);
         Ok(Query {
             num_vars,
             steps,
             bound: bound.to_vec(),
             binds,
+            bits,
         })
     }
 
@@ -351,6 +358,22 @@ impl Query {
                 .iter()
                 .all(|v| binding[v.index()] != ObjectId::NONE)
         );
+        if let Some(p) = &self.bits
+            && state.has_masks()
+        {
+            return p.run(&state, binding, &mut f);
+        }
+        self.run(0, &state, binding, &mut f)
+    }
+
+    /// [`Query::for_each`] on the general plan only.
+    #[cfg(test)]
+    fn for_each_general(
+        &self,
+        state: StateView<'_>,
+        binding: &mut [ObjectId],
+        mut f: impl FnMut(&[ObjectId]) -> bool,
+    ) -> bool {
         self.run(0, &state, binding, &mut f)
     }
 

@@ -367,6 +367,25 @@ proptest! {
         let mut b = pre.clone();
         let mut got = q.solutions(view, &mut b);
         prop_assert_eq!(&b, &pre, "binding restored");
+        // The general plan alone gives the same solutions in the same order
+        // (the bit-parallel plan, when it applies, binds in the same order).
+        let mut general = Vec::new();
+        q.for_each_general(view, &mut b, |s| {
+            general.push(s.to_vec());
+            true
+        });
+        prop_assert_eq!(&b, &pre, "binding restored (general)");
+        prop_assert_eq!(&general, &got, "general plan");
+        // Every query of predicates (arity <= 2) and inequalities has a bit
+        // plan in existential mode.
+        let simple = lits.iter().all(|l| match l {
+            Literal::Pred { atom, .. } => atom.args.len() <= 2,
+            Literal::Distinct(..) => true,
+            _ => false,
+        });
+        if simple && !universal {
+            prop_assert!(q.bits.is_some(), "bit plan expected");
+        }
         // Variables never mentioned stay NONE in both.
         got.sort();
         let want = brute(&lits, nv, &pre, mode, &view);
@@ -382,5 +401,90 @@ proptest! {
             1 => { prop_assert_eq!(u, Unique::One); prop_assert_eq!(&out, &want[0]); }
             _ => prop_assert_eq!(u, Unique::Many),
         }
+    }
+}
+
+/// Queries on states with more than 64 objects take the general plan; on
+/// smaller states the bit plan. Both agree with brute force.
+#[test]
+fn large_states_fall_back_to_the_general_plan() {
+    let lits = [
+        pos(ON, &[v(0), v(1)]),
+        neg(BLOCK, &[v(1)]),
+        Literal::Distinct(v(1), v(2)),
+        pos(ON, &[v(2), v(0)]),
+        neg(INHAND, &[v(2)]),
+    ];
+    let q = Query::new(&lits, 3, &[VarId(0)], NegationMode::Existential).unwrap();
+    assert!(q.bits.is_some());
+    for n in [3u32, 64, 65, 100] {
+        let mut facts = Vec::new();
+        for i in 0..n {
+            facts.push(Fact::pred(SymbolId(ON), [o(i), o((i + 1) % n)]));
+            facts.push(Fact::pred(SymbolId(ON), [o(i), o((i * 7 + 3) % n)]));
+            if i % 3 == 0 {
+                facts.push(Fact::pred(SymbolId(BLOCK), [o(i)]));
+            }
+            if i % 5 == 0 {
+                facts.push(Fact::pred(SymbolId(INHAND), [o(i)]));
+            }
+        }
+        let state = State::new(facts).unwrap();
+        let view = state.view();
+        assert_eq!(view.has_masks(), n <= 64);
+        for a in [0, 1, n - 1, n + 5] {
+            let mut pre = q.new_binding();
+            pre[0] = o(a);
+            let mut b = pre.clone();
+            let mut got = q.solutions(view, &mut b);
+            assert_eq!(b, pre);
+            got.sort();
+            let want = brute(&lits, 3, &pre, NegationMode::Existential, &view);
+            assert_eq!(got, want, "n = {n}, a = {a}");
+        }
+    }
+}
+
+/// Ground literals, constants outside the state and repeated variables in the
+/// bit plan.
+#[test]
+fn bit_plan_ground_and_repeated_terms() {
+    let s = State::new(vec![
+        Fact::pred(SymbolId(ON), [o(1), o(1)]),
+        Fact::pred(SymbolId(ON), [o(1), o(2)]),
+        Fact::pred(SymbolId(ON), [o(2), o(3)]),
+        Fact::pred(SymbolId(BLOCK), [o(2)]),
+        Fact::pred(SymbolId(7), []),
+    ])
+    .unwrap();
+    let view = s.view();
+    let t = |o: u32| Term::obj(ObjectId(o));
+    let cases: Vec<Vec<Literal>> = vec![
+        vec![pos(ON, &[v(0), v(0)])],
+        vec![neg(ON, &[v(0), v(0)]), pos(BLOCK, &[v(0)])],
+        vec![pos(ON, &[t(1), v(0)]), neg(ON, &[v(0), t(9)])],
+        vec![pos(ON, &[v(0), t(9)])],
+        vec![neg(ON, &[v(0), t(9)]), pos(ON, &[t(2), t(3)])],
+        vec![pos(ON, &[v(0), v(1)]), neg(ON, &[t(2), t(3)])],
+        vec![Literal::Distinct(v(0), t(9)), pos(BLOCK, &[v(0)])],
+        vec![Literal::Distinct(v(0), v(0)), pos(BLOCK, &[v(0)])],
+        vec![Literal::Distinct(t(1), t(2)), pos(BLOCK, &[v(0)])],
+        vec![Literal::Distinct(t(2), t(2)), pos(BLOCK, &[v(0)])],
+        vec![pos(7, &[]), pos(ON, &[v(1), v(0)])],
+        vec![neg(7, &[]), pos(ON, &[v(1), v(0)])],
+        vec![
+            pos(BLOCK, &[t(2)]),
+            neg(BLOCK, &[t(1)]),
+            neg(INHAND, &[v(0)]),
+        ],
+    ];
+    for lits in cases {
+        let q = Query::new(&lits, 2, &[], NegationMode::Existential).unwrap();
+        assert!(q.bits.is_some(), "{lits:?}");
+        let mut b = q.new_binding();
+        let mut got = q.solutions(view, &mut b);
+        got.sort();
+        let want = brute(&lits, 2, &b, NegationMode::Existential, &view);
+        assert_eq!(got, want, "{lits:?}");
     }
 }
