@@ -178,16 +178,9 @@ pub struct RuleKey {
 }
 
 impl RuleKey {
-    /// A 128-bit fingerprint of the key (two independent 64-bit hashes), used
-    /// as the cache key.
+    /// A 128-bit fingerprint of the key, used as the cache key.
     pub fn fingerprint(&self) -> u128 {
-        use std::hash::{Hash, Hasher};
-        let mut a = std::hash::DefaultHasher::new();
-        self.hash(&mut a);
-        let mut b = std::hash::DefaultHasher::new();
-        0x5bd1e995u32.hash(&mut b);
-        self.hash(&mut b);
-        ((a.finish() as u128) << 64) | b.finish() as u128
+        crate::hash128::Fingerprinter::of(self)
     }
 
     /// The key of a rule (canonicalising its context).

@@ -21,7 +21,7 @@ use crate::score::{Moments, OutcomeTerm, RuleTerm, Score, ScoreParams, ScorePart
 use hashbrown::HashMap;
 use relkin_engine::{Atom, Literal, ObjectId, StateView, VarId};
 use smallvec::SmallVec;
-use std::hash::{Hash, Hasher};
+use std::hash::Hash;
 use std::sync::{Arc, Mutex};
 
 /// Number of substitutions stored per experience.
@@ -381,20 +381,6 @@ impl<'a> Evaluator<'a> {
             let s = matches[covered_match[i] as usize].start as usize;
             &sols[s..s + nv]
         };
-        let samples: Vec<Sample> = covered
-            .iter()
-            .enumerate()
-            .map(|(i, &e)| {
-                let x = data.exp(e);
-                Sample {
-                    pre: data.pre(e),
-                    post: data.post(e),
-                    delta: &x.delta,
-                    binding: binding(i),
-                    weight: x.weight,
-                }
-            })
-            .collect();
         let any_value: Vec<Atom> = key
             .context
             .iter()
@@ -404,17 +390,13 @@ impl<'a> Evaluator<'a> {
             })
             .collect();
         let memo_key = {
-            let mut a = std::hash::DefaultHasher::new();
-            let mut b = std::hash::DefaultHasher::new();
-            7u8.hash(&mut b);
-            for h in [&mut a, &mut b] {
-                covered.hash(h);
-                for s in &samples {
-                    s.binding.hash(h);
-                }
-                any_value.hash(h);
+            let mut h = crate::hash128::Fingerprinter::default();
+            covered.hash(&mut h);
+            for i in 0..covered.len() {
+                binding(i).hash(&mut h);
             }
-            ((a.finish() as u128) << 64) | b.finish() as u128
+            any_value.hash(&mut h);
+            h.finish128()
         };
         let cached = self
             .memo
@@ -424,6 +406,20 @@ impl<'a> Evaluator<'a> {
         let learned = match cached {
             Some(l) => l,
             None => {
+                let samples: Vec<Sample> = covered
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &e)| {
+                        let x = data.exp(e);
+                        Sample {
+                            pre: data.pre(e),
+                            post: data.post(e),
+                            delta: &x.delta,
+                            binding: binding(i),
+                            weight: x.weight,
+                        }
+                    })
+                    .collect();
                 let l = Arc::new(outcomes::learn(
                     data.vocab,
                     &samples,
@@ -546,21 +542,36 @@ fn extend(
     let Literal::Pred { atom, positive } = l else {
         return true;
     };
-    let free: Option<VarId> = atom.vars().find(|v| b[v.index()] == ObjectId::NONE);
-    let test = |b: &[ObjectId]| -> bool {
-        let args: SmallVec<[ObjectId; 4]> = atom
-            .args
-            .iter()
-            .map(|t| {
-                t.as_var()
-                    .map_or_else(|| t.as_obj().expect("object"), |v| b[v.index()])
-            })
-            .collect();
-        state.contains(atom.symbol, &args) == *positive
+    // Resolve the arguments once: bound variables and objects now, the free
+    // variable's positions (if any) per candidate object.
+    let n = atom.args.len();
+    let mut buf = [ObjectId::NONE; 8];
+    let mut heap: Vec<ObjectId>;
+    let args: &mut [ObjectId] = if n <= buf.len() {
+        &mut buf[..n]
+    } else {
+        heap = vec![ObjectId::NONE; n];
+        &mut heap[..]
     };
+    let mut free: Option<VarId> = None;
+    let mut free_mask = 0u64;
+    for (p, t) in atom.args.iter().enumerate() {
+        match t.as_var() {
+            Some(v) => {
+                let o = b[v.index()];
+                if o == ObjectId::NONE && free.is_none_or(|f| f == v) {
+                    free = Some(v);
+                    free_mask |= 1 << p.min(63);
+                } else {
+                    args[p] = o;
+                }
+            }
+            None => args[p] = t.as_obj().expect("object"),
+        }
+    }
     match free {
         None => {
-            if test(b) {
+            if state.contains(atom.symbol, args) == *positive {
                 extend(state, action, lits, i + 1, b, f)
             } else {
                 true
@@ -571,8 +582,16 @@ fn extend(
                 if action.args.contains(&o) {
                     continue;
                 }
+                for (p, a) in args.iter_mut().enumerate() {
+                    if free_mask & (1 << p.min(63)) != 0 {
+                        *a = o;
+                    }
+                }
+                if state.contains(atom.symbol, args) != *positive {
+                    continue;
+                }
                 b[v.index()] = o;
-                if test(b) && !extend(state, action, lits, i + 1, b, f) {
+                if !extend(state, action, lits, i + 1, b, f) {
                     b[v.index()] = ObjectId::NONE;
                     return false;
                 }

@@ -17,6 +17,7 @@ pub mod canon;
 pub mod coverage;
 pub mod data;
 pub mod eval;
+pub mod hash128;
 pub mod ids;
 pub mod io;
 pub mod learner;

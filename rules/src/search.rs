@@ -4,7 +4,7 @@
 
 use crate::data::ActionData;
 use crate::eval::{Evaluated, Evaluator, Origin, RuleEval, RuleSpec};
-use crate::ids::RuleIdx;
+use crate::ids::{ExpId, RuleIdx};
 use crate::operators::{
     self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights,
 };
@@ -279,6 +279,9 @@ pub fn score_candidates<C: Borrow<Candidate>>(
 struct GenMemo {
     per_rule: HashMap<(OperatorKind, u128), Arc<[Arc<Candidate>]>>,
     merge: HashMap<(u128, u128), Option<RuleSpec>>,
+    /// ExplainExperiences' over-fitted rule per experience (a function of
+    /// the data only).
+    explain: HashMap<ExpId, Option<RuleSpec>>,
 }
 
 impl GenMemo {
@@ -319,6 +322,16 @@ impl GenMemo {
                 }
             }
             out
+        } else if k == OperatorKind::ExplainExperiences {
+            let memo = &mut self.explain;
+            operators::explain::explain_using(ctx, &mut |data, e| {
+                memo.entry(e)
+                    .or_insert_with(|| operators::explain::explain_rule(data, e))
+                    .clone()
+            })
+            .into_iter()
+            .map(Arc::new)
+            .collect()
         } else {
             operators::generate(k, ctx)
                 .into_iter()

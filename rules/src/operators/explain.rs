@@ -135,6 +135,15 @@ pub fn explain_rule(data: &ActionData, e: ExpId) -> Option<RuleSpec> {
 /// One candidate per unexplained experience (in incremental mode: per new
 /// unexplained experience), identical rules once.
 pub fn explain(ctx: &mut GenCtx) -> Vec<Candidate> {
+    explain_using(ctx, &mut |data, e| explain_rule(data, e))
+}
+
+/// [`explain`] with the over-fitted rule of an experience given by `rule_of`
+/// (which must agree with [`explain_rule`]; the search memoises it).
+pub fn explain_using(
+    ctx: &mut GenCtx,
+    rule_of: &mut dyn FnMut(&ActionData, ExpId) -> Option<RuleSpec>,
+) -> Vec<Candidate> {
     let mut out = Vec::new();
     let mut seen = HashSet::new();
     let uncovered: Vec<ExpId> = ctx.state.uncovered().collect();
@@ -144,10 +153,10 @@ pub fn explain(ctx: &mut GenCtx) -> Vec<Candidate> {
         {
             continue;
         }
-        let Some(spec) = explain_rule(ctx.data, e) else {
+        let Some(spec) = rule_of(ctx.data, e) else {
             continue;
         };
-        if !seen.insert(spec.key.clone()) {
+        if !seen.insert(spec.fp) {
             continue;
         }
         let mut c = Candidate::one(spec);

@@ -4,7 +4,7 @@
 
 mod add;
 mod drop;
-mod explain;
+pub mod explain;
 mod functions;
 pub mod merge;
 mod split;
