@@ -266,8 +266,14 @@ pub(crate) fn check_params(cfg: &LearnConfig) -> Result<(), LearnError> {
 /// One (action, restart) job's input.
 pub(crate) struct Job<'a> {
     pub data: &'a ActionData<'a>,
+    /// The restart (it selects the random stream).
     pub restart: usize,
+    /// The run's number in the round log.
+    pub label: usize,
     pub init: &'a [Rule],
+    /// Incremental run: ExplainExperiences explains only new experiences
+    /// and those of dropped warm-start rules.
+    pub incremental: bool,
 }
 
 pub(crate) struct JobResult {
@@ -308,9 +314,9 @@ pub(crate) fn run_job(
     job: &Job,
     cfg: &LearnConfig,
     deadline: Option<Instant>,
-    incremental: bool,
     pb: Option<&indicatif::ProgressBar>,
 ) -> JobResult {
+    let incremental = job.incremental;
     let data = job.data;
     let ev = Evaluator::new(data, &cfg.score, cfg.function_gate);
     let (init, orphan) = warm_start(&ev, job.init);
@@ -341,7 +347,7 @@ pub(crate) fn run_job(
         mask.as_deref(),
         &settings,
         &mut rng,
-        job.restart,
+        job.label,
         pb,
     );
     JobResult {
@@ -385,7 +391,8 @@ pub fn learn_from_rules(
 /// [`Model`](crate::model::Model): learn the actions in `init`'s keys (all
 /// actions of the data if `only` is `None`), warm-started from `init`'s
 /// rules; with `new_from`, only experiences with index ≥ it (and those of
-/// warm-start rules dropped for overlapping) are explained.
+/// warm-start rules dropped for overlapping) are explained, and each action's
+/// from-scratch runs (batch learning's) run as well, the best run kept.
 pub(crate) fn learn_from(
     vocab: &Vocabulary,
     data: &ExperienceSet,
@@ -415,17 +422,40 @@ pub(crate) fn learn_from(
     }
     let restarts = cfg.restarts.max(1);
     let empty: Vec<Rule> = Vec::new();
-    let jobs: Vec<Job> = problems
-        .iter()
-        .flat_map(|p| {
-            let init = init.get(&p.action).unwrap_or(&empty);
-            (0..restarts).map(move |restart| Job {
+    let incremental = new_from.is_some();
+    // An incremental update also runs the from-scratch search of the action
+    // (exactly batch learning's runs: same data, streams and mask-free
+    // ExplainExperiences) and keeps the better, so that it never scores below
+    // batch learning on the same data. Not needed when the warm run is that
+    // search already (no rules to start from, every experience new).
+    let mut jobs: Vec<Job> = Vec::new();
+    let mut ranges: Vec<std::ops::Range<usize>> = Vec::new();
+    for p in &problems {
+        let init = init.get(&p.action).unwrap_or(&empty);
+        let start = jobs.len();
+        for restart in 0..restarts {
+            jobs.push(Job {
                 data: p,
                 restart,
+                label: restart,
                 init,
-            })
-        })
-        .collect();
+                incremental,
+            });
+        }
+        let all_new = p.exps.iter().all(|x| x.is_new);
+        if incremental && !(init.is_empty() && all_new) {
+            for restart in 0..restarts {
+                jobs.push(Job {
+                    data: p,
+                    restart,
+                    label: restarts + restart,
+                    init: &empty,
+                    incremental: false,
+                });
+            }
+        }
+        ranges.push(start..jobs.len());
+    }
     let pb = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
         let pb = indicatif::ProgressBar::new(jobs.len() as u64);
         pb.set_style(
@@ -436,11 +466,10 @@ pub(crate) fn learn_from(
         );
         pb
     });
-    let incremental = new_from.is_some();
     let exec = || -> Vec<JobResult> {
         jobs.par_iter()
             .map(|j| {
-                let r = run_job(j, cfg, deadline, incremental, pb.as_ref());
+                let r = run_job(j, cfg, deadline, pb.as_ref());
                 if let Some(pb) = &pb {
                     pb.inc(1);
                 }
@@ -467,7 +496,8 @@ pub(crate) fn learn_from(
     let mut stop = StopReason::LocalOptimum;
     let mut rounds = 0;
     for (pi, p) in problems.iter().enumerate() {
-        let runs = &results[pi * restarts..(pi + 1) * restarts];
+        let runs = &results[ranges[pi].clone()];
+        let jobs_of = &jobs[ranges[pi].clone()];
         let mut best = 0;
         for (k, r) in runs.iter().enumerate() {
             if r.state.total.score > runs[best].state.total.score {
@@ -506,7 +536,7 @@ pub(crate) fn learn_from(
             parts: w.state.total,
             stop_reason: w.stop,
             rounds: w.rounds,
-            restart: best,
+            restart: jobs_of[best].restart,
             total_rounds: runs.iter().map(|r| r.rounds).sum(),
         });
     }

@@ -22,6 +22,9 @@ pub enum UpdateMode {
     /// explains the new experiences (and those of current rules that now
     /// overlap another rule and were dropped); all other operators work on
     /// all data (REF's `learnIncremental`, with its indexing bugs fixed).
+    /// The action's from-scratch search runs beside it and the better rule
+    /// set is kept, so an update never scores below batch learning on the
+    /// same data (at about the cost of one batch run per re-learned action).
     #[default]
     Incremental,
     /// Re-learn the action from scratch on all its data.

@@ -224,44 +224,68 @@ fn improved_search_beats_the_reference_search() {
     );
 }
 
-/// Incremental updates re-learn only the actions with new data and are at
-/// least as good as batch learning on the same data.
+/// Incremental updates re-learn only the actions with new data and score at
+/// least as well as batch learning on the same data (several seeds, both
+/// scores); from-scratch updates equal batch learning.
 #[test]
 fn incremental_versus_batch() {
-    let (c, d) = chain_data(300, 11);
-    let score = ScoreParams::paper_ts();
-    let cfg = LearnConfig::with_score(score.clone());
-    let mut model = Model::new(cfg.clone());
-    let cuts = [0, 100, 200, 290, 300];
-    for w in cuts.windows(2) {
-        let before = model.rules().clone();
-        let rep = model.update(&c.vocab, &d, w[0]..w[1]).unwrap();
-        let acts: std::collections::BTreeSet<_> =
-            (w[0]..w[1]).map(|i| d.get(i).action.symbol).collect();
-        assert_eq!(rep.relearned, acts.iter().copied().collect::<Vec<_>>());
-        for (a, _) in c.vocab.symbols().filter(|(a, _)| !acts.contains(a)) {
-            let old: Vec<_> = before.rules_for(a).map(|(_, r)| r.clone()).collect();
-            let new: Vec<_> = model.rules().rules_for(a).map(|(_, r)| r.clone()).collect();
-            assert_eq!(old, new, "untouched action re-learned");
+    for (seed, score) in [
+        (11, ScoreParams::paper_ts()),
+        (12, ScoreParams::paper_ts()),
+        (13, ScoreParams::paper_ts()),
+        (14, ScoreParams::paper_pasula()),
+        (15, ScoreParams::paper_pasula()),
+    ] {
+        let (c, d) = chain_data(300, seed);
+        let cfg = LearnConfig::with_score(score.clone());
+        let mut model = Model::new(cfg.clone());
+        let cuts = [0, 100, 200, 290, 300];
+        for w in cuts.windows(2) {
+            // The data so far (the generator's sets are nested).
+            let so_far = c.generate(w[1], seed);
+            assert!((0..w[1]).all(|i| so_far.get(i).action == d.get(i).action));
+            let before = model.rules().clone();
+            let rep = model.update(&c.vocab, &so_far, w[0]..w[1]).unwrap();
+            let acts: std::collections::BTreeSet<_> =
+                (w[0]..w[1]).map(|i| d.get(i).action.symbol).collect();
+            assert_eq!(rep.relearned, acts.iter().copied().collect::<Vec<_>>());
+            for (a, _) in c.vocab.symbols().filter(|(a, _)| !acts.contains(a)) {
+                let old: Vec<_> = before.rules_for(a).map(|(_, r)| r.clone()).collect();
+                let new: Vec<_> = model.rules().rules_for(a).map(|(_, r)| r.clone()).collect();
+                assert_eq!(old, new, "untouched action re-learned");
+            }
+            // At every stage, at least batch learning on the data so far.
+            let inc = score_rules(&c.vocab, &so_far, model.rules(), &score);
+            let batch = learn(&c.vocab, &so_far, &cfg).unwrap();
+            assert!(
+                inc.score >= batch.parts.score - 1e-9 * batch.parts.score.abs(),
+                "seed {seed}, {} experiences: incremental {} < batch {}",
+                w[1],
+                inc.score,
+                batch.parts.score
+            );
         }
+        let inc = score_rules(&c.vocab, &d, model.rules(), &score);
+        let batch = learn(&c.vocab, &d, &cfg).unwrap();
+        println!(
+            "seed {seed}: incremental {:.5} batch {:.5}",
+            inc.score, batch.parts.score
+        );
+        assert!((inc.score - model.parts().score).abs() < 1e-6 * inc.score.abs().max(1.0));
+        // From-scratch updates equal batch learning.
+        let mut scratch = Model::new(cfg.clone()).with_mode(UpdateMode::FromScratch);
+        scratch.update(&c.vocab, &d, 0..300).unwrap();
+        assert!(
+            (score_rules(&c.vocab, &d, scratch.rules(), &score).score - batch.parts.score).abs()
+                < 1e-6
+        );
+        assert!(
+            inc.score >= batch.parts.score - 1e-9 * batch.parts.score.abs(),
+            "seed {seed}: incremental {} < batch {}",
+            inc.score,
+            batch.parts.score
+        );
     }
-    let inc = score_rules(&c.vocab, &d, model.rules(), &score);
-    let batch = learn(&c.vocab, &d, &cfg).unwrap();
-    println!(
-        "incremental {:.5} batch {:.5}",
-        inc.score, batch.parts.score
-    );
-    assert!((inc.score - model.parts().score).abs() < 1e-6 * inc.score.abs().max(1.0));
-    // From-scratch updates equal batch learning.
-    let mut scratch = Model::new(cfg.clone()).with_mode(UpdateMode::FromScratch);
-    scratch.update(&c.vocab, &d, 0..300).unwrap();
-    assert!(
-        (score_rules(&c.vocab, &d, scratch.rules(), &score).score - batch.parts.score).abs() < 1e-6
-    );
-    assert!(
-        inc.score >= batch.parts.score - 0.05 * batch.parts.score.abs(),
-        "incremental far worse than batch"
-    );
 }
 
 #[test]
