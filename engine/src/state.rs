@@ -46,13 +46,22 @@ struct Meta {
     offsets: u32,
     num_symbols: u32,
     facts: u32,
+    num_facts: u32,
     args: u32,
+    num_args: u32,
     perm: u32,
+    num_perm: u32,
     csr: u32,
+    num_csr: u32,
     bits: u32,
+    num_bits: u32,
     local: u32,
     num_local: u32,
+    /// Byte offset and length of the object masks.
     masks: u32,
+    num_masks: u32,
+    /// Bytes per mask word (1, 2, 4 or 8), 0 without masks.
+    mask_width: u32,
 }
 
 /// All states of a data set in flat arrays (an arena of states).
@@ -71,15 +80,44 @@ pub struct StatePool {
     bit_off: Vec<u32>,
     bits: Vec<u64>,
     local: Vec<u16>,
-    mask_off: Vec<u32>,
-    masks: Vec<u64>,
+    /// Per state and symbol: offset of its masks in words.
+    mask_off: Vec<u16>,
+    /// Mask words, little endian, as many bytes each as the state needs.
+    masks: Vec<u8>,
 }
 
-/// Largest number of objects of a state that stores object masks (one `u64`
-/// word per object set).
+/// Largest number of objects of a state that stores object masks (one word
+/// of at most 64 bits per object set).
 pub(crate) const MASK_OBJECTS: usize = 64;
 /// The mask block of a symbol without facts (large enough for any arity ≤ 2).
-static ZERO_MASKS: [u64; 2 + 2 * MASK_OBJECTS] = [0; 2 + 2 * MASK_OBJECTS];
+static ZERO_MASKS: [u8; 8 * (2 + 2 * MASK_OBJECTS)] = [0; 8 * (2 + 2 * MASK_OBJECTS)];
+
+/// A width of the mask words of a state.
+pub(crate) trait MaskWord {
+    /// Bytes per word.
+    const BYTES: usize;
+    /// Word `k` of a mask block.
+    fn load(block: &[u8], k: usize) -> u64;
+}
+
+macro_rules! mask_word {
+    ($name:ident, $t:ty) => {
+        /// Mask words of this type.
+        pub(crate) struct $name;
+        impl MaskWord for $name {
+            const BYTES: usize = std::mem::size_of::<$t>();
+            #[inline(always)]
+            fn load(block: &[u8], k: usize) -> u64 {
+                let b = &block[k * Self::BYTES..(k + 1) * Self::BYTES];
+                <$t>::from_le_bytes(b.try_into().expect("word")) as u64
+            }
+        }
+    };
+}
+mask_word!(Mask8, u8);
+mask_word!(Mask16, u16);
+mask_word!(Mask32, u32);
+mask_word!(Mask64, u64);
 
 /// No bitset for this symbol.
 const NO_BITS: u32 = u32::MAX;
@@ -149,8 +187,8 @@ impl StatePool {
             csr: self.csr.len() as u32,
             bits: self.bits.len() as u32,
             local: self.local.len() as u32,
-            num_local: 0,
             masks: self.masks.len() as u32,
+            ..Meta::default()
         };
         // Objects.
         let obj_start = self.objects.len();
@@ -193,10 +231,11 @@ impl StatePool {
         let mut local_fact = 0u32;
         let mut local_arg = 0u32;
         let mut local_perm = 0u32;
-        let mut local_masks = 0u32;
         let use_masks = n <= MASK_OBJECTS;
+        let mut mask_words: Vec<u64> = Vec::new();
         for s in 0..num_symbols {
-            self.mask_off.push(local_masks);
+            self.mask_off
+                .push(mask_words.len().min(u16::MAX as usize) as u16);
             self.sym_off.push(local_fact);
             self.arg_off.push(local_arg);
             self.perm_off.push(local_perm);
@@ -268,10 +307,10 @@ impl StatePool {
             // first and of second arguments, then per local object the set of
             // its successors (rows) and of its predecessors (columns).
             if use_masks && (arity == 1 || arity == 2) {
-                let base = self.masks.len();
+                let base = mask_words.len();
                 let words = if arity == 1 { 1 } else { 2 + 2 * n };
-                self.masks.resize(base + words, 0);
-                let m = &mut self.masks[base..];
+                mask_words.resize(base + words, 0);
+                let m = &mut mask_words[base..];
                 for f in block {
                     let i = local_of(objs, f.atom.args[0]);
                     if arity == 1 {
@@ -284,7 +323,6 @@ impl StatePool {
                         m[2 + n + j] |= 1 << i;
                     }
                 }
-                local_masks += words as u32;
             }
             local_fact += nt;
             local_arg += nt * arity as u32;
@@ -295,11 +333,29 @@ impl StatePool {
         self.perm_off.push(local_perm);
         self.csr_off.push(local_csr);
         self.bit_off.push(NO_BITS);
-        self.mask_off.push(local_masks);
+        self.mask_off
+            .push(mask_words.len().min(u16::MAX as usize) as u16);
+        let mask_width = if !use_masks || mask_words.len() > u16::MAX as usize {
+            0
+        } else {
+            n.div_ceil(8).next_power_of_two()
+        };
+        if mask_width > 0 {
+            for w in &mask_words {
+                self.masks.extend_from_slice(&w.to_le_bytes()[..mask_width]);
+            }
+        }
         let id = StateId::from(self.metas.len());
         self.metas.push(Meta {
             num_objects: k as u32,
             num_local: num_local as u32,
+            num_facts: local_fact,
+            num_args: local_arg,
+            num_perm: local_perm,
+            num_csr: local_csr,
+            num_bits: (self.bits.len() - meta.bits as usize) as u32,
+            num_masks: (self.masks.len() - meta.masks as usize) as u32,
+            mask_width: mask_width as u32,
             ..meta
         });
         Ok(id)
@@ -325,37 +381,27 @@ impl StatePool {
     /// The view of a state.
     #[inline]
     pub fn view(&self, id: StateId) -> StateView<'_> {
-        let m = self.metas[id.index()];
+        // Everything from the state's meta record: no dependent loads.
+        let m = &self.metas[id.index()];
         let o = m.offsets as usize;
-        let ns = m.num_symbols as usize;
-        let (sym_off, arg_off, perm_off) = (
-            &self.sym_off[o..o + ns + 1],
-            &self.arg_off[o..o + ns + 1],
-            &self.perm_off[o..o + ns + 1],
-        );
-        let nf = sym_off[ns] as usize;
-        let na = arg_off[ns] as usize;
-        let np = perm_off[ns] as usize;
-        let csr_off = &self.csr_off[o..o + ns + 1];
-        let nc = csr_off[ns] as usize;
-        let next = self.metas.get(id.index() + 1);
-        let bits_end = next.map_or(self.bits.len(), |next| next.bits as usize);
-        let masks_end = next.map_or(self.masks.len(), |next| next.masks as usize);
+        let ns1 = m.num_symbols as usize + 1;
+        let sl = |start: u32, len: u32| start as usize..(start + len) as usize;
         StateView {
-            objects: &self.objects[m.objects as usize..(m.objects + m.num_objects) as usize],
-            sym_off,
-            arg_off,
-            perm_off,
-            args: &self.args[m.args as usize..m.args as usize + na],
-            values: &self.values[m.facts as usize..m.facts as usize + nf],
-            perm: &self.perm[m.perm as usize..m.perm as usize + np],
-            csr_off,
-            csr: &self.csr[m.csr as usize..m.csr as usize + nc],
-            bit_off: &self.bit_off[o..o + ns + 1],
-            bits: &self.bits[m.bits as usize..bits_end],
-            local: &self.local[m.local as usize..(m.local + m.num_local) as usize],
-            mask_off: &self.mask_off[o..o + ns + 1],
-            masks: &self.masks[m.masks as usize..masks_end],
+            objects: &self.objects[sl(m.objects, m.num_objects)],
+            sym_off: &self.sym_off[o..o + ns1],
+            arg_off: &self.arg_off[o..o + ns1],
+            perm_off: &self.perm_off[o..o + ns1],
+            args: &self.args[sl(m.args, m.num_args)],
+            values: &self.values[sl(m.facts, m.num_facts)],
+            perm: &self.perm[sl(m.perm, m.num_perm)],
+            csr_off: &self.csr_off[o..o + ns1],
+            csr: &self.csr[sl(m.csr, m.num_csr)],
+            bit_off: &self.bit_off[o..o + ns1],
+            bits: &self.bits[sl(m.bits, m.num_bits)],
+            local: &self.local[sl(m.local, m.num_local)],
+            mask_off: &self.mask_off[o..o + ns1],
+            masks: &self.masks[sl(m.masks, m.num_masks)],
+            mask_width: m.mask_width as u8,
         }
     }
 
@@ -375,8 +421,8 @@ impl StatePool {
             + (self.csr_off.capacity() + self.csr.capacity() + self.bit_off.capacity()) * 4
             + self.bits.capacity() * 8
             + self.local.capacity() * 2
-            + self.mask_off.capacity() * 4
-            + self.masks.capacity() * 8
+            + self.mask_off.capacity() * 2
+            + self.masks.capacity()
     }
 }
 
@@ -425,8 +471,9 @@ pub struct StateView<'a> {
     bit_off: &'a [u32],
     bits: &'a [u64],
     local: &'a [u16],
-    mask_off: &'a [u32],
-    masks: &'a [u64],
+    mask_off: &'a [u16],
+    masks: &'a [u8],
+    mask_width: u8,
 }
 
 /// Maps objects to their index among a state's sorted objects.
@@ -576,23 +623,25 @@ fn partition(n: usize, mut pred: impl FnMut(usize) -> bool) -> usize {
 }
 
 impl<'a> StateView<'a> {
-    /// Does the state store object masks ([`StateView::masks`])? True iff it
-    /// has at most [`MASK_OBJECTS`] objects.
+    /// Bytes per word of the state's object masks ([`StateView::masks`]):
+    /// 1, 2, 4 or 8 for at most 8, 16, 32 or [`MASK_OBJECTS`] objects; 0 if
+    /// the state has no masks.
     #[inline]
-    pub(crate) fn has_masks(&self) -> bool {
-        self.objects.len() <= MASK_OBJECTS
+    pub(crate) fn mask_width(&self) -> usize {
+        self.mask_width as usize
     }
 
     /// The object masks of a symbol of arity 1 or 2 over the local object
-    /// indices (bit `i` = `objects()[i]`), all zero if the state has no facts
-    /// of the symbol with that arity. Arity 1: `[set]`; arity 2:
-    /// `[firsts, seconds, rows[0..n], cols[0..n]]` with `rows[i]` the set of
-    /// `j` such that `p(i, j)` and `cols[j]` the set of such `i`. Only for
-    /// states with [`StateView::has_masks`].
+    /// indices (bit `i` = `objects()[i]`), words of [`StateView::mask_width`]
+    /// bytes, all zero if the state has no facts of the symbol with that
+    /// arity. Arity 1: `[set]`; arity 2: `[firsts, seconds, rows[0..n],
+    /// cols[0..n]]` with `rows[i]` the set of `j` such that `p(i, j)` and
+    /// `cols[j]` the set of such `i`. Only for states with masks.
     #[inline]
-    pub(crate) fn masks(&self, symbol: SymbolId, arity: usize) -> &'a [u64] {
+    pub(crate) fn masks(&self, symbol: SymbolId, arity: usize) -> &'a [u8] {
         let n = self.objects.len();
-        debug_assert!(n <= MASK_OBJECTS);
+        let w = self.mask_width as usize;
+        debug_assert!(w > 0 && n <= MASK_OBJECTS);
         let want = match arity {
             1 => 1,
             2 => 2 + 2 * n,
@@ -602,10 +651,10 @@ impl<'a> StateView<'a> {
         if s + 1 < self.mask_off.len() {
             let (a, b) = (self.mask_off[s] as usize, self.mask_off[s + 1] as usize);
             if b - a == want {
-                return &self.masks[a..b];
+                return &self.masks[a * w..b * w];
             }
         }
-        ZERO_MASKS.get(..want).unwrap_or(&[])
+        ZERO_MASKS.get(..want * w).unwrap_or(&[])
     }
 
     /// The index of an object among [`StateView::objects`].

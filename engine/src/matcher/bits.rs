@@ -13,8 +13,9 @@
 use super::NegationMode;
 use crate::ids::{ObjectId, SymbolId, VarId};
 use crate::literal::{Literal, Term};
-use crate::state::StateView;
+use crate::state::{Mask8, Mask16, Mask32, Mask64, MaskWord, StateView};
 use smallvec::SmallVec;
+use std::marker::PhantomData;
 
 /// Local index of an object that is not in the state.
 const NOT_LOCAL: u8 = u8::MAX;
@@ -91,13 +92,14 @@ pub(super) struct BitPlan {
 }
 
 /// The per-test state of a search.
-struct Ctx<'s, 'a> {
-    blocks: &'s [&'a [u64]],
+struct Ctx<'s, 'a, W> {
+    blocks: &'s [&'a [u8]],
     objects: &'a [ObjectId],
     loc: &'s mut [u8],
     stat: &'s [u64],
     all: u64,
     n: usize,
+    width: PhantomData<W>,
 }
 
 impl BitPlan {
@@ -275,11 +277,25 @@ impl BitPlan {
         b: &mut [ObjectId],
         f: &mut dyn FnMut(&[ObjectId]) -> bool,
     ) -> bool {
-        debug_assert!(state.has_masks());
+        match state.mask_width() {
+            1 => self.run_w::<Mask8>(state, b, f),
+            2 => self.run_w::<Mask16>(state, b, f),
+            4 => self.run_w::<Mask32>(state, b, f),
+            _ => self.run_w::<Mask64>(state, b, f),
+        }
+    }
+
+    fn run_w<W: MaskWord>(
+        &self,
+        state: &StateView<'_>,
+        b: &mut [ObjectId],
+        f: &mut dyn FnMut(&[ObjectId]) -> bool,
+    ) -> bool {
+        debug_assert_eq!(state.mask_width(), W::BYTES);
         let objects = state.objects();
         let n = objects.len();
         let all = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
-        let mut blocks: SmallVec<[&[u64]; 8]> = SmallVec::new();
+        let mut blocks: SmallVec<[&[u8]; 8]> = SmallVec::new();
         for &(s, arity) in &self.syms {
             blocks.push(state.masks(s, arity as usize));
         }
@@ -305,13 +321,13 @@ impl BitPlan {
                 Ground::Nullary { symbol, neg } => state.contains(symbol, &[]) != neg,
                 Ground::Unary { sym, a, neg } => {
                     let i = loc[a as usize];
-                    (i != NOT_LOCAL && blocks[sym as usize][0] >> i & 1 == 1) != neg
+                    (i != NOT_LOCAL && W::load(blocks[sym as usize], 0) >> i & 1 == 1) != neg
                 }
                 Ground::Binary { sym, a, b: c, neg } => {
                     let (i, j) = (loc[a as usize], loc[c as usize]);
                     (i != NOT_LOCAL
                         && j != NOT_LOCAL
-                        && blocks[sym as usize][2 + i as usize] >> j & 1 == 1)
+                        && W::load(blocks[sym as usize], 2 + i as usize) >> j & 1 == 1)
                         != neg
                 }
                 Ground::Distinct { a, b: c } => obj(a, b) != obj(c, b),
@@ -325,7 +341,7 @@ impl BitPlan {
         for lev in &self.levels {
             let mut m = all;
             for src in &lev.statics {
-                m &= eval(src, &blocks, &loc, all, n);
+                m &= eval::<W>(src, &blocks, &loc, all, n);
             }
             if m == 0 {
                 return true;
@@ -339,14 +355,15 @@ impl BitPlan {
             stat: &stat,
             all,
             n,
+            width: PhantomData::<W>,
         };
         self.search(0, &mut ctx, b, f)
     }
 
-    fn search(
+    fn search<W: MaskWord>(
         &self,
         k: usize,
-        ctx: &mut Ctx<'_, '_>,
+        ctx: &mut Ctx<'_, '_, W>,
         b: &mut [ObjectId],
         f: &mut dyn FnMut(&[ObjectId]) -> bool,
     ) -> bool {
@@ -355,7 +372,7 @@ impl BitPlan {
         };
         let mut cand = ctx.stat[k];
         for src in &lev.dynamics {
-            cand &= eval(src, ctx.blocks, ctx.loc, ctx.all, ctx.n);
+            cand &= eval::<W>(src, ctx.blocks, ctx.loc, ctx.all, ctx.n);
             if cand == 0 {
                 return true;
             }
@@ -380,16 +397,16 @@ impl BitPlan {
 
 /// The mask of one factor.
 #[inline]
-fn eval(src: &Src, blocks: &[&[u64]], loc: &[u8], all: u64, n: usize) -> u64 {
+fn eval<W: MaskWord>(src: &Src, blocks: &[&[u8]], loc: &[u8], all: u64, n: usize) -> u64 {
     let flip = |m: u64, neg: bool| if neg { all & !m } else { m };
     match *src {
-        Src::Unary { sym, neg } => flip(blocks[sym as usize][0], neg),
+        Src::Unary { sym, neg } => flip(W::load(blocks[sym as usize], 0), neg),
         Src::Row { sym, other, neg } => {
             let i = loc[other as usize];
             let m = if i == NOT_LOCAL {
                 0
             } else {
-                blocks[sym as usize][2 + i as usize]
+                W::load(blocks[sym as usize], 2 + i as usize)
             };
             flip(m, neg)
         }
@@ -398,20 +415,20 @@ fn eval(src: &Src, blocks: &[&[u64]], loc: &[u8], all: u64, n: usize) -> u64 {
             let m = if i == NOT_LOCAL {
                 0
             } else {
-                blocks[sym as usize][2 + n + i as usize]
+                W::load(blocks[sym as usize], 2 + n + i as usize)
             };
             flip(m, neg)
         }
         Src::Diag { sym, neg } => {
-            let rows = &blocks[sym as usize][2..2 + n];
+            let block = blocks[sym as usize];
             let mut m = 0;
-            for (i, r) in rows.iter().enumerate() {
-                m |= (r >> i & 1) << i;
+            for i in 0..n {
+                m |= (W::load(block, 2 + i) >> i & 1) << i;
             }
             flip(m, neg)
         }
-        Src::Firsts { sym } => blocks[sym as usize][0],
-        Src::Seconds { sym } => blocks[sym as usize][1],
+        Src::Firsts { sym } => W::load(blocks[sym as usize], 0),
+        Src::Seconds { sym } => W::load(blocks[sym as usize], 1),
         Src::Distinct { other } => {
             let i = loc[other as usize];
             if i == NOT_LOCAL { all } else { all & !(1 << i) }

@@ -359,7 +359,7 @@ impl Query {
                 .all(|v| binding[v.index()] != ObjectId::NONE)
         );
         if let Some(p) = &self.bits
-            && state.has_masks()
+            && state.mask_width() > 0
         {
             return p.run(&state, binding, &mut f);
         }

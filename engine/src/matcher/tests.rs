@@ -404,6 +404,48 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// States padded with extra objects (a symbol no literal uses) so that
+    /// every mask width (8, 16, 32, 64 bits) and the fallback occur.
+    #[test]
+    fn every_mask_width_equals_brute_force(
+        facts in arb_state(),
+        pad in prop_oneof![Just(0u32), Just(6), Just(14), Just(30), Just(62)],
+        lits in prop::collection::vec(arb_literal(3), 1..6),
+        pre_mask in 0u8..8,
+        pre_vals in prop::collection::vec(0u32..6, 3),
+    ) {
+        let mut facts = facts;
+        for i in 0..pad {
+            facts.push(Fact::pred(SymbolId(SYMS.len() as u32), [ObjectId(100 + i)]));
+        }
+        let state = State::new(facts).unwrap();
+        let view = state.view();
+        let nv = 3;
+        let mode = NegationMode::Existential;
+        let bound: Vec<VarId> = (0..nv as u32).filter(|i| pre_mask & (1 << i) != 0).map(VarId).collect();
+        let mut pre = vec![ObjectId::NONE; nv];
+        for v in &bound {
+            pre[v.index()] = ObjectId(pre_vals[v.index()]);
+        }
+        let q = Query::with_stats(&lits, nv, &bound, mode, &view).unwrap();
+        let mut b = pre.clone();
+        let got = q.solutions(view, &mut b);
+        prop_assert_eq!(&b, &pre, "binding restored");
+        let mut general = Vec::new();
+        q.for_each_general(view, &mut b, |s| {
+            general.push(s.to_vec());
+            true
+        });
+        prop_assert_eq!(&general, &got, "general plan");
+        let mut got = got;
+        got.sort();
+        prop_assert_eq!(&got, &brute(&lits, nv, &pre, mode, &view));
+    }
+}
+
 /// Queries on states with more than 64 objects take the general plan; on
 /// smaller states the bit plan. Both agree with brute force.
 #[test]
@@ -417,7 +459,7 @@ fn large_states_fall_back_to_the_general_plan() {
     ];
     let q = Query::new(&lits, 3, &[VarId(0)], NegationMode::Existential).unwrap();
     assert!(q.bits.is_some());
-    for n in [3u32, 64, 65, 100] {
+    for n in [3u32, 8, 9, 16, 17, 32, 33, 64, 65, 100] {
         let mut facts = Vec::new();
         for i in 0..n {
             facts.push(Fact::pred(SymbolId(ON), [o(i), o((i + 1) % n)]));
@@ -431,7 +473,7 @@ fn large_states_fall_back_to_the_general_plan() {
         }
         let state = State::new(facts).unwrap();
         let view = state.view();
-        assert_eq!(view.has_masks(), n <= 64);
+        assert_eq!(view.mask_width() > 0, n <= 64);
         for a in [0, 1, n - 1, n + 5] {
             let mut pre = q.new_binding();
             pre[0] = o(a);
