@@ -19,6 +19,10 @@ use std::marker::PhantomData;
 
 /// Local index of an object that is not in the state.
 const NOT_LOCAL: u8 = u8::MAX;
+/// Largest plan handled: symbols, slots (variables and constants), levels.
+const MAX_SYMS: usize = 16;
+const MAX_SLOTS: usize = 32;
+const MAX_LEVELS: usize = 16;
 
 /// A term: a variable (its slot is its id) or a constant (slot
 /// `num_vars + k`).
@@ -42,6 +46,22 @@ enum Src {
     Seconds { sym: u16 },
     /// `v != other`.
     Distinct { other: Slot },
+}
+
+impl Src {
+    /// The symbol whose masks the factor reads.
+    #[inline]
+    fn sym(&self) -> Option<u16> {
+        match *self {
+            Src::Unary { sym, .. }
+            | Src::Row { sym, .. }
+            | Src::Col { sym, .. }
+            | Src::Diag { sym, .. }
+            | Src::Firsts { sym }
+            | Src::Seconds { sym } => Some(sym),
+            Src::Distinct { .. } => None,
+        }
+    }
 }
 
 /// A literal without unbound variables, checked once per test.
@@ -113,7 +133,7 @@ impl BitPlan {
         mode: NegationMode,
         order: &[VarId],
     ) -> Option<BitPlan> {
-        if num_vars > u16::MAX as usize / 2 || literals.len() > u16::MAX as usize / 2 {
+        if num_vars > MAX_SLOTS || order.len() > MAX_LEVELS {
             return None;
         }
         let mut is_bound = vec![false; num_vars];
@@ -265,6 +285,9 @@ impl BitPlan {
                 _ => unreachable!("checked above"),
             }
         }
+        if plan.syms.len() > MAX_SYMS || num_vars + plan.consts.len() > MAX_SLOTS {
+            return None;
+        }
         Some(plan)
     }
 
@@ -285,9 +308,9 @@ impl BitPlan {
         }
     }
 
-    fn run_w<W: MaskWord>(
+    fn run_w<'a, W: MaskWord>(
         &self,
-        state: &StateView<'_>,
+        state: &StateView<'a>,
         b: &mut [ObjectId],
         f: &mut dyn FnMut(&[ObjectId]) -> bool,
     ) -> bool {
@@ -295,12 +318,17 @@ impl BitPlan {
         let objects = state.objects();
         let n = objects.len();
         let all = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
-        let mut blocks: SmallVec<[&[u8]; 8]> = SmallVec::new();
-        for &(s, arity) in &self.syms {
-            blocks.push(state.masks(s, arity as usize));
-        }
-        let nslots = self.num_vars + self.consts.len();
-        let mut loc: SmallVec<[u8; 8]> = SmallVec::from_elem(NOT_LOCAL, nslots);
+        // Mask blocks are looked up on first use: most tests fail on a ground
+        // literal or an empty candidate set after reading few of them.
+        let mut blocks: [&'a [u8]; MAX_SYMS] = [&[]; MAX_SYMS];
+        let block = |blocks: &mut [&'a [u8]; MAX_SYMS], k: u16| {
+            let k = k as usize;
+            if blocks[k].is_empty() {
+                let (s, arity) = self.syms[k];
+                blocks[k] = state.masks(s, arity as usize);
+            }
+        };
+        let mut loc = [NOT_LOCAL; MAX_SLOTS];
         let local = |o: ObjectId| state.local_index(o).map_or(NOT_LOCAL, |i| i as u8);
         for &v in &self.bound {
             loc[v as usize] = local(b[v as usize]);
@@ -321,14 +349,19 @@ impl BitPlan {
                 Ground::Nullary { symbol, neg } => state.contains(symbol, &[]) != neg,
                 Ground::Unary { sym, a, neg } => {
                     let i = loc[a as usize];
-                    (i != NOT_LOCAL && W::load(blocks[sym as usize], 0) >> i & 1 == 1) != neg
+                    let listed = i != NOT_LOCAL && {
+                        block(&mut blocks, sym);
+                        W::load(blocks[sym as usize], 0) >> i & 1 == 1
+                    };
+                    listed != neg
                 }
                 Ground::Binary { sym, a, b: c, neg } => {
                     let (i, j) = (loc[a as usize], loc[c as usize]);
-                    (i != NOT_LOCAL
-                        && j != NOT_LOCAL
-                        && W::load(blocks[sym as usize], 2 + i as usize) >> j & 1 == 1)
-                        != neg
+                    let listed = i != NOT_LOCAL && j != NOT_LOCAL && {
+                        block(&mut blocks, sym);
+                        W::load(blocks[sym as usize], 2 + i as usize) >> j & 1 == 1
+                    };
+                    listed != neg
                 }
                 Ground::Distinct { a, b: c } => obj(a, b) != obj(c, b),
                 Ground::False => false,
@@ -337,16 +370,22 @@ impl BitPlan {
                 return true;
             }
         }
-        let mut stat: SmallVec<[u64; 4]> = SmallVec::with_capacity(self.levels.len());
-        for lev in &self.levels {
+        let mut stat = [0u64; MAX_LEVELS];
+        for (k, lev) in self.levels.iter().enumerate() {
             let mut m = all;
             for src in &lev.statics {
+                if let Some(sym) = src.sym() {
+                    block(&mut blocks, sym);
+                }
                 m &= eval::<W>(src, &blocks, &loc, all, n);
+                if m == 0 {
+                    return true;
+                }
             }
-            if m == 0 {
-                return true;
-            }
-            stat.push(m);
+            stat[k] = m;
+        }
+        for k in 0..self.syms.len() {
+            block(&mut blocks, k as u16);
         }
         let mut ctx = Ctx {
             blocks: &blocks,
@@ -396,7 +435,7 @@ impl BitPlan {
 }
 
 /// The mask of one factor.
-#[inline]
+#[inline(always)]
 fn eval<W: MaskWord>(src: &Src, blocks: &[&[u8]], loc: &[u8], all: u64, n: usize) -> u64 {
     let flip = |m: u64, neg: bool| if neg { all & !m } else { m };
     match *src {
