@@ -381,27 +381,9 @@ impl StatePool {
     /// The view of a state.
     #[inline]
     pub fn view(&self, id: StateId) -> StateView<'_> {
-        // Everything from the state's meta record: no dependent loads.
-        let m = &self.metas[id.index()];
-        let o = m.offsets as usize;
-        let ns1 = m.num_symbols as usize + 1;
-        let sl = |start: u32, len: u32| start as usize..(start + len) as usize;
         StateView {
-            objects: &self.objects[sl(m.objects, m.num_objects)],
-            sym_off: &self.sym_off[o..o + ns1],
-            arg_off: &self.arg_off[o..o + ns1],
-            perm_off: &self.perm_off[o..o + ns1],
-            args: &self.args[sl(m.args, m.num_args)],
-            values: &self.values[sl(m.facts, m.num_facts)],
-            perm: &self.perm[sl(m.perm, m.num_perm)],
-            csr_off: &self.csr_off[o..o + ns1],
-            csr: &self.csr[sl(m.csr, m.num_csr)],
-            bit_off: &self.bit_off[o..o + ns1],
-            bits: &self.bits[sl(m.bits, m.num_bits)],
-            local: &self.local[sl(m.local, m.num_local)],
-            mask_off: &self.mask_off[o..o + ns1],
-            masks: &self.masks[sl(m.masks, m.num_masks)],
-            mask_width: m.mask_width as u8,
+            pool: self,
+            m: &self.metas[id.index()],
         }
     }
 
@@ -457,23 +439,19 @@ impl PartialEq for State {
 }
 
 /// A borrowed, indexed state.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct StateView<'a> {
-    objects: &'a [ObjectId],
-    sym_off: &'a [u32],
-    arg_off: &'a [u32],
-    perm_off: &'a [u32],
-    args: &'a [ObjectId],
-    values: &'a [Value],
-    perm: &'a [u32],
-    csr_off: &'a [u32],
-    csr: &'a [u32],
-    bit_off: &'a [u32],
-    bits: &'a [u64],
-    local: &'a [u16],
-    mask_off: &'a [u16],
-    masks: &'a [u8],
-    mask_width: u8,
+    pool: &'a StatePool,
+    m: &'a Meta,
+}
+
+impl std::fmt::Debug for StateView<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StateView")
+            .field("objects", &self.objects())
+            .field("facts", &self.facts().collect::<Vec<_>>())
+            .finish()
+    }
 }
 
 /// Maps objects to their index among a state's sorted objects.
@@ -623,12 +601,82 @@ fn partition(n: usize, mut pred: impl FnMut(usize) -> bool) -> usize {
 }
 
 impl<'a> StateView<'a> {
+    // The state's slices of the pool's arrays, cut from its meta record.
+    #[inline]
+    fn range(start: u32, len: u32) -> Range<usize> {
+        start as usize..(start + len) as usize
+    }
+    #[inline]
+    fn sym_range(&self) -> Range<usize> {
+        let o = self.m.offsets as usize;
+        o..o + self.m.num_symbols as usize + 1
+    }
+    #[inline]
+    fn raw_objects(&self) -> &'a [ObjectId] {
+        &self.pool.objects[Self::range(self.m.objects, self.m.num_objects)]
+    }
+    #[inline]
+    fn raw_sym_off(&self) -> &'a [u32] {
+        &self.pool.sym_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_arg_off(&self) -> &'a [u32] {
+        &self.pool.arg_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_perm_off(&self) -> &'a [u32] {
+        &self.pool.perm_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_csr_off(&self) -> &'a [u32] {
+        &self.pool.csr_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_bit_off(&self) -> &'a [u32] {
+        &self.pool.bit_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_mask_off(&self) -> &'a [u16] {
+        &self.pool.mask_off[self.sym_range()]
+    }
+    #[inline]
+    fn raw_args(&self) -> &'a [ObjectId] {
+        &self.pool.args[Self::range(self.m.args, self.m.num_args)]
+    }
+    #[inline]
+    fn raw_values(&self) -> &'a [Value] {
+        &self.pool.values[Self::range(self.m.facts, self.m.num_facts)]
+    }
+    #[inline]
+    fn raw_perm(&self) -> &'a [u32] {
+        &self.pool.perm[Self::range(self.m.perm, self.m.num_perm)]
+    }
+    #[inline]
+    fn raw_csr(&self) -> &'a [u32] {
+        &self.pool.csr[Self::range(self.m.csr, self.m.num_csr)]
+    }
+    #[inline]
+    fn raw_bits(&self) -> &'a [u64] {
+        &self.pool.bits[Self::range(self.m.bits, self.m.num_bits)]
+    }
+    #[inline]
+    fn raw_local(&self) -> &'a [u16] {
+        &self.pool.local[Self::range(self.m.local, self.m.num_local)]
+    }
+    #[inline]
+    fn raw_masks(&self) -> &'a [u8] {
+        &self.pool.masks[Self::range(self.m.masks, self.m.num_masks)]
+    }
+    #[inline]
+    fn raw_mask_width(&self) -> u8 {
+        self.m.mask_width as u8
+    }
     /// Bytes per word of the state's object masks ([`StateView::masks`]):
     /// 1, 2, 4 or 8 for at most 8, 16, 32 or [`MASK_OBJECTS`] objects; 0 if
     /// the state has no masks.
     #[inline]
     pub(crate) fn mask_width(&self) -> usize {
-        self.mask_width as usize
+        self.raw_mask_width() as usize
     }
 
     /// The object masks of a symbol of arity 1 or 2 over the local object
@@ -639,8 +687,8 @@ impl<'a> StateView<'a> {
     /// `cols[j]` the set of such `i`. Only for states with masks.
     #[inline]
     pub(crate) fn masks(&self, symbol: SymbolId, arity: usize) -> &'a [u8] {
-        let n = self.objects.len();
-        let w = self.mask_width as usize;
+        let n = self.raw_objects().len();
+        let w = self.raw_mask_width() as usize;
         debug_assert!(w > 0 && n <= MASK_OBJECTS);
         let want = match arity {
             1 => 1,
@@ -648,10 +696,11 @@ impl<'a> StateView<'a> {
             _ => 0,
         };
         let s = symbol.index();
-        if s + 1 < self.mask_off.len() {
-            let (a, b) = (self.mask_off[s] as usize, self.mask_off[s + 1] as usize);
+        let off = self.raw_mask_off();
+        if s + 1 < off.len() {
+            let (a, b) = (off[s] as usize, off[s + 1] as usize);
             if b - a == want {
-                return &self.masks[a * w..b * w];
+                return &self.raw_masks()[a * w..b * w];
             }
         }
         ZERO_MASKS.get(..want * w).unwrap_or(&[])
@@ -661,8 +710,8 @@ impl<'a> StateView<'a> {
     #[inline]
     pub(crate) fn local_index(&self, o: ObjectId) -> Option<usize> {
         Local {
-            table: self.local,
-            objects: self.objects,
+            table: self.raw_local(),
+            objects: self.raw_objects(),
         }
         .get(o)
     }
@@ -670,12 +719,12 @@ impl<'a> StateView<'a> {
     /// The objects that occur in the state, sorted.
     #[inline]
     pub fn objects(&self) -> &'a [ObjectId] {
-        self.objects
+        self.raw_objects()
     }
 
     /// Number of facts.
     pub fn num_facts(&self) -> usize {
-        self.values.len()
+        self.raw_values().len()
     }
 
     /// The tuples of `symbol`, given its arity.
@@ -683,8 +732,8 @@ impl<'a> StateView<'a> {
     pub fn tuples(&self, symbol: SymbolId, arity: usize) -> Tuples<'a> {
         let s = symbol.index();
         let local = Local {
-            table: self.local,
-            objects: self.objects,
+            table: self.raw_local(),
+            objects: self.raw_objects(),
         };
         let empty = Tuples {
             args: &[],
@@ -697,28 +746,37 @@ impl<'a> StateView<'a> {
             bits: &[],
             bit_base: NO_BITS,
         };
-        if s + 1 >= self.sym_off.len() {
+        if s + 1 >= self.raw_sym_off().len() {
             return empty;
         }
-        let (f0, f1) = (self.sym_off[s] as usize, self.sym_off[s + 1] as usize);
-        let (a0, a1) = (self.arg_off[s] as usize, self.arg_off[s + 1] as usize);
-        let (p0, p1) = (self.perm_off[s] as usize, self.perm_off[s + 1] as usize);
+        let (f0, f1) = (
+            self.raw_sym_off()[s] as usize,
+            self.raw_sym_off()[s + 1] as usize,
+        );
+        let (a0, a1) = (
+            self.raw_arg_off()[s] as usize,
+            self.raw_arg_off()[s + 1] as usize,
+        );
+        let (p0, p1) = (
+            self.raw_perm_off()[s] as usize,
+            self.raw_perm_off()[s + 1] as usize,
+        );
         let len = f1 - f0;
         debug_assert!(len == 0 || a1 - a0 == len * arity, "arity mismatch");
         if len == 0 || a1 - a0 != len * arity {
             return empty;
         }
-        let c0 = self.csr_off[s] as usize;
+        let c0 = self.raw_csr_off()[s] as usize;
         Tuples {
-            args: &self.args[a0..a1],
-            values: &self.values[f0..f1],
-            perm: &self.perm[p0..p1],
+            args: &self.raw_args()[a0..a1],
+            values: &self.raw_values()[f0..f1],
+            perm: &self.raw_perm()[p0..p1],
             arity,
             len,
-            csr: &self.csr[c0..c0 + arity * (self.objects.len() + 1)],
+            csr: &self.raw_csr()[c0..c0 + arity * (self.raw_objects().len() + 1)],
             local,
-            bits: self.bits,
-            bit_base: self.bit_off[s],
+            bits: self.raw_bits(),
+            bit_base: self.raw_bit_off()[s],
         }
     }
 
@@ -726,10 +784,10 @@ impl<'a> StateView<'a> {
     #[inline]
     pub fn count(&self, symbol: SymbolId) -> usize {
         let s = symbol.index();
-        if s + 1 >= self.sym_off.len() {
+        if s + 1 >= self.raw_sym_off().len() {
             0
         } else {
-            (self.sym_off[s + 1] - self.sym_off[s]) as usize
+            (self.raw_sym_off()[s + 1] - self.raw_sym_off()[s]) as usize
         }
     }
 
@@ -737,17 +795,17 @@ impl<'a> StateView<'a> {
     #[inline]
     pub fn contains(&self, symbol: SymbolId, args: &[ObjectId]) -> bool {
         let s = symbol.index();
-        if s + 1 >= self.sym_off.len() || self.sym_off[s + 1] == self.sym_off[s] {
+        if s + 1 >= self.raw_sym_off().len() || self.raw_sym_off()[s + 1] == self.raw_sym_off()[s] {
             return false;
         }
-        let base = self.bit_off[s];
+        let base = self.raw_bit_off()[s];
         if base != NO_BITS {
             // Fast path: one bit per tuple over the state's local object indices.
             let local = Local {
-                table: self.local,
-                objects: self.objects,
+                table: self.raw_local(),
+                objects: self.raw_objects(),
             };
-            let n = self.objects.len();
+            let n = self.raw_objects().len();
             let mut idx = 0usize;
             for &o in args {
                 match local.get(o) {
@@ -756,7 +814,7 @@ impl<'a> StateView<'a> {
                 }
             }
             let bit = base as usize + idx;
-            return self.bits[bit / 64] >> (bit % 64) & 1 == 1;
+            return self.raw_bits()[bit / 64] >> (bit % 64) & 1 == 1;
         }
         self.tuples(symbol, args.len()).contains(args)
     }
@@ -770,10 +828,10 @@ impl<'a> StateView<'a> {
 
     /// All facts in (symbol, arguments) order.
     pub fn facts(&self) -> impl Iterator<Item = Fact> + '_ {
-        let ns = self.sym_off.len().saturating_sub(1);
+        let ns = self.raw_sym_off().len().saturating_sub(1);
         (0..ns).flat_map(move |s| {
-            let n = (self.sym_off[s + 1] - self.sym_off[s]) as usize;
-            let na = (self.arg_off[s + 1] - self.arg_off[s]) as usize;
+            let n = (self.raw_sym_off()[s + 1] - self.raw_sym_off()[s]) as usize;
+            let na = (self.raw_arg_off()[s + 1] - self.raw_arg_off()[s]) as usize;
             let arity = na.checked_div(n).unwrap_or(0);
             let t = self.tuples(SymbolId::from(s), arity);
             (0..n).map(move |i| Fact {
@@ -785,9 +843,9 @@ impl<'a> StateView<'a> {
 
     /// The symbols with at least one fact.
     pub fn symbols(&self) -> impl Iterator<Item = SymbolId> + '_ {
-        let ns = self.sym_off.len().saturating_sub(1);
+        let ns = self.raw_sym_off().len().saturating_sub(1);
         (0..ns)
-            .filter(move |&s| self.sym_off[s + 1] > self.sym_off[s])
+            .filter(move |&s| self.raw_sym_off()[s + 1] > self.raw_sym_off()[s])
             .map(SymbolId::from)
     }
 }
