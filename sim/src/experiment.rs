@@ -480,7 +480,7 @@ impl Agent for FinalEpsilon<'_> {
     fn model_size(&self) -> usize {
         self.inner.model_size()
     }
-    fn rules(&self) -> Option<&relkin_rules::RuleSet> {
-        self.inner.rules()
+    fn rule_agent(&self) -> Option<&RuleAgent> {
+        self.inner.rule_agent()
     }
 }

@@ -5,7 +5,10 @@ use super::{CliError, CliResult};
 use relkin::engine::io::write_atomic;
 use relkin::sim::agent::Relearn;
 use relkin::sim::experiment::{self, Backend, Learner, Outcome, Protocol};
-use relkin::sim::report::{EpisodeRecord, LearnerSummary, mean_sd, summarize, write_csv};
+use relkin::sim::relational::Relational;
+use relkin::sim::report::{
+    EpisodeRecord, LearnerSummary, RuleSetStats, mean_sd, rule_set_stats, summarize, write_csv,
+};
 use relkin::sim::world::WorldKind;
 use serde_json::{Value as Json, json};
 use std::collections::BTreeMap;
@@ -285,8 +288,75 @@ fn do_world(
     ));
     let ceiling = (p.episodes == 30).then_some(ceiling);
     learning_figure(&p.name, &out.records, ceiling, optimum, &o.out)?;
+    rules_section(&p, &out, o, res)?;
     res.records.extend(out.records.iter().cloned());
     Ok(keep.then_some((p, out)))
+}
+
+/// Write every rule agent's final rules to `rules/<world>-<learner>-run<r>.rk`
+/// and add what they learned to the report (see
+/// `relkin::sim::report::rulestats`): the outcomes that lump a joint's
+/// discovery with repeats on the already open joint, which is where the
+/// default and the task-sensitive learner differ.
+fn rules_section(p: &Protocol, out: &Outcome, o: &Options, res: &mut Results) -> CliResult {
+    let rel = Relational::new(p.world).map_err(CliError::other)?;
+    let dir = o.out.join("rules");
+    let mut per: BTreeMap<&str, Vec<RuleSetStats>> = BTreeMap::new();
+    for t in &out.trained {
+        let Some(agent) = t.agent.rule_agent() else {
+            continue;
+        };
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| CliError::other(format!("creating {}: {e}", dir.display())))?;
+        let text = relkin::rules::io::native::write_rules(rel.vocab(), agent.model().rules(), true);
+        let file = dir.join(format!("{}-{}-run{}.rk", p.name, t.learner.name(), t.run));
+        write_atomic(&file, text)
+            .map_err(|e| CliError::other(format!("writing {}: {e}", file.display())))?;
+        per.entry(t.learner.name())
+            .or_default()
+            .push(rule_set_stats(rel.vocab(), agent, p.options.step_cost));
+    }
+    if per.is_empty() {
+        return Ok(());
+    }
+    let mut rows = String::from(
+        "| learner | rules | mixed outcomes | failures they explain | attracting rules |\n|---|---|---|---|---|\n",
+    );
+    let mut js = serde_json::Map::new();
+    let mut examples = String::new();
+    for (l, xs) in &per {
+        let m = |f: &dyn Fn(&RuleSetStats) -> usize| {
+            mean_sd(&xs.iter().map(|x| f(x) as f64).collect::<Vec<_>>())
+        };
+        let (r, mo, mf, at) = (
+            m(&|x| x.rules),
+            m(&|x| x.mixed_outcomes),
+            m(&|x| x.mixed_failures),
+            m(&|x| x.attracting),
+        );
+        rows.push_str(&format!(
+            "| {l} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} ± {:.1} |\n",
+            r.0, r.1, mo.0, mo.1, mf.0, mf.1, at.0, at.1
+        ));
+        js.insert(
+            (*l).into(),
+            json!({"rules_mean": r.0, "mixed_outcomes_mean": mo.0,
+                   "mixed_failures_mean": mf.0, "attracting_mean": at.0}),
+        );
+        if let Some(e) = xs.iter().find_map(|x| x.example.as_ref()) {
+            examples.push_str(&format!("- {l}: `{e}`\n"));
+        }
+    }
+    let key = format!("{}_rules", p.name);
+    res.summary.insert(key, Json::Object(js));
+    res.report.push_str(&format!(
+        "### What the rule learners learned ({})\n\nPer run, over each agent's own experiences: *mixed outcomes* are (rule, outcome) pairs that explain both a joint's discovery (ρ = +1) and a repeat on the already open joint (ρ = −0.1, the outcome's literals already hold, so it still \"reproduces\" s′); *attracting rules* are those among them valued above the step reward, which the greedy agent keeps choosing. Pasula's likelihood is the same for both readings; the task-sensitive variance term is not. Rules: `rules/{}-<learner>-run<r>.rk`.\n\n{rows}\n{}{}",
+        p.name,
+        p.name,
+        if examples.is_empty() { "" } else { "The mixed outcome that explains the most failures, first run that has one:\n\n" },
+        if examples.is_empty() { String::new() } else { examples + "\n" },
+    ));
+    Ok(())
 }
 
 fn do_generalize(p: &Protocol, out: &mut Outcome, o: &Options, res: &mut Results) -> CliResult {
@@ -439,8 +509,10 @@ pub fn run_reproduce(a: &ReproduceArgs) -> CliResult {
         let c = do_world(WorldKind::Chain, o, &mut res, true)?;
         let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
         if let (Some((p, mut c)), Some((_, f))) = (c, f) {
-            do_generalize(&p, &mut c, o, &mut res)?;
+            // Compactness counts the models at the end of the chain and
+            // furniture runs, before generalize goes on learning.
             do_compactness(&c, &f, &mut res);
+            do_generalize(&p, &mut c, o, &mut res)?;
         }
         res.report.push_str(&format!(
             "Total wall time: {:.0} s.\n",

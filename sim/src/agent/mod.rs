@@ -25,7 +25,6 @@
 
 use rand::{Rng, RngExt};
 use relkin_engine::{GroundAtom, StateView, Vocabulary};
-use relkin_rules::RuleSet;
 
 pub mod nn;
 pub mod random;
@@ -118,9 +117,10 @@ pub trait Agent: Send {
         None
     }
 
-    /// The learned rule set, for rule learners (written out by the
-    /// experiments and used to explain their behaviour); `None` otherwise.
-    fn rules(&self) -> Option<&RuleSet> {
+    /// The rule learner inside, if this is one (its rules and experiences
+    /// are written out by the experiments and used to explain their
+    /// behaviour); `None` for other agents.
+    fn rule_agent(&self) -> Option<&RuleAgent> {
         None
     }
 }
@@ -141,8 +141,8 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     fn values(&mut self, ctx: &Choice<'_>) -> Option<Vec<f64>> {
         (**self).values(ctx)
     }
-    fn rules(&self) -> Option<&RuleSet> {
-        (**self).rules()
+    fn rule_agent(&self) -> Option<&RuleAgent> {
+        (**self).rule_agent()
     }
 }
 
@@ -267,8 +267,8 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
         self.inner.values(ctx)
     }
 
-    fn rules(&self) -> Option<&RuleSet> {
-        self.inner.rules()
+    fn rule_agent(&self) -> Option<&RuleAgent> {
+        self.inner.rule_agent()
     }
 }
 

@@ -20,7 +20,7 @@
 use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
 use relkin_engine::{Deriver, ExperienceSet, StateView};
-use relkin_rules::{LearnConfig, Model, RuleSet, ScoreParams};
+use relkin_rules::{LearnConfig, Model, ScoreParams};
 use std::time::Instant;
 
 /// When a rule agent re-learns.
@@ -165,8 +165,8 @@ impl Agent for RuleAgent {
         )
     }
 
-    fn rules(&self) -> Option<&RuleSet> {
-        Some(self.model.rules())
+    fn rule_agent(&self) -> Option<&RuleAgent> {
+        Some(self)
     }
 }
 
