@@ -98,40 +98,29 @@ fn values(ctx: &GenCtx, f: relkin_engine::SymbolId) -> Vec<f64> {
 /// For each rule, variable v and unary function f unused with v: the batch
 /// of `r + f(v)=c` for every observed value c.
 pub fn split_on_equalities(ctx: &mut GenCtx) -> Vec<Candidate> {
-    let fs = unary_functions(ctx.data);
-    let mut out = Vec::new();
-    for (_, r) in ctx.rules() {
-        for v in 0..r.nv as u32 {
-            for &f in &fs {
-                if uses(r, f, VarId(v)) {
-                    continue;
-                }
-                let atom = Atom::new(f, [Term::var(VarId(v))]);
-                let add: Vec<RuleSpec> = values(ctx, f)
-                    .into_iter()
-                    .filter_map(|c| {
-                        with(
-                            r,
-                            vec![Literal::Cmp {
-                                atom: atom.clone(),
-                                cmp: Cmp::Eq,
-                                value: Value(c),
-                            }],
-                        )
-                    })
-                    .collect();
-                if !add.is_empty() {
-                    out.push(batch(add, None));
-                }
-            }
-        }
-    }
-    out
+    split_on(ctx, |values| {
+        vec![values.into_iter().map(|c| (Cmp::Eq, c)).collect()]
+    })
 }
 
 /// For each rule, variable v, unary function f unused with v and observed
 /// value c: the batch `r + f(v)<=c`, `r + f(v)>c`.
 pub fn split_on_inequalities(ctx: &mut GenCtx) -> Vec<Candidate> {
+    split_on(ctx, |values| {
+        values
+            .into_iter()
+            .map(|c| vec![(Cmp::Le, c), (Cmp::Gt, c)])
+            .collect()
+    })
+}
+
+/// For each rule r, variable v and unary function f unused with v: one batch
+/// of `r + f(v) ⊙ c` per list of `(⊙, c)` that `batches` makes from f's
+/// observed values (empty batches are dropped).
+fn split_on(
+    ctx: &mut GenCtx,
+    batches: impl Fn(Vec<f64>) -> Vec<Vec<(Cmp, f64)>>,
+) -> Vec<Candidate> {
     let fs = unary_functions(ctx.data);
     let mut out = Vec::new();
     for (_, r) in ctx.rules() {
@@ -141,10 +130,10 @@ pub fn split_on_inequalities(ctx: &mut GenCtx) -> Vec<Candidate> {
                     continue;
                 }
                 let atom = Atom::new(f, [Term::var(VarId(v))]);
-                for c in values(ctx, f) {
-                    let add: Vec<RuleSpec> = [Cmp::Le, Cmp::Gt]
+                for group in batches(values(ctx, f)) {
+                    let add: Vec<RuleSpec> = group
                         .into_iter()
-                        .filter_map(|cmp| {
+                        .filter_map(|(cmp, c)| {
                             with(
                                 r,
                                 vec![Literal::Cmp {
