@@ -131,6 +131,13 @@ pub fn covers(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
     if !ok {
         return false;
     }
+    covers_agreeing(lits, s, mask)
+}
+
+/// Does `lits`, which agrees with the sample and explains the changes in
+/// `mask` (the first 64), cover it?
+#[inline]
+fn covers_agreeing(lits: &[Literal], s: &Sample, mask: u64) -> bool {
     if s.delta.len() <= 64 {
         mask == full_mask(s.delta.len())
     } else {
@@ -373,12 +380,7 @@ fn make_cand(vocab: &Vocabulary, lits: Vec<Literal>, samples: &[Sample]) -> Cand
         agree.set(e, ok);
         mask[e] = m;
         if ok {
-            let c = if s.delta.len() <= 64 {
-                m == full_mask(s.delta.len())
-            } else {
-                covers_exact(&lits, s)
-            };
-            row.set(e, c);
+            row.set(e, covers_agreeing(&lits, s, m));
         }
     }
     Cand {
@@ -397,13 +399,7 @@ fn merge_cand(a: &Cand, b: &Cand, samples: &[Sample], lits: Vec<Literal>) -> Can
     for e in agree.ones() {
         let m = a.mask[e] | b.mask[e];
         mask[e] = m;
-        let s = &samples[e];
-        let c = if s.delta.len() <= 64 {
-            m == full_mask(s.delta.len())
-        } else {
-            covers_exact(&lits, s)
-        };
-        row.set(e, c);
+        row.set(e, covers_agreeing(&lits, &samples[e], m));
     }
     Cand {
         lits,
