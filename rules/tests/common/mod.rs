@@ -1,12 +1,12 @@
-//! Test helpers: a tiny reader for the libPRADA symbol and data files used by
-//! the demo fixtures (test code only; the real readers live in `io`).
+//! Test helpers: the libPRADA demo fixtures (read with `relkin_engine::io`),
+//! and tiny parsers for literals, rules and states written in test code.
 #![allow(dead_code)]
 
 pub mod chain;
 
+use relkin_engine::io::{DataLayout, libprada};
 use relkin_engine::{
-    Atom, Cmp, Definition, Deriver, ExperienceSet, Fact, GroundAtom, Literal, Quantifier, Range,
-    Symbol, SymbolKind, Term, Value, VarId, Vocabulary,
+    Atom, Cmp, Deriver, ExperienceSet, Fact, GroundAtom, Literal, Term, Value, VarId, Vocabulary,
 };
 
 /// The reference's fixture files, as copied into the repository.
@@ -117,116 +117,20 @@ pub fn parse_action(vocab: &mut Vocabulary, line: &str) -> GroundAtom {
     GroundAtom::new(a.symbol, a.args.iter().map(|x| x.as_obj().expect("ground")))
 }
 
-/// Read a libPRADA symbols file (the definition kinds used by the demos).
+/// Read a libPRADA symbols file.
 pub fn read_symbols(text: &str) -> Vocabulary {
-    let mut vocab = Vocabulary::new();
-    let mut defs = Vec::new();
-    for line in text.lines() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let (head, def) = match line.find("<--") {
-            Some(i) => (&line[..i], Some(line[i + 3..].trim().to_string())),
-            None => (line, None),
-        };
-        let f: Vec<&str> = head.split_whitespace().collect();
-        let (name, arity, kind, range) = (f[0], f[1].parse::<u32>().unwrap(), f[2], f[3]);
-        let range = match range {
-            "binary" => Range::Binary,
-            "integer_set" => Range::IntegerSet((0..=5).collect()),
-            "integers" => Range::Integers,
-            _ => Range::Reals,
-        };
-        let k = match kind {
-            "action" => SymbolKind::Action,
-            "primitive" => SymbolKind::Primitive,
-            _ => SymbolKind::Derived,
-        };
-        if vocab.lookup(name).is_some() {
-            continue;
-        }
-        let id = vocab
-            .add(Symbol {
-                name: name.into(),
-                arity,
-                kind: if k == SymbolKind::Derived {
-                    SymbolKind::Primitive
-                } else {
-                    k
-                },
-                range,
-                definition: None,
-            })
-            .unwrap();
-        if k == SymbolKind::Derived {
-            defs.push((id, kind.to_string(), def.unwrap_or_default()));
-        }
-    }
-    for (id, kind, def) in defs {
-        let toks: Vec<String> = tokens(&def);
-        let d = match kind.as_str() {
-            "transclosure" => Definition::TransClosure {
-                base: vocab.lookup(&toks[1]).unwrap(),
-            },
-            "sum" => Definition::Sum {
-                base: vocab.lookup(&toks[1]).unwrap(),
-            },
-            "count" => {
-                let lit = toks.iter().find(|t| t.contains('(')).unwrap();
-                Definition::Count {
-                    body: parse_literal(&mut vocab, lit),
-                }
-            }
-            _ => {
-                let quantifier = if toks.first().map(|s| s.as_str()) == Some("All") {
-                    Quantifier::All
-                } else {
-                    Quantifier::Exists
-                };
-                let body = toks
-                    .iter()
-                    .filter(|t| t.contains('('))
-                    .map(|t| parse_literal(&mut vocab, t))
-                    .collect();
-                Definition::Conjunction { quantifier, body }
-            }
-        };
-        vocab.set_definition(id, d);
-    }
-    vocab
+    libprada::read_symbols(text).unwrap()
 }
 
 /// Read SAS_SAS data: pre line, action line, post line, optional reward.
 pub fn read_sas_sas(vocab: &mut Vocabulary, text: &str) -> ExperienceSet {
-    let deriver = Deriver::new(vocab).unwrap();
-    let lines: Vec<&str> = text
-        .lines()
-        .map(|l| l.trim())
-        .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .collect();
-    let mut set = ExperienceSet::new();
-    let mut i = 0;
-    while i + 2 < lines.len() {
-        let pre = parse_facts(vocab, lines[i]);
-        let action = parse_action(vocab, lines[i + 1]);
-        let post = parse_facts(vocab, lines[i + 2]);
-        i += 3;
-        let mut reward = 0.0;
-        if let Some(l) = lines.get(i)
-            && (l.starts_with('-') && !l.contains('(')
-                || l.starts_with(|c: char| c.is_ascii_digit()))
-        {
-            reward = l.parse().unwrap();
-            i += 1;
-        }
-        set.push(vocab, &deriver, pre, action, post, [reward], 1.0)
-            .unwrap();
-    }
-    set
+    libprada::read_transitions(text, vocab, Some(DataLayout::SasSas))
+        .unwrap()
+        .experiences
 }
 
-/// Read SASAS data: alternating state and action lines.
+/// Read SASAS data: alternating state and action lines, each step with
+/// reward 0 (the real reader gives a SASAS trajectory no reward column).
 pub fn read_sasas(vocab: &mut Vocabulary, text: &str) -> ExperienceSet {
     let deriver = Deriver::new(vocab).unwrap();
     let lines: Vec<&str> = text
