@@ -7,201 +7,14 @@
 
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use relkin_engine::{Fact, GroundAtom, ObjectId, Range, State, SymbolId, SymbolKind, Vocabulary};
+use relkin_engine::{Fact, GroundAtom, ObjectId, Range, State, SymbolKind, Vocabulary};
+use relkin_sim::agent::fixtures::{BINARY, Chain, UNARY, run_episode};
 use relkin_sim::agent::{
     Agent, Choice, Epsilon, EpsilonGreedy, NnAgent, NnConfig, RandomAgent, Transition,
 };
 use std::time::Instant;
 
-const UNARY: [&str; 6] = [
-    "pushUp",
-    "pushDown",
-    "pushLeft",
-    "pushRight",
-    "pushForward",
-    "pushBackward",
-];
-const BINARY: [&str; 6] = [
-    "pushTowards",
-    "pullAway",
-    "pushPerpendicularForward",
-    "pushPerpendicularBackward",
-    "rotateClockwise",
-    "rotateCounterClockwise",
-];
-const COLOURS: [&str; 3] = ["yellow", "red", "white"];
-const SIZES: [&str; 3] = ["small", "middle", "big"];
-
-fn cap(s: &str) -> String {
-    let mut c = s.chars();
-    c.next()
-        .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
-        .unwrap_or_default()
-}
-
-/// A chain world: vocabulary, boxes (left to right), prismatic joint index.
-struct Chain {
-    vocab: Vocabulary,
-    boxes: Vec<ObjectId>,
-    colours: Vec<&'static str>,
-    sizes: Vec<&'static str>,
-    k: usize,
-    actions: Vec<GroundAtom>,
-}
-
-impl Chain {
-    fn random(rng: &mut dyn Rng, n: usize, base: u32) -> Chain {
-        let mut vocab = Vocabulary::new();
-        let (p, d) = (SymbolKind::Primitive, SymbolKind::Derived);
-        for c in COLOURS.iter().chain(&SIZES) {
-            vocab.declare(c, 1, p, Range::Binary).unwrap();
-        }
-        vocab.declare("right", 2, p, Range::Binary).unwrap();
-        vocab.declare("numLeft", 1, d, Range::Integers).unwrap();
-        vocab.declare("numRight", 1, d, Range::Integers).unwrap();
-        vocab.declare("leftMost", 1, d, Range::Binary).unwrap();
-        vocab.declare("rightMost", 1, d, Range::Binary).unwrap();
-        for b in ["rigid", "prismatic", "revolute"] {
-            vocab.declare(b, 2, p, Range::Binary).unwrap();
-        }
-        for b in ["isPrismatic", "isRevolute"] {
-            vocab.declare(b, 1, p, Range::Binary).unwrap();
-        }
-        for a in UNARY {
-            vocab
-                .declare(a, 1, SymbolKind::Action, Range::Binary)
-                .unwrap();
-        }
-        for a in BINARY {
-            vocab
-                .declare(a, 2, SymbolKind::Action, Range::Binary)
-                .unwrap();
-        }
-        for x in COLOURS
-            .iter()
-            .chain(&SIZES)
-            .chain(&["leftMost", "rightMost"])
-        {
-            for y in COLOURS.iter().chain(&SIZES) {
-                let family = |s: &str| COLOURS.contains(&s) as u8 + 2 * SIZES.contains(&s) as u8;
-                let end = x.ends_with("Most");
-                if family(x) != family(y) && (end || COLOURS.contains(x)) {
-                    vocab
-                        .declare(&format!("{x}{}", cap(y)), 1, d, Range::Binary)
-                        .unwrap();
-                }
-            }
-        }
-        for j in 0..base + n as u32 {
-            vocab.intern_object(&format!("o{j}"));
-        }
-        let k = rng.random_range(0..n - 2);
-        let colours = (0..n)
-            .map(|i| match i {
-                _ if i == k => "yellow",
-                _ if i == k + 1 => "red",
-                _ => "white",
-            })
-            .collect();
-        let sizes = (0..n).map(|_| SIZES[rng.random_range(0..3)]).collect();
-        let boxes: Vec<ObjectId> = (0..n as u32).map(|i| ObjectId(base + i)).collect();
-        let mut actions = Vec::new();
-        for a in UNARY {
-            let s = vocab.lookup(a).unwrap();
-            actions.extend(boxes.iter().map(|&b| GroundAtom::new(s, [b])));
-        }
-        for a in BINARY {
-            let s = vocab.lookup(a).unwrap();
-            for i in 0..n - 1 {
-                actions.push(GroundAtom::new(s, [boxes[i], boxes[i + 1]]));
-                actions.push(GroundAtom::new(s, [boxes[i + 1], boxes[i]]));
-            }
-        }
-        Chain {
-            vocab,
-            boxes,
-            colours,
-            sizes,
-            k,
-            actions,
-        }
-    }
-
-    fn sym(&self, n: &str) -> SymbolId {
-        self.vocab.lookup(n).unwrap()
-    }
-
-    fn state(&self, (rev, pri): (bool, bool)) -> State {
-        let (b, n) = (&self.boxes, self.boxes.len());
-        let mut f = Vec::new();
-        #[allow(clippy::needless_range_loop)]
-        for i in 0..n {
-            let mut unary = vec![self.colours[i], self.sizes[i]];
-            if i == 0 {
-                unary.push("leftMost");
-            }
-            if i == n - 1 {
-                unary.push("rightMost");
-            }
-            for x in &unary {
-                f.push(Fact::pred(self.sym(x), [b[i]]));
-                for y in &unary {
-                    if let Some(s) = self.vocab.lookup(&format!("{x}{}", cap(y))) {
-                        f.push(Fact::pred(s, [b[i]]));
-                    }
-                }
-            }
-            f.push(Fact::func(self.sym("numLeft"), [b[i]], i as i64));
-            f.push(Fact::func(self.sym("numRight"), [b[i]], (n - 1 - i) as i64));
-        }
-        for i in 0..n - 1 {
-            f.push(Fact::pred(self.sym("right"), [b[i], b[i + 1]]));
-            let j = match () {
-                _ if i == n - 2 && rev => "revolute",
-                _ if i == self.k && pri => "prismatic",
-                _ => "rigid",
-            };
-            f.push(Fact::pred(self.sym(j), [b[i], b[i + 1]]));
-            f.push(Fact::pred(self.sym(j), [b[i + 1], b[i]]));
-        }
-        for (found, i, m) in [(rev, n - 2, "isRevolute"), (pri, self.k, "isPrismatic")] {
-            if found {
-                f.push(Fact::pred(self.sym(m), [b[i]]));
-                f.push(Fact::pred(self.sym(m), [b[i + 1]]));
-            }
-        }
-        State::new(f).unwrap()
-    }
-
-    fn step(&self, (mut r, mut p): (bool, bool), a: &GroundAtom) -> ((bool, bool), f64) {
-        let name = self.vocab.symbol(a.symbol).name.as_str();
-        let first = self.boxes.iter().position(|&o| o == a.args[0]).unwrap();
-        let last = self.boxes.len() - 1;
-        let rev = !r
-            && first == last
-            && matches!(
-                name,
-                "pushForward"
-                    | "pushBackward"
-                    | "pushPerpendicularForward"
-                    | "pushPerpendicularBackward"
-                    | "rotateClockwise"
-                    | "rotateCounterClockwise"
-            );
-        let pri = r
-            && !p
-            && (first == self.k || first == self.k + 1)
-            && matches!(name, "pushLeft" | "pushRight" | "pushTowards" | "pullAway");
-        if rev {
-            r = true;
-        } else if pri {
-            p = true;
-        }
-        ((r, p), if rev || pri { 1.0 } else { -0.1 })
-    }
-}
-
-/// One episode; returns (episode reward, actions).
+/// One episode of at most 1000 actions; returns (episode reward, actions).
 fn episode(
     agent: &mut dyn Agent,
     c: &Chain,
@@ -209,30 +22,7 @@ fn episode(
     of: usize,
     rng: &mut dyn Rng,
 ) -> (f64, usize) {
-    let (mut joints, mut total, mut t) = ((false, false), 0.0, 0);
-    let mut state = c.state(joints);
-    while joints != (true, true) && t < 1000 {
-        let ctx = Choice {
-            vocab: &c.vocab,
-            state: state.view(),
-            actions: &c.actions,
-            episode: ep,
-            episodes: of,
-        };
-        let a = &c.actions[agent.choose(&ctx, rng)];
-        let (next, reward) = c.step(joints, a);
-        let post = c.state(next);
-        agent.learn(&Transition {
-            vocab: &c.vocab,
-            pre: state.view(),
-            action: a,
-            post: post.view(),
-            reward,
-            episode: ep,
-        });
-        (joints, state, total, t) = (next, post, total + reward, t + 1);
-    }
-    ((total + 5.0) / t as f64, t)
+    run_episode(agent, c, ep, of, rng, 1000)
 }
 
 fn agents() -> Vec<Box<dyn Agent>> {
@@ -359,18 +149,12 @@ fn nn_timing() {
         let mut steps = 0;
         while nn.model_size() < target {
             let c = Chain::random(&mut world, 4, 0);
-            let (mut joints, mut state) = ((false, false), c.state((false, false)));
+            let (mut joints, mut state) = ((false, false), c.state(false, false));
             while joints != (true, true) && nn.model_size() < target {
-                let ctx = Choice {
-                    vocab: &c.vocab,
-                    state: state.view(),
-                    actions: &c.actions,
-                    episode: 0,
-                    episodes: 1,
-                };
+                let ctx = c.choice(&state, 0, 1);
                 let a = &c.actions[random.choose(&ctx, &mut rng)];
                 let (next, reward) = c.step(joints, a);
-                let post = c.state(next);
+                let post = c.state(next.0, next.1);
                 learn_s += nn
                     .learn(&Transition {
                         vocab: &c.vocab,
@@ -389,7 +173,7 @@ fn nn_timing() {
         let queries: Vec<(Chain, State)> = (0..200)
             .map(|i| {
                 let c = Chain::random(&mut world, 4, 100);
-                let s = c.state((i % 2 == 1, false));
+                let s = c.state(i % 2 == 1, false);
                 (c, s)
             })
             .collect();
@@ -398,13 +182,7 @@ fn nn_timing() {
         let (t0, c0) = (Instant::now(), thread_cpu());
         for _ in 0..passes {
             for (c, s) in &queries {
-                let ctx = Choice {
-                    vocab: &c.vocab,
-                    state: s.view(),
-                    actions: &c.actions,
-                    episode: 0,
-                    episodes: 1,
-                };
+                let ctx = c.choice(s, 0, 1);
                 std::hint::black_box(nn.choose(&ctx, &mut rng));
             }
         }
@@ -414,13 +192,7 @@ fn nn_timing() {
         let after = nn.stats();
         // Same state again (cache hit, nothing new stored).
         let (c, s) = &queries[0];
-        let ctx = Choice {
-            vocab: &c.vocab,
-            state: s.view(),
-            actions: &c.actions,
-            episode: 0,
-            episodes: 1,
-        };
+        let ctx = c.choice(s, 0, 1);
         let t1 = Instant::now();
         for _ in 0..200 {
             std::hint::black_box(nn.choose(&ctx, &mut rng));

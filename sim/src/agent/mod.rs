@@ -307,8 +307,12 @@ pub fn argmax_ties(keys: &[(f64, f64)], rng: &mut dyn Rng) -> usize {
         .expect("a tied key")
 }
 
-#[cfg(test)]
-pub(crate) mod fixtures;
+/// Hand-made chain fixtures shared by the unit tests and `tests/agents.rs`
+/// (feature `test-fixtures`, which the crate's own dev-dependency turns on);
+/// not part of the supported API.
+#[cfg(any(test, feature = "test-fixtures"))]
+#[doc(hidden)]
+pub mod fixtures;
 
 #[cfg(test)]
 mod tests {
