@@ -1590,32 +1590,32 @@ mod tests {
     // -----------------------------------------------------------------------
     // Blocks world (test/relational_learn/symbols.dat).
 
-    /// `relational_learn/symbols.dat`, built by hand.
-    fn blocks() -> Vocabulary {
-        let mut voc = Vocabulary::new();
+    /// The actions and first primitives of the blocks and scale worlds, in
+    /// their declaration order; returns `(table, on, inhand)`.
+    fn blocks_prims(voc: &mut Vocabulary) -> (SymbolId, SymbolId, SymbolId) {
         voc.declare("grab", 1, SymbolKind::Action, Range::Binary)
             .unwrap();
         voc.declare("puton", 1, SymbolKind::Action, Range::Binary)
             .unwrap();
-        let table = prim(&mut voc, "table", 1);
-        prim(&mut voc, "block", 1);
-        prim(&mut voc, "ball", 1);
-        let on = prim(&mut voc, "on", 2);
-        let inhand = prim(&mut voc, "inhand", 1);
-        prim(&mut voc, "upright", 1);
-        prim(&mut voc, "out", 1);
-        func(&mut voc, "size", 1);
+        let table = prim(voc, "table", 1);
+        prim(voc, "block", 1);
+        prim(voc, "ball", 1);
+        let on = prim(voc, "on", 2);
+        let inhand = prim(voc, "inhand", 1);
+        (table, on, inhand)
+    }
+
+    /// The derived symbols the blocks and scale worlds share; returns
+    /// `(clear, above, aboveNotable)`.
+    fn blocks_derived(
+        voc: &mut Vocabulary,
+        (table, on, inhand): (SymbolId, SymbolId, SymbolId),
+    ) -> (SymbolId, SymbolId, SymbolId) {
         // clear 1 conjunction binary <-- All Y -on(Y X)
-        derived(
-            &mut voc,
-            "clear",
-            1,
-            Range::Binary,
-            all(vec![neg(on, &[Y, X])]),
-        );
+        let clear = derived(voc, "clear", 1, Range::Binary, all(vec![neg(on, &[Y, X])]));
         // inhandNil 0 conjunction binary <-- All X -inhand(X)
         derived(
-            &mut voc,
+            voc,
             "inhandNil",
             0,
             Range::Binary,
@@ -1623,7 +1623,7 @@ mod tests {
         );
         // above 2 transclosure binary <-- + on
         let above = derived(
-            &mut voc,
+            voc,
             "above",
             2,
             Range::Binary,
@@ -1631,12 +1631,23 @@ mod tests {
         );
         // aboveNotable 2 conjunction binary <-- above(X Y) -table(Y)
         let an = derived(
-            &mut voc,
+            voc,
             "aboveNotable",
             2,
             Range::Binary,
             exists(vec![pos(above, &[X, Y]), neg(table, &[Y])]),
         );
+        (clear, above, an)
+    }
+
+    /// `relational_learn/symbols.dat`, built by hand.
+    fn blocks() -> Vocabulary {
+        let mut voc = Vocabulary::new();
+        let base = blocks_prims(&mut voc);
+        prim(&mut voc, "upright", 1);
+        prim(&mut voc, "out", 1);
+        func(&mut voc, "size", 1);
+        let (_, _, an) = blocks_derived(&mut voc, base);
         // height 1 count integers <-- Num Y aboveNotable(X Y)
         let height = derived(
             &mut voc,
@@ -1874,15 +1885,7 @@ mod tests {
 
     fn scale() -> Vocabulary {
         let mut voc = Vocabulary::new();
-        voc.declare("grab", 1, SymbolKind::Action, Range::Binary)
-            .unwrap();
-        voc.declare("puton", 1, SymbolKind::Action, Range::Binary)
-            .unwrap();
-        let table = prim(&mut voc, "table", 1);
-        prim(&mut voc, "block", 1);
-        prim(&mut voc, "ball", 1);
-        let on = prim(&mut voc, "on", 2);
-        let inhand = prim(&mut voc, "inhand", 1);
+        let base = blocks_prims(&mut voc);
         prim(&mut voc, "out", 1);
         voc.declare(
             "size",
@@ -1902,34 +1905,7 @@ mod tests {
             Range::IntegerSet(vec![1, 2, 3, 4, 5]),
         )
         .unwrap();
-        let clear = derived(
-            &mut voc,
-            "clear",
-            1,
-            Range::Binary,
-            all(vec![neg(on, &[Y, X])]),
-        );
-        derived(
-            &mut voc,
-            "inhandNil",
-            0,
-            Range::Binary,
-            all(vec![neg(inhand, &[X])]),
-        );
-        let above = derived(
-            &mut voc,
-            "above",
-            2,
-            Range::Binary,
-            Definition::TransClosure { base: on },
-        );
-        let an = derived(
-            &mut voc,
-            "aboveNotable",
-            2,
-            Range::Binary,
-            exists(vec![pos(above, &[X, Y]), neg(table, &[Y])]),
-        );
+        let (clear, above, an) = blocks_derived(&mut voc, base);
         derived(
             &mut voc,
             "aboveScalePan",
