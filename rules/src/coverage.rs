@@ -192,7 +192,9 @@ impl RuleQuery {
     }
 }
 
-struct NoStats;
+/// Symbol statistics that know nothing (every symbol expected once): the
+/// matcher then orders literals by their shape only.
+pub struct NoStats;
 impl SymbolStats for NoStats {
     fn expected_count(&self, _: relkin_engine::SymbolId) -> f64 {
         1.0

@@ -2,7 +2,7 @@
 //! explanations, predictions and the rule value used for action selection
 //! (algorithm.md §6.7, §7).
 
-use crate::coverage::explaining_rule;
+use crate::coverage::{NoStats, RuleQuery, explaining_rule};
 use crate::data::delta_of;
 use crate::learner::{LearnConfig, LearnError, learn_from};
 use crate::outcomes::{self, Sample, ground};
@@ -10,8 +10,10 @@ use crate::rule::{Rule, RuleSet};
 use crate::score::ScoreParts;
 use crate::search::StopReason;
 use relkin_engine::{
-    ExperienceSet, Fact, GroundAtom, Literal, Range, StateView, SymbolId, Value, Vocabulary,
+    ExperienceSet, Fact, GroundAtom, Literal, ObjectId, Range, StateView, SymbolId, Value,
+    Vocabulary,
 };
+use smallvec::SmallVec;
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range as IndexRange;
 
@@ -101,6 +103,16 @@ pub struct Model {
     rules: RuleSet,
     stats: Vec<RuleStats>,
     default_stats: BTreeMap<SymbolId, RuleStats>,
+    /// `rules.rules` compiled once (`None`: not compilable, never covers).
+    queries: Vec<Option<RuleQuery>>,
+    /// Per rule: the experiences it explains, with the indices of the
+    /// non-noise outcomes that cover each.
+    explained: Vec<Vec<(usize, SmallVec<[u16; 2]>)>>,
+    /// Per action symbol: weight and weighted reward sum of the experiences
+    /// the default rule explains.
+    default_acc: BTreeMap<SymbolId, (f64, f64)>,
+    /// Experiences `0..indexed` of the data are in `explained`/`default_acc`.
+    indexed: usize,
 }
 
 impl Model {
@@ -115,6 +127,10 @@ impl Model {
             rules: RuleSet::default(),
             stats: Vec::new(),
             default_stats: BTreeMap::new(),
+            queries: Vec::new(),
+            explained: Vec::new(),
+            default_acc: BTreeMap::new(),
+            indexed: 0,
         }
     }
 
@@ -196,7 +212,7 @@ impl Model {
             }
         }
         self.rules.rules = self.per_action.values().flatten().cloned().collect();
-        self.recompute_stats(vocab, data);
+        self.reindex(vocab, data);
         Ok(UpdateReport {
             relearned: actions,
             parts: self.parts(),
@@ -206,32 +222,127 @@ impl Model {
         })
     }
 
-    fn recompute_stats(&mut self, vocab: &Vocabulary, data: &ExperienceSet) {
-        let _ = vocab;
-        let mut acc = vec![(0.0, 0.0); self.rules.rules.len()];
-        let mut dacc: BTreeMap<SymbolId, (f64, f64)> = BTreeMap::new();
-        for (i, e) in data.iter().enumerate() {
+    /// The explaining rule of `(state, action)` and its unique substitution,
+    /// with the compiled queries (same semantics as
+    /// [`crate::coverage::explaining_rule`]).
+    fn explaining(&self, state: StateView, action: &GroundAtom) -> Option<(usize, Vec<ObjectId>)> {
+        let mut found: Option<(usize, Vec<ObjectId>)> = None;
+        for (i, _) in self.rules.rules_for(action.symbol) {
+            let Some(Some(q)) = self.queries.get(i) else {
+                continue;
+            };
+            if let Some(b) = q.unique(state, action) {
+                if found.is_some() {
+                    return None;
+                }
+                found = Some((i, b));
+            }
+        }
+        found
+    }
+
+    /// The non-noise outcomes of rule `r` that reproduce experience `i`.
+    fn covering_outcomes(
+        &self,
+        vocab: &Vocabulary,
+        data: &ExperienceSet,
+        i: usize,
+        r: usize,
+        binding: &[ObjectId],
+    ) -> SmallVec<[u16; 2]> {
+        let e = data.get(i);
+        let delta = delta_of(e);
+        let s = Sample {
+            pre: data.pre(i),
+            post: data.post(i),
+            delta: &delta,
+            binding,
+            weight: e.weight,
+        };
+        self.rules.rules[r]
+            .outcomes
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| outcomes::covers(vocab, &o.literals, &s))
+            .map(|(k, _)| k as u16)
+            .collect()
+    }
+
+    /// Compile the rules and rebuild the explanation index over all of
+    /// `data` (after the rules' structure changed).
+    fn reindex(&mut self, vocab: &Vocabulary, data: &ExperienceSet) {
+        self.queries = self
+            .rules
+            .rules
+            .iter()
+            .map(|r| RuleQuery::new(r, false, &NoStats))
+            .collect();
+        self.explained = vec![Vec::new(); self.rules.rules.len()];
+        self.default_acc.clear();
+        self.indexed = 0;
+        self.index_up_to(vocab, data, data.len());
+        self.stats = (0..self.rules.rules.len())
+            .map(|r| self.rule_stat(data, r))
+            .collect();
+        self.refresh_default_stats();
+    }
+
+    /// Add experiences `indexed..end` to the index.
+    fn index_up_to(&mut self, vocab: &Vocabulary, data: &ExperienceSet, end: usize) {
+        let mut touched = Vec::new();
+        for i in self.indexed..end.min(data.len()) {
+            let e = data.get(i);
             if e.weight <= 0.0 {
                 continue;
             }
-            match explaining_rule(&self.rules, data.pre(i), &e.action) {
-                Some((r, _)) => {
-                    acc[r].0 += e.weight;
-                    acc[r].1 += e.weight * e.reward();
+            match self.explaining(data.pre(i), &e.action) {
+                Some((r, b)) => {
+                    let covers = self.covering_outcomes(vocab, data, i, r, &b);
+                    self.explained[r].push((i, covers));
+                    touched.push(r);
                 }
                 None => {
-                    let d = dacc.entry(e.action.symbol).or_default();
+                    let d = self.default_acc.entry(e.action.symbol).or_default();
                     d.0 += e.weight;
                     d.1 += e.weight * e.reward();
                 }
             }
         }
-        let st = |(w, s): (f64, f64)| RuleStats {
+        self.indexed = self.indexed.max(end.min(data.len()));
+        touched.sort_unstable();
+        touched.dedup();
+        for r in touched {
+            if r < self.stats.len() {
+                self.stats[r] = self.rule_stat(data, r);
+            }
+        }
+    }
+
+    fn rule_stat(&self, data: &ExperienceSet, r: usize) -> RuleStats {
+        let (w, s) = self.explained[r].iter().fold((0.0, 0.0), |(w, s), (j, _)| {
+            let e = data.get(*j);
+            (w + e.weight, s + e.weight * e.reward())
+        });
+        RuleStats {
             weight: w,
             mean_reward: if w > 0.0 { s / w } else { 0.0 },
-        };
-        self.stats = acc.into_iter().map(st).collect();
-        self.default_stats = dacc.into_iter().map(|(a, x)| (a, st(x))).collect();
+        }
+    }
+
+    fn refresh_default_stats(&mut self) {
+        self.default_stats = self
+            .default_acc
+            .iter()
+            .map(|(&a, &(w, s))| {
+                (
+                    a,
+                    RuleStats {
+                        weight: w,
+                        mean_reward: if w > 0.0 { s / w } else { 0.0 },
+                    },
+                )
+            })
+            .collect();
     }
 
     /// Take a newly appended experience `i` into account *without* changing
@@ -243,58 +354,41 @@ impl Model {
     /// rewards re-estimated over every experience it now explains. Returns
     /// the refreshed rule's index, `None` when `i` falls to the default rule
     /// (which only a re-learning changes).
+    ///
+    /// Cost: proportional to the experiences the rule explains (an index
+    /// of which rule explains which experience is kept between updates; a
+    /// new experience is matched against the compiled rules once).
+    /// Experiences are indexed in order: refreshing `i` first indexes every
+    /// experience up to `i`; refreshing an indexed one re-fits with the
+    /// current weights and rewards.
     pub fn refresh(&mut self, vocab: &Vocabulary, data: &ExperienceSet, i: usize) -> Option<usize> {
         if i >= data.len() {
             return None;
         }
-        let action = data.get(i).action.clone();
-        let (r, _) = explaining_rule(&self.rules, data.pre(i), &action)?;
-        let rule = self.rules.rules[r].clone();
-        // Every experience of the symbol that this rule explains.
-        let mut rows = vec![Vec::new(); rule.outcomes.len()];
-        let mut weights = Vec::new();
-        let mut rewards = Vec::new();
-        for (j, e) in data.iter().enumerate() {
-            if e.action.symbol != action.symbol || e.weight <= 0.0 {
-                continue;
-            }
-            let Some((rj, b)) = explaining_rule(&self.rules, data.pre(j), &e.action) else {
-                continue;
-            };
-            if rj != r {
-                continue;
-            }
-            let delta = delta_of(e);
-            let s = Sample {
-                pre: data.pre(j),
-                post: data.post(j),
-                delta: &delta,
-                binding: &b,
-                weight: e.weight,
-            };
-            for (o, out) in rule.outcomes.iter().enumerate() {
-                if outcomes::covers(vocab, &out.literals, &s) {
-                    rows[o].push(weights.len());
-                }
-            }
-            weights.push(e.weight);
-            rewards.push(e.reward());
+        if self.queries.len() != self.rules.rules.len() {
+            self.reindex(vocab, data);
         }
-        let n = weights.len();
-        let bits: Vec<crate::bits::Bits> = rows
-            .iter()
-            .map(|ones| {
-                let mut b = crate::bits::Bits::zeros(n);
-                for &k in ones {
-                    b.set(k, true);
-                }
-                b
-            })
-            .collect();
+        self.index_up_to(vocab, data, i + 1);
+        self.refresh_default_stats();
+        let e = data.get(i);
+        let (r, _) = self.explaining(data.pre(i), &e.action)?;
+        let rows = &self.explained[r];
+        let k = self.rules.rules[r].outcomes.len();
+        let n = rows.len();
+        let mut bits = vec![crate::bits::Bits::zeros(n); k];
+        let mut weights = Vec::with_capacity(n);
+        let mut rewards = Vec::with_capacity(n);
+        for (row, (j, covers)) in rows.iter().enumerate() {
+            for &o in covers {
+                bits[o as usize].set(row, true);
+            }
+            let x = data.get(*j);
+            weights.push(x.weight);
+            rewards.push(x.reward());
+        }
         let mut fit = outcomes::fit(&bits, &weights, self.cfg.score.p_min);
         // The learner's outcomes are ordered by decreasing probability
-        // before its noise floor applies; keep the order, apply the floor
-        // to that order.
+        // before its noise floor applies; apply the floor in that order.
         let mut order: Vec<usize> = (0..fit.probs.len()).collect();
         order.sort_by(|&a, &b| fit.probs[b].total_cmp(&fit.probs[a]).then(a.cmp(&b)));
         let mut sorted: Vec<f64> = order.iter().map(|&o| fit.probs[o]).collect();
@@ -308,18 +402,18 @@ impl Model {
             });
             (w > 0.0).then(|| s / w)
         };
-        let mut new = rule;
+        let mut new = self.rules.rules[r].clone();
         for (o, out) in new.outcomes.iter_mut().enumerate() {
             out.probability = fit.probs[o];
-            out.reward = mean(&mut rows[o].iter().copied());
+            out.reward = mean(&mut bits[o].ones());
         }
         new.noise = fit.noise;
-        new.noise_reward = mean(&mut (0..n).filter(|&k| bits.iter().all(|b| !b.get(k))));
+        new.noise_reward = mean(&mut (0..n).filter(|&row| bits.iter().all(|b| !b.get(row))));
         // The same rule in the per-action store (rules are laid out as
         // `per_action.values().flatten()`).
         let mut offset = 0;
         for (sym, rs) in self.per_action.iter_mut() {
-            if *sym == action.symbol {
+            if *sym == e.action.symbol {
                 if let Some(slot) = rs.get_mut(r - offset) {
                     *slot = new.clone();
                 }
@@ -328,7 +422,7 @@ impl Model {
             offset += rs.len();
         }
         self.rules.rules[r] = new;
-        self.recompute_stats(vocab, data);
+        self.stats[r] = self.rule_stat(data, r);
         Some(r)
     }
 
@@ -340,7 +434,7 @@ impl Model {
         let e = data.get(i);
         let (pre, post) = (data.pre(i), data.post(i));
         let delta = delta_of(e);
-        match explaining_rule(&self.rules, pre, &e.action) {
+        match self.explaining(pre, &e.action) {
             Some((r, b)) => {
                 let s = Sample {
                     pre,
@@ -369,7 +463,7 @@ impl Model {
     /// of the explaining rule under the model's [`ValueReading`].
     pub fn value(&self, vocab: &Vocabulary, state: StateView, action: &GroundAtom) -> f64 {
         let _ = vocab;
-        match (explaining_rule(&self.rules, state, action), self.reading) {
+        match (self.explaining(state, action), self.reading) {
             (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
             (Some((r, _)), ValueReading::PlainMean) => {
                 self.stats.get(r).map_or(0.0, |s| s.mean_reward)
