@@ -8,3 +8,5 @@
 pub use relkin_engine as engine;
 pub use relkin_rules as rules;
 pub use relkin_sim as sim;
+
+pub mod workloads;

@@ -1,0 +1,371 @@
+//! The benchmark workloads, shared by the criterion benches in `benches/`
+//! and by `relkin bench`: the matcher's covering test ([`coverage`]), the
+//! rule learner on chain-world data ([`learn`]) and one action in the rapier
+//! worlds ([`physics`]). Not a stable API: the workloads change with the
+//! benchmarks.
+
+/// Errors while building a workload (they indicate a bug, not bad input).
+pub type WorkloadError = Box<dyn std::error::Error + Send + Sync>;
+
+// The rules crate's seeded chain-world generator (a test helper there).
+#[allow(missing_docs)]
+#[path = "../rules/tests/common/chain.rs"]
+mod chain;
+
+pub mod coverage {
+    //! θ-subsumption tests of 4–8-literal contexts with 1–3 deictic
+    //! references against states of 10-box chains in the chain vocabulary of
+    //! experiments.md (primitive and derived literals), as the learner's
+    //! covering test runs them (action variable bound, unique mode with
+    //! "dref ≠ action object" constraints, stop at the second solution).
+
+    use super::WorkloadError;
+    use rand::seq::IndexedRandom;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use relkin_engine::{
+        Atom, Literal, NegationMode, ObjectId, Query, StateId, StatePool, SymbolId, Term, Unique,
+        VarId,
+    };
+    use relkin_sim::Simulator;
+    use relkin_sim::relational::Relational;
+    use relkin_sim::symbolic::SymbolicSim;
+    use relkin_sim::world::{ChainSpec, WorldKind, WorldOptions};
+
+    /// The states of the criterion bench.
+    pub const STATES: usize = 10_000;
+    /// The rules (queries) of the criterion bench.
+    pub const RULES: usize = 16;
+    /// The seed of the criterion bench.
+    pub const SEED: u64 = 2014;
+
+    /// States, the object the action variable is bound to in each, and the
+    /// compiled rule contexts.
+    pub struct Workload {
+        pool: StatePool,
+        action_objects: Vec<ObjectId>,
+        queries: Vec<Query>,
+    }
+
+    fn pick<T: Copy>(xs: &[T], rng: &mut ChaCha8Rng, what: &str) -> Result<T, WorkloadError> {
+        xs.choose(rng)
+            .copied()
+            .ok_or_else(|| format!("coverage workload: no {what}").into())
+    }
+
+    impl Workload {
+        /// `states` random 10-box chains (after 0–5 random exploration steps,
+        /// so beliefs vary) and `rules` contexts lifted from random states,
+        /// as ExplainExperiences builds them, thinned to 4–8 literals.
+        pub fn build(states: usize, rules: usize, seed: u64) -> Result<Workload, WorkloadError> {
+            if states == 0 {
+                return Err("coverage workload: needs at least one state".into());
+            }
+            let rel = Relational::new(WorldKind::Chain)?;
+            let vocab = rel.vocab();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut pool = StatePool::new();
+            let mut action_objects = Vec::with_capacity(states);
+            for _ in 0..states {
+                let spec = ChainSpec::random(10, &mut rng)?;
+                let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
+                for _ in 0..rng.random_range(0..6) {
+                    let a = pick(&sim.legal_actions(), &mut rng, "legal actions")?;
+                    sim.step(&a)?;
+                }
+                let facts = rel.facts(&sim.primitive_literals())?;
+                let all = rel.deriver().derive(vocab, facts)?;
+                let id = pool.push_sorted(&all)?;
+                action_objects.push(pick(pool.view(id).objects(), &mut rng, "objects")?);
+            }
+            let unary: Vec<SymbolId> = vocab
+                .symbols()
+                .filter(|(_, sy)| sy.is_predicate() && sy.arity == 1)
+                .map(|(i, _)| i)
+                .collect();
+            let mut queries = Vec::new();
+            while queries.len() < rules {
+                let sid = StateId(rng.random_range(0..states as u32));
+                let s = pool.view(sid);
+                let objs = s.objects().to_vec();
+                let ndrefs = rng.random_range(1..=3usize);
+                if objs.len() < 1 + ndrefs {
+                    continue;
+                }
+                let mut chosen: Vec<ObjectId> = vec![pick(&objs, &mut rng, "objects")?];
+                while chosen.len() < 1 + ndrefs {
+                    let o = pick(&objs, &mut rng, "objects")?;
+                    if !chosen.contains(&o) {
+                        chosen.push(o);
+                    }
+                }
+                let var_of = |o: ObjectId| {
+                    chosen
+                        .iter()
+                        .position(|&c| c == o)
+                        .map(|i| Term::var(VarId(i as u32)))
+                };
+                let mut pos: Vec<Literal> = Vec::new();
+                for f in s.facts() {
+                    if vocab.symbol(f.atom.symbol).is_function() {
+                        continue;
+                    }
+                    let args: Option<Vec<Term>> = f.atom.args.iter().map(|&o| var_of(o)).collect();
+                    if let Some(args) = args {
+                        pos.push(Literal::pos(Atom::new(f.atom.symbol, args)));
+                    }
+                }
+                // Keep a literal per dref that mentions it, then fill up to 4–8.
+                let want = rng.random_range(4..=8usize);
+                let mut ctx: Vec<Literal> = Vec::new();
+                let mut ok = true;
+                for d in 1..=ndrefs as u32 {
+                    let with_d: Vec<&Literal> = pos
+                        .iter()
+                        .filter(|l| l.vars().contains(&VarId(d)))
+                        .collect();
+                    match with_d.choose(&mut rng) {
+                        Some(l) => ctx.push((*l).clone()),
+                        None => ok = false,
+                    }
+                }
+                if !ok {
+                    continue;
+                }
+                while ctx.len() < want {
+                    if rng.random_bool(0.3) {
+                        // A negated unary literal over a bound variable, false here.
+                        let v = rng.random_range(0..=ndrefs as u32);
+                        let sym = pick(&unary, &mut rng, "unary predicates")?;
+                        if !s.contains(sym, &[chosen[v as usize]]) {
+                            ctx.push(Literal::neg(Atom::new(sym, [Term::var(VarId(v))])));
+                        }
+                    } else if let Some(l) = pos.choose(&mut rng)
+                        && !ctx.contains(l)
+                    {
+                        ctx.push(l.clone());
+                    }
+                }
+                for d in 1..=ndrefs as u32 {
+                    ctx.push(Literal::Distinct(Term::var(VarId(d)), Term::var(VarId(0))));
+                }
+                let q = Query::with_stats(
+                    &ctx,
+                    1 + ndrefs,
+                    &[VarId(0)],
+                    NegationMode::Existential,
+                    &s,
+                )?;
+                queries.push(q);
+            }
+            Ok(Workload {
+                pool,
+                action_objects,
+                queries,
+            })
+        }
+
+        /// The states.
+        pub fn pool(&self) -> &StatePool {
+            &self.pool
+        }
+
+        /// The number of rules.
+        pub fn num_rules(&self) -> usize {
+            self.queries.len()
+        }
+
+        /// The number of (rule, state) tests of one [`Workload::run`].
+        pub fn num_tests(&self) -> usize {
+            self.queries.len() * self.pool.len()
+        }
+
+        /// Mean number of facts per state.
+        pub fn mean_facts(&self) -> f64 {
+            let facts: usize = self
+                .pool
+                .ids()
+                .map(|id| self.pool.view(id).num_facts())
+                .sum();
+            facts as f64 / self.pool.len().max(1) as f64
+        }
+
+        /// Every rule against every state in unique mode; returns the
+        /// number of tests with exactly one substitution.
+        pub fn run(&self) -> usize {
+            let mut unique = 0;
+            let mut b = [ObjectId::NONE; 4];
+            let mut out = [ObjectId::NONE; 4];
+            for q in &self.queries {
+                for (id, &a) in self.pool.ids().zip(&self.action_objects) {
+                    b.fill(ObjectId::NONE);
+                    b[0] = a;
+                    if q.unique(self.pool.view(id), &mut b[..q.num_vars()], &mut out) == Unique::One
+                    {
+                        unique += 1;
+                    }
+                }
+            }
+            unique
+        }
+    }
+}
+
+pub mod learn {
+    //! The learner on chain-world random-exploration data (experiments.md
+    //! §2; generated by the seeded generator of `rules/tests/common/chain.rs`),
+    //! task-sensitive and Pasula scores with the ICRA parameters (α 1e-5,
+    //! p_min 1e-7, β 30), one thread, one run.
+
+    pub use super::chain::Chain;
+    use relkin_rules::{LearnConfig, ScoreParams};
+
+    /// The experience counts of the criterion bench.
+    pub const SIZES: [usize; 4] = [100, 400, 1600, 6400];
+
+    /// The two scores, with their names in the benches' output.
+    pub fn scores() -> [(&'static str, ScoreParams); 2] {
+        [
+            ("ts", ScoreParams::paper_ts()),
+            ("pasula", ScoreParams::paper_pasula()),
+        ]
+    }
+
+    /// The learner configuration: `score`, one thread, seed 1.
+    pub fn config(score: &ScoreParams) -> LearnConfig {
+        let mut cfg = LearnConfig::with_score(score.clone());
+        cfg.threads = Some(1);
+        cfg.seed = 1;
+        cfg
+    }
+
+    /// The world (without the isRevolute/isPrismatic markers).
+    pub fn world() -> Chain {
+        Chain::new(false)
+    }
+}
+
+pub mod physics {
+    //! One action in the rapier worlds: a 10-box chain and a 4-element
+    //! cupboard.
+
+    use relkin_sim::SimError;
+    use relkin_sim::world::{
+        Action, ActionKind, ChainSpec, Colour, DoorMechanism, DrawerHandle, Element, ElementKind,
+        FurnitureSpec, HingeSide, ObjectSpec, PartId, Size,
+    };
+
+    /// A 10-box chain, the prismatic joint between L4 and L5.
+    pub fn chain10() -> Result<ObjectSpec, SimError> {
+        Ok(ChainSpec::with_default_colours(vec![Size::Big; 10], 4)?.into())
+    }
+
+    /// A cupboard: a lever door, a knob-and-key door, a drawer, a knob door.
+    pub fn cupboard4() -> Result<ObjectSpec, SimError> {
+        let e = |kind, colour| Element { kind, colour };
+        Ok(FurnitureSpec::new(vec![
+            e(
+                ElementKind::Door {
+                    hinge: HingeSide::Left,
+                    mechanism: DoorMechanism::Lever,
+                },
+                Colour::Red,
+            ),
+            e(
+                ElementKind::Door {
+                    hinge: HingeSide::Right,
+                    mechanism: DoorMechanism::KnobKey,
+                },
+                Colour::Blue,
+            ),
+            e(
+                ElementKind::Drawer {
+                    handle: DrawerHandle::HorizontalBar,
+                },
+                Colour::Green,
+            ),
+            e(
+                ElementKind::Door {
+                    hinge: HingeSide::Right,
+                    mechanism: DoorMechanism::Knob,
+                },
+                Colour::Black,
+            ),
+        ])?
+        .into())
+    }
+
+    /// One measured action: run `prefix` on a fresh simulator (not
+    /// measured), then `action`.
+    pub struct Case {
+        /// The bench's name of the case.
+        pub name: &'static str,
+        /// The object.
+        pub spec: ObjectSpec,
+        /// Actions run before the measured one.
+        pub prefix: Vec<Action>,
+        /// The measured action.
+        pub action: Action,
+    }
+
+    /// The single-action cases of the bench.
+    pub fn cases() -> Result<Vec<Case>, SimError> {
+        let u = |k, x| Action::unary(k, PartId(x));
+        let b = |k, x, y| Action::binary(k, PartId(x), PartId(y));
+        let case = |name, spec, prefix, action| Case {
+            name,
+            spec,
+            prefix,
+            action,
+        };
+        Ok(vec![
+            // Chain: swing the end box (revolute), then slide the unlocked prismatic.
+            case(
+                "chain10/revolute pushForward(L10)",
+                chain10()?,
+                vec![],
+                u(ActionKind::PushForward, 9)?,
+            ),
+            case(
+                "chain10/prismatic pullAway(L5,L4)",
+                chain10()?,
+                vec![u(ActionKind::PushForward, 9)?],
+                b(ActionKind::PullAway, 4, 3)?,
+            ),
+            case(
+                "chain10/locked pushLeft(L4)",
+                chain10()?,
+                vec![],
+                u(ActionKind::PushLeft, 3)?,
+            ),
+            // Cupboard: lever down, door pull, drawer push (parts: 10 frame, 11 P, 12 lever, …).
+            case(
+                "cupboard4/lever pushDown",
+                cupboard4()?,
+                vec![],
+                u(ActionKind::PushDown, 2)?,
+            ),
+            case(
+                "cupboard4/door pullAway",
+                cupboard4()?,
+                vec![u(ActionKind::PushDown, 2)?],
+                b(ActionKind::PullAway, 2, 1)?,
+            ),
+            case(
+                "cupboard4/drawer pushBackward",
+                cupboard4()?,
+                vec![],
+                u(ActionKind::PushBackward, 7)?,
+            ),
+        ])
+    }
+
+    /// The objects on which the bench measures uniformly random legal
+    /// actions (what a random policy costs), with the case names.
+    pub fn random_cases() -> Result<Vec<(&'static str, ObjectSpec)>, SimError> {
+        Ok(vec![
+            ("chain10/random action", chain10()?),
+            ("cupboard4/random action", cupboard4()?),
+        ])
+    }
+}
