@@ -37,6 +37,8 @@ enum Command {
     Experiment(cli::experiment::ExperimentArgs),
     /// Run all of the paper's experiments: records, summary, figures and REPORT.md.
     Reproduce(cli::experiment::ReproduceArgs),
+    /// Time the benchmark workloads (coverage, learn, physics) once each.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::Gen(a) => cli::sim::run_gen(a),
         Command::Experiment(a) => cli::experiment::run_experiment(a),
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
+        Command::Bench(a) => cli::bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,7 @@
 //! Subcommands of the `relkin` tool. Each module has an `…Args` struct
 //! (clap) and a `run` function.
 
+pub mod bench;
 pub mod check;
 pub mod convert;
 pub mod experiment;
