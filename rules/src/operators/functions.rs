@@ -156,52 +156,49 @@ fn split_on(
 
 /// Each context literal `f(args)=c` replaced by `<=c` and by `>=c`.
 pub fn generalize_equality(ctx: &mut GenCtx) -> Vec<Candidate> {
-    let mut out = Vec::new();
-    for (_, r) in ctx.rules() {
-        for (i, l) in r.rule.context.iter().enumerate() {
-            if let Literal::Cmp {
-                atom,
-                cmp: Cmp::Eq,
-                value,
-            } = l
-            {
-                for cmp in [Cmp::Le, Cmp::Ge] {
-                    let nl = Literal::Cmp {
-                        atom: atom.clone(),
-                        cmp,
-                        value: *value,
-                    };
-                    if let Some(s) = replaced(r, i, nl) {
-                        out.push(batch(vec![s], None));
-                    }
-                }
-            }
-        }
-    }
-    out
+    replace_each(ctx, |l| match l {
+        Literal::Cmp {
+            atom,
+            cmp: Cmp::Eq,
+            value,
+        } => [Cmp::Le, Cmp::Ge]
+            .into_iter()
+            .map(|cmp| Literal::Cmp {
+                atom: atom.clone(),
+                cmp,
+                value: *value,
+            })
+            .collect(),
+        _ => Vec::new(),
+    })
 }
 
 /// Each integer-valued context comparison `f(args) ⊙ c` with every other
 /// observed value c'.
 pub fn change_range(ctx: &mut GenCtx) -> Vec<Candidate> {
+    replace_each(ctx, |l| match l {
+        Literal::Cmp { atom, cmp, value } if value.as_int().is_some() => values(ctx, atom.symbol)
+            .into_iter()
+            .filter(|&c| Value(c) != *value)
+            .map(|c| Literal::Cmp {
+                atom: atom.clone(),
+                cmp: *cmp,
+                value: Value(c),
+            })
+            .collect(),
+        _ => Vec::new(),
+    })
+}
+
+/// One single-rule candidate per rule, context literal and literal that
+/// `variants` makes from it, the context literal replaced by the variant.
+fn replace_each(ctx: &GenCtx, variants: impl Fn(&Literal) -> Vec<Literal>) -> Vec<Candidate> {
     let mut out = Vec::new();
     for (_, r) in ctx.rules() {
         for (i, l) in r.rule.context.iter().enumerate() {
-            if let Literal::Cmp { atom, cmp, value } = l
-                && value.as_int().is_some()
-            {
-                for c in values(ctx, atom.symbol) {
-                    if Value(c) == *value {
-                        continue;
-                    }
-                    let nl = Literal::Cmp {
-                        atom: atom.clone(),
-                        cmp: *cmp,
-                        value: Value(c),
-                    };
-                    if let Some(s) = replaced(r, i, nl) {
-                        out.push(batch(vec![s], None));
-                    }
+            for nl in variants(l) {
+                if let Some(s) = replaced(r, i, nl) {
+                    out.push(batch(vec![s], None));
                 }
             }
         }
