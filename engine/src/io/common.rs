@@ -378,3 +378,29 @@ pub fn all_vars(l: &Literal) -> bool {
 pub fn var(i: u32) -> Term {
     Term::var(VarId(i))
 }
+
+/// Write a range's name; an integer set as its values between `open` and
+/// `close`, separated by `sep` (the two syntaxes differ only there).
+pub(crate) fn write_range(
+    r: &crate::vocab::Range,
+    (open, sep, close): (&str, &str, &str),
+    out: &mut String,
+) {
+    use crate::vocab::Range;
+    use std::fmt::Write as _;
+    match r {
+        Range::Binary => out.push_str("binary"),
+        Range::Integers => out.push_str("integers"),
+        Range::Reals => out.push_str("reals"),
+        Range::IntegerSet(v) => {
+            out.push_str(open);
+            for (i, x) in v.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(sep);
+                }
+                let _ = write!(out, "{x}");
+            }
+            out.push_str(close);
+        }
+    }
+}

@@ -785,21 +785,7 @@ fn read_definition(
 }
 
 fn write_range(r: &Range, out: &mut String) {
-    match r {
-        Range::Binary => out.push_str("binary"),
-        Range::Integers => out.push_str("integers"),
-        Range::Reals => out.push_str("reals"),
-        Range::IntegerSet(v) => {
-            out.push_str("integer_set [");
-            for (i, x) in v.iter().enumerate() {
-                if i > 0 {
-                    out.push(' ');
-                }
-                let _ = write!(out, "{x}");
-            }
-            out.push(']');
-        }
-    }
+    super::common::write_range(r, ("integer_set [", " ", "]"), out);
 }
 
 fn free_vars(lits: &[&Literal], arity: u32) -> Vec<VarId> {

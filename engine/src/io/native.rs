@@ -1419,21 +1419,7 @@ pub fn write_literals(vocab: &Vocabulary, ls: &[Literal], out: &mut String) {
 }
 
 fn write_range(r: &Range, out: &mut String) {
-    match r {
-        Range::Binary => out.push_str("binary"),
-        Range::Integers => out.push_str("integers"),
-        Range::Reals => out.push_str("reals"),
-        Range::IntegerSet(v) => {
-            out.push('{');
-            for (i, x) in v.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                let _ = write!(out, "{x}");
-            }
-            out.push('}');
-        }
-    }
+    super::common::write_range(r, ("{", ", ", "}"), out);
 }
 
 fn def_keyword(d: &Definition) -> &'static str {
