@@ -32,10 +32,11 @@ pub enum Which {
 /// Relearn trigger of the rule agents.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Trigger {
-    /// Relearn when no non-noise outcome of a unique rule reproduces s'.
+    /// Relearn when no non-noise outcome of a unique rule reproduces s'
+    /// (default; explained experiences refresh the rule by counting).
+    #[default]
     Loose,
     /// Also relearn when the outcome's mean reward differs from the reward.
-    #[default]
     Reward,
 }
 
@@ -64,7 +65,7 @@ pub struct Options {
     #[arg(long)]
     pub symbolic: bool,
     /// Relearn trigger of the rule learners.
-    #[arg(long, value_enum, default_value_t = Trigger::Reward)]
+    #[arg(long, value_enum, default_value_t = Trigger::Loose)]
     pub relearn: Trigger,
     /// Largest number of cupboard elements (1–4; the paper's set is 4).
     #[arg(long, default_value_t = 4)]

@@ -15,7 +15,14 @@
 //! experience's reward to equal the mean reward that outcome predicts. Under
 //! the loose reading, repeating a revealing action on an already open joint
 //! reproduces s′ (the outcome re-asserts literals that already hold), so the
-//! rules are never revised and keep promising +1.
+//! rules' structure is not revised; but every explained experience refreshes
+//! the explaining rule's outcome probabilities and values by counting
+//! ([`Model::refresh`], experiments.md §5.3), so such a rule loses its value
+//! as the repeats fail. With that refresh the loose trigger is the default:
+//! measured (symbolic, seed 2014, 5 runs × 30 episodes) it did as well or
+//! better in the chain world (TS final reward 3.31 vs 3.19) and on long
+//! chains (TS 2.11 ± 0.31 vs 2.69 ± 4.62 actions) and re-learns far less
+//! often; see the issue notes for the furniture comparison.
 
 use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
@@ -27,11 +34,11 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Relearn {
     /// When no unique non-default rule with a non-noise outcome reproduces
-    /// the post-state.
+    /// the post-state (default).
+    #[default]
     Loose,
     /// As `Loose`, and also when the explaining outcome's mean reward differs
     /// from the experience's reward.
-    #[default]
     RewardAware,
 }
 
