@@ -14,6 +14,7 @@ use relkin_engine::{
     GroundAtom, Literal, NegationMode, ObjectId, Query, StateView, SymbolStats, Term, VarId,
     Vocabulary,
 };
+use std::borrow::Cow;
 
 /// The rules covering a (state, action) pair.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
@@ -229,9 +230,22 @@ pub fn explaining_rule(
     state: StateView,
     action: &GroundAtom,
 ) -> Option<(usize, Vec<ObjectId>)> {
+    explaining_rule_with(rules, state, action, |_, r| {
+        RuleQuery::new(r, false, &NoStats).map(Cow::Owned)
+    })
+}
+
+/// [`explaining_rule`] with the compiled query of rule `i` supplied by
+/// `query` (e.g. from a cache; `None`: the rule never covers).
+pub fn explaining_rule_with<'q>(
+    rules: &RuleSet,
+    state: StateView,
+    action: &GroundAtom,
+    mut query: impl FnMut(usize, &Rule) -> Option<Cow<'q, RuleQuery>>,
+) -> Option<(usize, Vec<ObjectId>)> {
     let mut found: Option<(usize, Vec<ObjectId>)> = None;
     for (i, r) in rules.rules_for(action.symbol) {
-        let Some(q) = RuleQuery::new(r, false, &NoStats) else {
+        let Some(q) = query(i, r) else {
             continue;
         };
         if let Some(b) = q.unique(state, action) {

@@ -2,7 +2,7 @@
 //! explanations, predictions and the rule value used for action selection
 //! (algorithm.md §6.7, §7).
 
-use crate::coverage::{NoStats, RuleQuery, explaining_rule};
+use crate::coverage::{NoStats, RuleQuery, explaining_rule, explaining_rule_with};
 use crate::data::delta_of;
 use crate::learner::{LearnConfig, LearnError, learn_from};
 use crate::outcomes::{self, Sample, ground};
@@ -14,6 +14,7 @@ use relkin_engine::{
     Vocabulary,
 };
 use smallvec::SmallVec;
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range as IndexRange;
 
@@ -226,19 +227,12 @@ impl Model {
     /// with the compiled queries (same semantics as
     /// [`crate::coverage::explaining_rule`]).
     fn explaining(&self, state: StateView, action: &GroundAtom) -> Option<(usize, Vec<ObjectId>)> {
-        let mut found: Option<(usize, Vec<ObjectId>)> = None;
-        for (i, _) in self.rules.rules_for(action.symbol) {
-            let Some(Some(q)) = self.queries.get(i) else {
-                continue;
-            };
-            if let Some(b) = q.unique(state, action) {
-                if found.is_some() {
-                    return None;
-                }
-                found = Some((i, b));
-            }
-        }
-        found
+        explaining_rule_with(&self.rules, state, action, |i, _| {
+            self.queries
+                .get(i)
+                .and_then(Option::as_ref)
+                .map(Cow::Borrowed)
+        })
     }
 
     /// The non-noise outcomes of rule `r` that reproduce experience `i`.
