@@ -381,15 +381,7 @@ impl Model {
             rewards.push(x.reward());
         }
         let mut fit = outcomes::fit(&bits, &weights, self.cfg.score.p_min);
-        // The learner's outcomes are ordered by decreasing probability
-        // before its noise floor applies; apply the floor in that order.
-        let mut order: Vec<usize> = (0..fit.probs.len()).collect();
-        order.sort_by(|&a, &b| fit.probs[b].total_cmp(&fit.probs[a]).then(a.cmp(&b)));
-        let mut sorted: Vec<f64> = order.iter().map(|&o| fit.probs[o]).collect();
-        outcomes::noise_floor(&mut sorted, &mut fit.noise, self.cfg.score.p_min);
-        for (k, &o) in order.iter().enumerate() {
-            fit.probs[o] = sorted[k];
-        }
+        outcomes::noise_floor(&mut fit.probs, &mut fit.noise, self.cfg.score.p_min);
         let mean = |idx: &mut dyn Iterator<Item = usize>| {
             let (w, s) = idx.fold((0.0, 0.0), |(w, s), k| {
                 (w + weights[k], s + weights[k] * rewards[k])

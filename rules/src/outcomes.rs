@@ -556,14 +556,17 @@ pub fn learn(
     }
 }
 
-/// REF's noise floor on fitted probabilities (outcomes ordered by decreasing
-/// probability): with `p_min > 0` the noise outcome gets 1e-5 more, taken
-/// from the first outcome that can spare it.
+/// REF's noise floor on fitted probabilities: with `p_min > 0` the noise
+/// outcome gets 1e-5 more, taken from the most probable outcome that can
+/// spare it (ties: the lower index), whatever order `probs` is in.
 pub fn noise_floor(probs: &mut [f64], noise: &mut f64, p_min: f64) {
     if p_min > 0.0 {
         *noise += 1e-5;
-        match probs.iter_mut().find(|x| **x > 1e-5) {
-            Some(x) => *x -= 1e-5,
+        let donor = (0..probs.len())
+            .filter(|&o| probs[o] > 1e-5)
+            .min_by(|&a, &b| probs[b].total_cmp(&probs[a]).then(a.cmp(&b)));
+        match donor {
+            Some(o) => probs[o] -= 1e-5,
             None => *noise -= 1e-5,
         }
     }

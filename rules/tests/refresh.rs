@@ -88,15 +88,16 @@ fn refresh_counts_new_evidence() {
     assert!((rule.outcomes[0].reward.unwrap() - reward / covered).abs() < 1e-9);
 }
 
-/// An experience that falls to the default rule refreshes nothing.
+/// An experience that falls to the default rule refreshes nothing: in a
+/// model that has learned nothing yet every experience does.
 #[test]
 fn refresh_ignores_default_rule_experiences() {
-    let (world, data, mut model) = learned(250, 9);
+    let (world, data, learned) = learned(250, 9);
+    let mut model = Model::new(learned.config().clone());
     let before = model.rules().clone();
     for i in 0..data.len() {
-        if model.explain(&world.vocab, &data, i).rule.is_none() {
-            assert_eq!(model.refresh(&world.vocab, &data, i), None);
-        }
+        assert!(model.explain(&world.vocab, &data, i).rule.is_none());
+        assert_eq!(model.refresh(&world.vocab, &data, i), None);
     }
     assert_eq!(&before, model.rules());
     assert_eq!(model.refresh(&world.vocab, &data, data.len()), None);
