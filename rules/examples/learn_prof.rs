@@ -3,10 +3,7 @@
 //!
 //! `cargo run --release -p relkin-rules --example learn_prof -- N ts|pasula [ops]`
 
-#[path = "../tests/common/chain.rs"]
-#[allow(dead_code)]
-mod chain;
-
+use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::{LearnConfig, LogTarget, RoundLog, ScoreParams, learn, score_rules};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -20,7 +17,7 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1);
-    let world = chain::Chain::new(false);
+    let world = Chain::new(false);
     let data = world.generate(n, 1);
     let score = if which == "ts" {
         ScoreParams::paper_ts()

@@ -17,6 +17,8 @@ pub mod canon;
 pub mod coverage;
 pub mod data;
 pub mod eval;
+#[cfg(feature = "fixtures")]
+pub mod fixtures;
 pub mod hash128;
 pub mod ids;
 pub mod io;

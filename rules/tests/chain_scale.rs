@@ -2,6 +2,7 @@
 
 mod common;
 
+use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::{LearnConfig, ScoreParams, learn, score_rules};
 
 #[test]
@@ -19,7 +20,7 @@ fn chain_scale() {
     let threads: usize = std::env::var("CHAIN_THREADS")
         .ok()
         .map_or(1, |s| s.parse().unwrap());
-    let chain = common::chain::Chain::new(markers);
+    let chain = Chain::new(markers);
     for &n in &sizes {
         let data = chain.generate(n, 1);
         for (name, score) in [

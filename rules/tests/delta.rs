@@ -3,14 +3,13 @@
 //! rescoring of the resulting rule set from the data, to 1e-9 relative, on
 //! random operator sequences.
 
-mod common;
-
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use relkin_engine::{Deriver, ExperienceSet, Fact};
 use relkin_rules::data::ActionData;
 use relkin_rules::eval::Evaluator;
+use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::operators::{ApproxState, GenCtx, OperatorKind, generate};
 use relkin_rules::search::{Cache, score_candidates};
 use relkin_rules::state::SearchState;
@@ -59,7 +58,7 @@ const OPS: [OperatorKind; 11] = [
 ];
 
 fn check(seed: u64, n: usize, score: ScoreParams, action: usize) -> Result<(), TestCaseError> {
-    let chain = common::chain::Chain::new(seed.is_multiple_of(2));
+    let chain = Chain::new(seed.is_multiple_of(2));
     let all = chain.generate(n, seed);
     let a = chain.actions[action];
     let d = only_action(&chain.vocab, &all, a);

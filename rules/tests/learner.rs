@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use relkin_engine::{Literal, Vocabulary};
+use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::model::{Model, UpdateMode, ValueReading};
 use relkin_rules::{
     LearnConfig, LearnError, OperatorWeights, RoundLog, RuleSet, ScoreParams, StopReason, Strategy,
@@ -101,8 +102,8 @@ fn relational_learn_beats_the_reference() {
     assert!(r.parts.score >= theirs.score);
 }
 
-fn chain_data(n: usize, seed: u64) -> (common::chain::Chain, relkin_engine::ExperienceSet) {
-    let c = common::chain::Chain::new(false);
+fn chain_data(n: usize, seed: u64) -> (Chain, relkin_engine::ExperienceSet) {
+    let c = Chain::new(false);
     let d = c.generate(n, seed);
     (c, d)
 }

@@ -2,13 +2,12 @@
 //! new experience is explained (experiments.md §5.3, "covered → append the
 //! experience and refresh outcome probabilities/values by counting").
 
-mod common;
-
+use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::model::Model;
 use relkin_rules::{LearnConfig, ScoreParams};
 
-fn learned(n: usize, seed: u64) -> (common::chain::Chain, relkin_engine::ExperienceSet, Model) {
-    let world = common::chain::Chain::new(true);
+fn learned(n: usize, seed: u64) -> (Chain, relkin_engine::ExperienceSet, Model) {
+    let world = Chain::new(true);
     let data = world.generate(n, seed);
     let mut model = Model::new(LearnConfig::with_score(ScoreParams::paper_ts()));
     model.update(&world.vocab, &data, 0..data.len()).unwrap();

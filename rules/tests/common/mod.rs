@@ -2,8 +2,6 @@
 //! and tiny parsers for literals, rules and states written in test code.
 #![allow(dead_code)]
 
-pub mod chain;
-
 use relkin_engine::io::{DataLayout, libprada};
 use relkin_engine::{
     Atom, Cmp, Deriver, ExperienceSet, Fact, GroundAtom, Literal, Term, Value, VarId, Vocabulary,
