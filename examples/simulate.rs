@@ -19,8 +19,8 @@ use relkin::sim::Simulator;
 use relkin::sim::physics::{PhysicsConfig, PhysicsSim};
 use relkin::sim::symbolic::SymbolicSim;
 use relkin::sim::world::{
-    Action, ActionKind, ChainSpec, Colour, DoorMechanism, DrawerHandle, Element, ElementKind,
-    FurnitureSpec, HandleKind, HingeSide, ObjectSpec, PartId, Role, Size, WorldOptions,
+    Action, ActionKind, ChainSpec, Colour, DoorMechanism, DrawerHandle, Element, FurnitureSpec,
+    HandleKind, HingeSide, ObjectSpec, PartId, Role, Size, WorldOptions,
 };
 use std::error::Error;
 
@@ -91,19 +91,8 @@ fn main() -> Result<(), Box<dyn Error>> {
 
     // The cupboard: a left-hinged door with a lever handle, and a drawer.
     let cupboard: ObjectSpec = FurnitureSpec::new(vec![
-        Element {
-            kind: ElementKind::Door {
-                hinge: HingeSide::Left,
-                mechanism: DoorMechanism::Lever,
-            },
-            colour: Colour::Red,
-        },
-        Element {
-            kind: ElementKind::Drawer {
-                handle: DrawerHandle::HorizontalBar,
-            },
-            colour: Colour::Green,
-        },
+        Element::door(HingeSide::Left, DoorMechanism::Lever, Colour::Red),
+        Element::drawer(DrawerHandle::HorizontalBar, Colour::Green),
     ])?
     .into();
     // Find the parts by role: the lever, the door, the drawer's handle.

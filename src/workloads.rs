@@ -246,8 +246,8 @@ pub mod physics {
 
     use relkin_sim::SimError;
     use relkin_sim::world::{
-        Action, ActionKind, ChainSpec, Colour, DoorMechanism, DrawerHandle, Element, ElementKind,
-        FurnitureSpec, HingeSide, ObjectSpec, PartId, Size,
+        Action, ActionKind, ChainSpec, Colour, DoorMechanism, DrawerHandle, Element, FurnitureSpec,
+        HingeSide, ObjectSpec, PartId, Size,
     };
 
     /// A 10-box chain, the prismatic joint between L4 and L5.
@@ -257,35 +257,11 @@ pub mod physics {
 
     /// A cupboard: a lever door, a knob-and-key door, a drawer, a knob door.
     pub fn cupboard4() -> Result<ObjectSpec, SimError> {
-        let e = |kind, colour| Element { kind, colour };
         Ok(FurnitureSpec::new(vec![
-            e(
-                ElementKind::Door {
-                    hinge: HingeSide::Left,
-                    mechanism: DoorMechanism::Lever,
-                },
-                Colour::Red,
-            ),
-            e(
-                ElementKind::Door {
-                    hinge: HingeSide::Right,
-                    mechanism: DoorMechanism::KnobKey,
-                },
-                Colour::Blue,
-            ),
-            e(
-                ElementKind::Drawer {
-                    handle: DrawerHandle::HorizontalBar,
-                },
-                Colour::Green,
-            ),
-            e(
-                ElementKind::Door {
-                    hinge: HingeSide::Right,
-                    mechanism: DoorMechanism::Knob,
-                },
-                Colour::Black,
-            ),
+            Element::door(HingeSide::Left, DoorMechanism::Lever, Colour::Red),
+            Element::door(HingeSide::Right, DoorMechanism::KnobKey, Colour::Blue),
+            Element::drawer(DrawerHandle::HorizontalBar, Colour::Green),
+            Element::door(HingeSide::Right, DoorMechanism::Knob, Colour::Black),
         ])?
         .into())
     }

@@ -56,26 +56,9 @@ fn chain_and_cupboard_snapshots() {
 
     // A cupboard with an open door and an open drawer.
     let f = FurnitureSpec::new(vec![
-        Element {
-            kind: ElementKind::Door {
-                hinge: HingeSide::Left,
-                mechanism: DoorMechanism::Lever,
-            },
-            colour: Colour::Red,
-        },
-        Element {
-            kind: ElementKind::Drawer {
-                handle: DrawerHandle::HorizontalBar,
-            },
-            colour: Colour::Green,
-        },
-        Element {
-            kind: ElementKind::Door {
-                hinge: HingeSide::Right,
-                mechanism: DoorMechanism::KnobKey,
-            },
-            colour: Colour::Blue,
-        },
+        Element::door(HingeSide::Left, DoorMechanism::Lever, Colour::Red),
+        Element::drawer(DrawerHandle::HorizontalBar, Colour::Green),
+        Element::door(HingeSide::Right, DoorMechanism::KnobKey, Colour::Blue),
     ])
     .unwrap();
     let mut sim = PhysicsSim::new(&f.into(), PhysicsConfig::default());

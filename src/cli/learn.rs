@@ -153,13 +153,33 @@ pub struct LearnArgs {
     pub json: bool,
 }
 
-fn parts_json(p: &ScoreParts) -> serde_json::Map<String, serde_json::Value> {
-    let mut m = serde_json::Map::new();
-    m.insert("score".into(), json!(p.score));
-    m.insert("log_likelihood".into(), json!(p.log_likelihood));
-    m.insert("penalty".into(), json!(p.penalty));
-    m.insert("variance".into(), json!(p.variance));
-    m
+/// Print the score of `rules` rules: as one JSON object (the score parts,
+/// `rules` and the `extra` fields) or as one text line (the score parts, the
+/// rule count and `tail`).
+fn print_score(
+    json: bool,
+    p: &ScoreParts,
+    rules: usize,
+    extra: Vec<(&str, serde_json::Value)>,
+    tail: &str,
+) {
+    if json {
+        let mut m = serde_json::Map::new();
+        m.insert("score".into(), json!(p.score));
+        m.insert("log_likelihood".into(), json!(p.log_likelihood));
+        m.insert("penalty".into(), json!(p.penalty));
+        m.insert("variance".into(), json!(p.variance));
+        m.insert("rules".into(), json!(rules));
+        for (k, v) in extra {
+            m.insert(k.into(), v);
+        }
+        println!("{}", serde_json::Value::Object(m));
+    } else {
+        println!(
+            "score {:.6} (log-likelihood {:.6}, penalty {:.6}, variance {:.6}); {rules} rules{tail}",
+            p.score, p.log_likelihood, p.penalty, p.variance
+        );
+    }
 }
 
 /// Run `relkin learn`.
@@ -187,30 +207,23 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     let text = rules_io::write_rules(&v, &report.rules, syntax).map_err(CliError::other)?;
     write_atomic(&a.output, text)
         .map_err(|e| CliError::other(format!("writing {}: {e}", a.output.display())))?;
-    if a.json {
-        let mut m = parts_json(&report.parts);
-        m.insert("rules".into(), json!(report.rules.rules.len()));
-        m.insert(
-            "stop_reason".into(),
-            json!(format!("{:?}", report.stop_reason)),
-        );
-        m.insert("rounds".into(), json!(report.rounds));
-        m.insert("seconds".into(), json!(report.seconds));
-        println!("{}", serde_json::Value::Object(m));
-    } else {
-        println!(
-            "score {:.6} (log-likelihood {:.6}, penalty {:.6}, variance {:.6}); {} rules; stop: {:?}; {} rounds; {:.3} s; wrote {}",
-            report.parts.score,
-            report.parts.log_likelihood,
-            report.parts.penalty,
-            report.parts.variance,
-            report.rules.rules.len(),
+    print_score(
+        a.json,
+        &report.parts,
+        report.rules.rules.len(),
+        vec![
+            ("stop_reason", json!(format!("{:?}", report.stop_reason))),
+            ("rounds", json!(report.rounds)),
+            ("seconds", json!(report.seconds)),
+        ],
+        &format!(
+            "; stop: {:?}; {} rounds; {:.3} s; wrote {}",
             report.stop_reason,
             report.rounds,
             report.seconds,
             a.output.display()
-        );
-    }
+        ),
+    );
     Ok(())
 }
 
@@ -240,21 +253,13 @@ pub fn run_score(a: &ScoreArgs) -> CliResult {
     let r = rules(&a.inputs, &a.rules, &mut v)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
     let p = score_rules(&v, &d, &r, &a.score.params()?);
-    if a.json {
-        let mut m = parts_json(&p);
-        m.insert("rules".into(), json!(r.rules.len()));
-        println!("{}", serde_json::Value::Object(m));
-    } else {
-        println!(
-            "score {:.6} (log-likelihood {:.6}, penalty {:.6}, variance {:.6}); {} rules, {} experiences",
-            p.score,
-            p.log_likelihood,
-            p.penalty,
-            p.variance,
-            r.rules.len(),
-            d.len()
-        );
-    }
+    print_score(
+        a.json,
+        &p,
+        r.rules.len(),
+        vec![],
+        &format!(", {} experiences", d.len()),
+    );
     Ok(())
 }
 

@@ -341,6 +341,31 @@ fn arb_state() -> impl Strategy<Value = Vec<Fact>> {
     })
 }
 
+/// The variables of `0..nv` whose bit is set in `mask` (bound before the
+/// query runs), and the binding that gives each of them its value from
+/// `vals` and leaves the others `NONE`.
+fn pre_binding(nv: usize, mask: u8, vals: &[u32]) -> (Vec<VarId>, Vec<ObjectId>) {
+    let bound: Vec<VarId> = (0..nv as u32)
+        .filter(|i| mask & (1 << i) != 0)
+        .map(VarId)
+        .collect();
+    let mut pre = vec![ObjectId::NONE; nv];
+    for v in &bound {
+        pre[v.index()] = ObjectId(vals[v.index()]);
+    }
+    (bound, pre)
+}
+
+/// The solutions of the general plan alone, in its order.
+fn general_solutions(q: &Query, view: StateView<'_>, b: &mut [ObjectId]) -> Vec<Vec<ObjectId>> {
+    let mut out = Vec::new();
+    q.for_each_general(view, b, |s| {
+        out.push(s.to_vec());
+        true
+    });
+    out
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1500))]
 
@@ -356,11 +381,7 @@ proptest! {
         let view = state.view();
         let mode = if universal { NegationMode::Universal } else { NegationMode::Existential };
         let nv = 4;
-        let bound: Vec<VarId> = (0..nv as u32).filter(|i| pre_mask & (1 << i) != 0).map(VarId).collect();
-        let mut pre = vec![ObjectId::NONE; nv];
-        for v in &bound {
-            pre[v.index()] = ObjectId(pre_vals[v.index()]);
-        }
+        let (bound, pre) = pre_binding(nv, pre_mask, &pre_vals);
         // Universal mode is only defined with negated free variables that no
         // positive literal binds; skip Distinct constraints on such variables.
         let q = Query::with_stats(&lits, nv, &bound, mode, &view).unwrap();
@@ -369,11 +390,7 @@ proptest! {
         prop_assert_eq!(&b, &pre, "binding restored");
         // The general plan alone gives the same solutions in the same order
         // (the bit-parallel plan, when it applies, binds in the same order).
-        let mut general = Vec::new();
-        q.for_each_general(view, &mut b, |s| {
-            general.push(s.to_vec());
-            true
-        });
+        let general = general_solutions(&q, view, &mut b);
         prop_assert_eq!(&b, &pre, "binding restored (general)");
         prop_assert_eq!(&general, &got, "general plan");
         // Every query of predicates (arity <= 2) and inequalities has a bit
@@ -425,20 +442,13 @@ proptest! {
         let view = state.view();
         let nv = 3;
         let mode = NegationMode::Existential;
-        let bound: Vec<VarId> = (0..nv as u32).filter(|i| pre_mask & (1 << i) != 0).map(VarId).collect();
-        let mut pre = vec![ObjectId::NONE; nv];
-        for v in &bound {
-            pre[v.index()] = ObjectId(pre_vals[v.index()]);
-        }
+        let (bound, pre) = pre_binding(nv, pre_mask, &pre_vals);
         let q = Query::with_stats(&lits, nv, &bound, mode, &view).unwrap();
         let mut b = pre.clone();
         let got = q.solutions(view, &mut b);
         prop_assert_eq!(&b, &pre, "binding restored");
-        let mut general = Vec::new();
-        q.for_each_general(view, &mut b, |s| {
-            general.push(s.to_vec());
-            true
-        });
+        let general = general_solutions(&q, view, &mut b);
+        prop_assert_eq!(&b, &pre, "binding restored (general)");
         prop_assert_eq!(&general, &got, "general plan");
         let mut got = got;
         got.sort();

@@ -188,6 +188,24 @@ const DRAWER_HANDLES: [DrawerHandle; 3] = [
 ];
 
 impl Element {
+    /// A door hinged on `hinge` with `mechanism` and plane colour `colour`
+    /// (checked by [`FurnitureSpec::new`]).
+    pub const fn door(hinge: HingeSide, mechanism: DoorMechanism, colour: Colour) -> Self {
+        Self {
+            kind: ElementKind::Door { hinge, mechanism },
+            colour,
+        }
+    }
+
+    /// A drawer with `handle` and plane colour `colour` (checked by
+    /// [`FurnitureSpec::new`]).
+    pub const fn drawer(handle: DrawerHandle, colour: Colour) -> Self {
+        Self {
+            kind: ElementKind::Drawer { handle },
+            colour,
+        }
+    }
+
     /// The element with kind index `i < 36`: indices 0–23 are doors
     /// (mechanism-major, then hinge, then colour), 24–35 drawers (handle, colour).
     pub fn from_index(i: u32) -> Result<Self, SimError> {
