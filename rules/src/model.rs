@@ -70,6 +70,15 @@ pub struct Explanation {
     /// A non-noise outcome of it that reproduces the post-state (for the
     /// default rule: `Some(0)`, its no-change outcome, if nothing changed).
     pub outcome: Option<usize>,
+    /// A non-noise outcome that reproduces the post-state with nothing but
+    /// the experience's changes ([`outcomes::covers_strictly`]): an outcome
+    /// that only re-asserts facts that already held does not count.
+    pub strict: Option<usize>,
+    /// `outcome` explains the experience only vacuously (`strict` is
+    /// `None`), and the rule was learned from data in which `outcome` already
+    /// explained an experience only vacuously: the learner has seen such
+    /// evidence and kept the rule.
+    pub precedent: bool,
 }
 
 /// The predicted successors of a (state, action).
@@ -93,6 +102,17 @@ pub struct RuleStats {
     pub mean_reward: f64,
 }
 
+/// One experience a rule explains.
+#[derive(Clone, Debug)]
+struct Row {
+    /// The experience's index.
+    exp: usize,
+    /// The rule's non-noise outcomes that cover it.
+    covers: SmallVec<[u16; 2]>,
+    /// Does one of them cover it strictly ([`outcomes::covers_strictly`])?
+    strict: bool,
+}
+
 /// A model learned from a growing experience set.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -106,9 +126,11 @@ pub struct Model {
     default_stats: BTreeMap<SymbolId, RuleStats>,
     /// `rules.rules` compiled once (`None`: not compilable, never covers).
     queries: Vec<Option<RuleQuery>>,
-    /// Per rule: the experiences it explains, with the indices of the
-    /// non-noise outcomes that cover each.
-    explained: Vec<Vec<(usize, SmallVec<[u16; 2]>)>>,
+    /// Per rule: the experiences it explains.
+    explained: Vec<Vec<Row>>,
+    /// Per action symbol: the length of the data its rules were last
+    /// learned from.
+    learned_upto: BTreeMap<SymbolId, usize>,
     /// Per action symbol: weight and weighted reward sum of the experiences
     /// the default rule explains.
     default_acc: BTreeMap<SymbolId, (f64, f64)>,
@@ -130,6 +152,7 @@ impl Model {
             default_stats: BTreeMap::new(),
             queries: Vec::new(),
             explained: Vec::new(),
+            learned_upto: BTreeMap::new(),
             default_acc: BTreeMap::new(),
             indexed: 0,
         }
@@ -208,6 +231,7 @@ impl Model {
                 .cloned()
                 .collect();
             self.per_action.insert(a, rules);
+            self.learned_upto.insert(a, data.len());
             if let Some(d) = report.rules.action_defaults.get(&a) {
                 self.rules.action_defaults.insert(a, d.clone());
             }
@@ -235,15 +259,15 @@ impl Model {
         })
     }
 
-    /// The non-noise outcomes of rule `r` that reproduce experience `i`.
-    fn covering_outcomes(
+    /// Experience `i` as rule `r` (with `binding`) explains it.
+    fn row(
         &self,
         vocab: &Vocabulary,
         data: &ExperienceSet,
         i: usize,
         r: usize,
         binding: &[ObjectId],
-    ) -> SmallVec<[u16; 2]> {
+    ) -> Row {
         let e = data.get(i);
         let delta = delta_of(e);
         let s = Sample {
@@ -253,13 +277,21 @@ impl Model {
             binding,
             weight: e.weight,
         };
-        self.rules.rules[r]
-            .outcomes
+        let outs = &self.rules.rules[r].outcomes;
+        let covers: SmallVec<[u16; 2]> = outs
             .iter()
             .enumerate()
             .filter(|(_, o)| outcomes::covers(vocab, &o.literals, &s))
             .map(|(k, _)| k as u16)
-            .collect()
+            .collect();
+        let strict = covers
+            .iter()
+            .any(|&k| outcomes::covers_strictly(vocab, &outs[k as usize].literals, &s));
+        Row {
+            exp: i,
+            covers,
+            strict,
+        }
     }
 
     /// Compile the rules and rebuild the explanation index over all of
@@ -291,8 +323,8 @@ impl Model {
             }
             match self.explaining(data.pre(i), &e.action) {
                 Some((r, b)) => {
-                    let covers = self.covering_outcomes(vocab, data, i, r, &b);
-                    self.explained[r].push((i, covers));
+                    let row = self.row(vocab, data, i, r, &b);
+                    self.explained[r].push(row);
                     touched.push(r);
                 }
                 None => {
@@ -313,8 +345,8 @@ impl Model {
     }
 
     fn rule_stat(&self, data: &ExperienceSet, r: usize) -> RuleStats {
-        let (w, s) = self.explained[r].iter().fold((0.0, 0.0), |(w, s), (j, _)| {
-            let e = data.get(*j);
+        let (w, s) = self.explained[r].iter().fold((0.0, 0.0), |(w, s), row| {
+            let e = data.get(row.exp);
             (w + e.weight, s + e.weight * e.reward())
         });
         RuleStats {
@@ -372,11 +404,11 @@ impl Model {
         let mut bits = vec![crate::bits::Bits::zeros(n); k];
         let mut weights = Vec::with_capacity(n);
         let mut rewards = Vec::with_capacity(n);
-        for (row, (j, covers)) in rows.iter().enumerate() {
-            for &o in covers {
-                bits[o as usize].set(row, true);
+        for (k, row) in rows.iter().enumerate() {
+            for &o in &row.covers {
+                bits[o as usize].set(k, true);
             }
-            let x = data.get(*j);
+            let x = data.get(row.exp);
             weights.push(x.weight);
             rewards.push(x.reward());
         }
@@ -429,18 +461,38 @@ impl Model {
                     binding: &b,
                     weight: e.weight,
                 };
-                let outcome = self.rules.rules[r]
-                    .outcomes
+                let outs = &self.rules.rules[r].outcomes;
+                let outcome = outs
                     .iter()
                     .position(|o| outcomes::covers(vocab, &o.literals, &s));
+                let strict = outs
+                    .iter()
+                    .position(|o| outcomes::covers_strictly(vocab, &o.literals, &s));
+                let precedent = match (outcome, strict) {
+                    (Some(o), None) => {
+                        let upto = self.learned_upto.get(&e.action.symbol).copied();
+                        self.explained.get(r).is_some_and(|rows| {
+                            rows.iter().any(|row| {
+                                upto.is_some_and(|u| row.exp < u)
+                                    && !row.strict
+                                    && row.covers.contains(&(o as u16))
+                            })
+                        })
+                    }
+                    _ => false,
+                };
                 Explanation {
                     rule: Some(r),
                     outcome,
+                    strict,
+                    precedent,
                 }
             }
             None => Explanation {
                 rule: None,
                 outcome: delta.is_empty().then_some(0),
+                strict: delta.is_empty().then_some(0),
+                precedent: false,
             },
         }
     }

@@ -134,6 +134,20 @@ pub fn covers(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
     covers_agreeing(lits, s, mask)
 }
 
+/// Does `lits` cover the sample *strictly*: cover it, with every literal one
+/// of the experience's changes? An outcome that re-asserts facts that already
+/// held (`+revolute(X,Y)` on a joint that is already open) covers a no-change
+/// experience, but not strictly (experiments.md §9.1).
+pub fn covers_strictly(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
+    lits.len() == s.delta.len()
+        && covers(vocab, lits, s)
+        && lits.iter().all(|l| {
+            l.atom()
+                .and_then(|a| ground(a, s.binding))
+                .is_some_and(|g| s.delta.binary_search(&g).is_ok())
+        })
+}
+
 /// Does `lits`, which agrees with the sample and explains the changes in
 /// `mask` (the first 64), cover it?
 #[inline]

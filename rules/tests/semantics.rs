@@ -134,6 +134,21 @@ fn no_change_is_covered_by_the_empty_and_by_a_reasserting_outcome() {
     assert!(!outcomes::covers(&v, &[], &s0));
     assert!(!outcomes::covers(&v, &o1, &s0), "must mention every change");
     assert!(outcomes::covers(&v, &o3, &s0));
+    // Strictly, only the empty outcome explains the no-change experience;
+    // the exact change set explains e0, a superset of it does not.
+    assert!(outcomes::covers_strictly(&v, &[], &s));
+    assert!(
+        !outcomes::covers_strictly(&v, &o1, &s),
+        "re-assertion is vacuous"
+    );
+    assert!(outcomes::covers_strictly(&v, &o3, &s0));
+    assert!(!outcomes::covers_strictly(&v, &[], &s0));
+    let o4 = ctx(&mut v, "inhand(X) -on(X Y) block(Y)");
+    assert!(outcomes::covers(&v, &o4, &s0));
+    assert!(
+        !outcomes::covers_strictly(&v, &o4, &s0),
+        "block(b) held before"
+    );
     // Score: a rule with both outcomes sums them for the no-change experience.
     let r = Rule {
         context: ctx(&mut v, "on(X Y)"),
