@@ -33,11 +33,15 @@ pub enum Which {
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Trigger {
     /// Relearn when no non-noise outcome of a unique rule reproduces s'
-    /// (default; explained experiences refresh the rule by counting).
-    #[default]
+    /// (explained experiences refresh the rule by counting).
     Loose,
     /// Also relearn when the outcome's mean reward differs from the reward.
     Reward,
+    /// Relearn unless an outcome reproduces s' with exactly the observed
+    /// changes (re-asserting facts that already held does not count, unless
+    /// the rule was learned from such an experience). The default.
+    #[default]
+    Strict,
 }
 
 /// Options shared by `experiment` and `reproduce`.
@@ -65,7 +69,7 @@ pub struct Options {
     #[arg(long)]
     pub symbolic: bool,
     /// Relearn trigger of the rule learners.
-    #[arg(long, value_enum, default_value_t = Trigger::Loose)]
+    #[arg(long, value_enum, default_value_t = Trigger::Strict)]
     pub relearn: Trigger,
     /// Largest number of cupboard elements (1–4; the paper's set is 4).
     #[arg(long, default_value_t = 4)]
@@ -112,6 +116,7 @@ fn protocol(world: WorldKind, o: &Options) -> Result<Protocol, CliError> {
     p.relearn = match o.relearn {
         Trigger::Loose => Relearn::Loose,
         Trigger::Reward => Relearn::RewardAware,
+        Trigger::Strict => Relearn::Strict,
     };
     p.max_elements = o.max_elements;
     p.action_cap = o.action_cap;

@@ -9,20 +9,33 @@
 //! of each outcome's experiences, weighted by the outcome probabilities),
 //! ties broken uniformly at random.
 //!
-//! Two readings of "explained" ([`Relearn`]): the *loose* one of the
-//! reference (a unique non-default rule with a non-noise outcome that
-//! reproduces s′) and a *reward-aware* one that additionally requires the
-//! experience's reward to equal the mean reward that outcome predicts. Under
-//! the loose reading, repeating a revealing action on an already open joint
-//! reproduces s′ (the outcome re-asserts literals that already hold), so the
-//! rules' structure is not revised; but every explained experience refreshes
-//! the explaining rule's outcome probabilities and values by counting
-//! ([`Model::refresh`], experiments.md §5.3), so such a rule loses its value
-//! as the repeats fail. With that refresh the loose trigger is the default:
-//! measured (symbolic, seed 2014, 5 runs × 30 episodes) it did as well or
-//! better in the chain world (TS final reward 3.31 vs 3.19) and on long
-//! chains (TS 2.11 ± 0.31 vs 2.69 ± 4.62 actions) and re-learns far less
-//! often; see the issue notes for the furniture comparison.
+//! Three readings of "explained" ([`Relearn`]), all requiring a unique
+//! non-default rule with a non-noise outcome that reproduces s′:
+//! - *loose* (the reference's): nothing more. Repeating a revealing action
+//!   on an already open joint reproduces s′ (the outcome re-asserts literals
+//!   that already hold), so the rule is never revised; every explained
+//!   experience refreshes the explaining rule's outcome probabilities and
+//!   values by counting ([`Model::refresh`], experiments.md §5.3), but a rule
+//!   with a long success record loses only about 1.1/n of its value per
+//!   failure. Measured on physics, seed 2014: one long chain took 134
+//!   actions this way (`pushForward(X): right(Y,X), rightMost(X) →
+//!   revolute(X,Y)`, value 0.93, pushed 60 times on the open joint).
+//! - *strict* (the default): the outcome must reproduce s′ with exactly the
+//!   experience's changes, so such a repeat is unexplained and TS, whose
+//!   variance term separates the +1 and −0.1 experiences, splits the rule on
+//!   the joint's belief literal. The default learner's likelihood cannot
+//!   tell the two apart and keeps the rule; so that it does not re-learn on
+//!   every repeat, an outcome that already explained an experience of the
+//!   rule's training data vacuously counts as explaining
+//!   ([`relkin_rules::Explanation::precedent`]).
+//! - *reward-aware*: the outcome's mean reward must also equal the reward.
+//!
+//! Measured (physics, 5 runs × 30 episodes per seed), strict against loose:
+//! long chains TS 2.28 / 2.32 / 2.18 / 2.23 / 2.66 against 5.77 / 4.02 /
+//! 3.39 / 2.86 / 3.41 actions (seeds 1–4, 2014); furniture TS final-5
+//! reward 0.94 / 0.86 against 0.81 / 0.71 (seeds 2014, 1); 4-box chains
+//! equal within the seed-to-seed spread (mean over the five seeds 3.17
+//! against 3.20).
 
 use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
@@ -34,12 +47,20 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Relearn {
     /// When no unique non-default rule with a non-noise outcome reproduces
-    /// the post-state (default).
-    #[default]
+    /// the post-state.
     Loose,
     /// As `Loose`, and also when the explaining outcome's mean reward differs
     /// from the experience's reward.
     RewardAware,
+    /// When no non-noise outcome of a unique non-default rule reproduces the
+    /// post-state with exactly the experience's changes: an outcome that
+    /// only re-asserts facts that already held (repeating a revealing action
+    /// on an open joint) does not explain the experience, unless the rule
+    /// was learned from data in which that outcome already explained an
+    /// experience so (the learner has seen such evidence and kept the rule;
+    /// [`relkin_rules::Explanation::precedent`]). The default.
+    #[default]
+    Strict,
 }
 
 /// A rule-learning agent.
@@ -106,6 +127,7 @@ impl RuleAgent {
         };
         match self.trigger {
             Relearn::Loose => true,
+            Relearn::Strict => ex.strict.is_some() || ex.precedent,
             Relearn::RewardAware => {
                 let predicted = self.model.rules().rules[r].outcomes[o].reward;
                 predicted.is_some_and(|p| (p - t.reward).abs() < 1e-9)
@@ -196,7 +218,7 @@ mod tests {
         let rel = Relational::new(WorldKind::Chain).unwrap();
         let v = rel.vocab();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        for trigger in [Relearn::Loose, Relearn::RewardAware] {
+        for trigger in [Relearn::Loose, Relearn::RewardAware, Relearn::Strict] {
             let mut agent = RuleAgent::task_sensitive(rel.deriver().clone(), 1, trigger);
             let (mut kept, mut changed) = (0, 0);
             for _ in 0..8 {
@@ -234,6 +256,91 @@ mod tests {
             assert!(
                 kept > 20 && changed > 10,
                 "{trigger:?}: {kept} kept, {changed} changed"
+            );
+        }
+    }
+
+    /// Random episodes on 4-box chains: an experience that only an outcome
+    /// re-asserting facts that already held explains (a revealing action
+    /// repeated on an open joint) re-learns under the strict trigger, unless
+    /// the rule was learned from such an experience, and never under the
+    /// loose one; otherwise the two agree.
+    #[test]
+    fn strict_trigger_relearns_on_vacuous_explanations() {
+        let rel = Relational::new(WorldKind::Chain).unwrap();
+        let v = rel.vocab();
+        // TS splits such a rule on the joint's belief literal when it
+        // re-learns; the default learner keeps it (its likelihood cannot
+        // tell the two apart), which gives the precedent case.
+        for (ts, trigger) in [
+            (true, Relearn::Loose),
+            (true, Relearn::Strict),
+            (false, Relearn::Strict),
+        ] {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let d = rel.deriver().clone();
+            let mut agent = if ts {
+                RuleAgent::task_sensitive(d, 1, trigger)
+            } else {
+                RuleAgent::pasula(d, 1, trigger)
+            };
+            let (mut fresh, mut precedent) = (0, 0);
+            for _ in 0..10 {
+                let spec = ChainSpec::random(4, &mut rng).unwrap();
+                let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
+                let mut state = rel.state(&sim.primitive_literals()).unwrap();
+                for _ in 0..30 {
+                    if sim.done() {
+                        break;
+                    }
+                    // Greedy with some exploration, so revealing actions get
+                    // repeated on open joints.
+                    let acts = sim.legal_actions();
+                    let atoms: Vec<GroundAtom> = acts
+                        .iter()
+                        .map(|a| rel.action(sim.world(), a).unwrap())
+                        .collect();
+                    let k = if rng.random_bool(0.5) {
+                        rng.random_range(0..acts.len())
+                    } else {
+                        let ctx = Choice {
+                            vocab: v,
+                            state: state.view(),
+                            actions: &atoms,
+                            episode: 0,
+                            episodes: 1,
+                        };
+                        agent.choose(&ctx, &mut rng)
+                    };
+                    let out = sim.step(&acts[k]).unwrap();
+                    let post = rel.state(&sim.primitive_literals()).unwrap();
+                    let before = agent.model().clone();
+                    let info = agent.learn(&Transition {
+                        vocab: v,
+                        pre: state.view(),
+                        action: &atoms[k],
+                        post: post.view(),
+                        reward: out.reward,
+                        episode: 0,
+                    });
+                    let ex = before.explain(v, agent.data(), agent.data().len() - 1);
+                    let loose = ex.rule.is_some() && ex.outcome.is_some();
+                    let strict = ex.rule.is_some() && ex.strict.is_some();
+                    assert!(!strict || loose, "strict implies loose");
+                    assert!(!ex.precedent || (loose && !strict));
+                    fresh += usize::from(loose && !strict && !ex.precedent);
+                    precedent += usize::from(ex.precedent);
+                    let explained = match trigger {
+                        Relearn::Strict => strict || ex.precedent,
+                        _ => loose,
+                    };
+                    assert_eq!(info.relearned, !explained, "{trigger:?}");
+                    state = post;
+                }
+            }
+            assert!(
+                fresh > 0 && (ts || precedent > 0),
+                "{trigger:?}: {fresh} fresh and {precedent} known vacuous explanations"
             );
         }
     }
