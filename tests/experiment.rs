@@ -112,3 +112,44 @@ fn records_do_not_depend_on_the_thread_count() {
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
+
+/// `relkin experiment compactness`: both worlds in the summary, and NN never
+/// stores more experiences than it saw (one per action).
+#[test]
+fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
+    let out = tmp("compactness");
+    let status = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(["experiment", "compactness", "--symbolic", "--runs", "2"])
+        .args(["--episodes", "2", "--max-elements", "2", "--seed", "3"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("run relkin");
+    assert!(
+        status.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for world in ["chain", "furniture"] {
+        let c = &summary["compactness"][world];
+        let num = |k: &str| {
+            c[k].as_f64()
+                .unwrap_or_else(|| panic!("compactness.{world}.{k} missing: {c}"))
+        };
+        let (stored, seen, ts) = (
+            num("nn_experiences_mean"),
+            num("nn_actions_mean"),
+            num("ts_rules_mean"),
+        );
+        assert!(
+            stored > 0.0 && stored <= seen,
+            "{world}: {stored} stored of {seen}"
+        );
+        assert!((num("ratio_nn_over_ts") - stored / ts).abs() < 1e-12);
+    }
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(report.contains("NN experiences seen"), "{report}");
+    let _ = std::fs::remove_dir_all(&out);
+}

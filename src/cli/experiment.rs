@@ -406,7 +406,7 @@ fn do_generalize(p: &Protocol, out: &mut Outcome, o: &Options, res: &mut Results
 fn do_compactness(chain: &Outcome, furniture: &Outcome, res: &mut Results) {
     let mut c = serde_json::Map::new();
     let mut rows = String::from(
-        "| world | TS rules (mean ± sd) | NN stored experiences (mean ± sd) | ratio | paper |\n|---|---|---|---|---|\n",
+        "| world | TS rules (mean ± sd) | NN stored experiences (mean ± sd) | NN experiences seen | ratio | paper |\n|---|---|---|---|---|---|\n",
     );
     for (name, out, paper) in [
         ("chain", chain, "TS 25.0 ± 9.6 vs NN 210.8 ± 34.9"),
@@ -422,19 +422,36 @@ fn do_compactness(chain: &Outcome, furniture: &Outcome, res: &mut Results) {
         let (tm, ts) = mean_sd(&size(Learner::Ts));
         let (nm, ns) = mean_sd(&size(Learner::Nn));
         let (dm, ds) = mean_sd(&size(Learner::Default));
+        // Every action is an experience: NN cannot store more than it saw.
+        let runs: std::collections::BTreeSet<usize> = out.records.iter().map(|r| r.run).collect();
+        let seen: Vec<f64> = runs
+            .iter()
+            .map(|&run| {
+                out.records
+                    .iter()
+                    .filter(|r| r.run == run && r.learner == Learner::Nn.name())
+                    .map(|r| r.actions as f64)
+                    .sum()
+            })
+            .collect();
+        let (am, _) = mean_sd(&seen);
         c.insert(
             name.into(),
             json!({"ts_rules_mean": tm, "ts_rules_sd": ts, "default_rules_mean": dm, "default_rules_sd": ds,
-                   "nn_experiences_mean": nm, "nn_experiences_sd": ns, "ratio_nn_over_ts": nm / tm}),
+                   "nn_experiences_mean": nm, "nn_experiences_sd": ns, "nn_actions_mean": am,
+                   "ratio_nn_over_ts": nm / tm}),
         );
         rows.push_str(&format!(
-            "| {name} | {tm:.1} ± {ts:.1} | {nm:.1} ± {ns:.1} | {:.1} | {paper} |\n",
+            "| {name} | {tm:.1} ± {ts:.1} | {nm:.1} ± {ns:.1} | {am:.1} | {:.1} | {paper} |\n",
             nm / tm
         ));
     }
     res.summary.insert("compactness".into(), Json::Object(c));
     res.report.push_str(&format!(
-        "## compactness (non-default rules vs unique experiences, end of runs)\n\n{rows}\n"
+        "## compactness (non-default rules vs unique experiences, end of runs)\n\n{rows}\n\
+         *NN experiences seen* is the number of actions NN took in a run (mean over runs), \
+         an upper bound on what it can store; the paper's 210.8 stored chain experiences \
+         imply at least that many actions in 30 episodes.\n\n"
     ));
 }
 
