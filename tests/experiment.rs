@@ -121,6 +121,7 @@ fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
     let status = Command::new(env!("CARGO_BIN_EXE_relkin"))
         .args(["experiment", "compactness", "--symbolic", "--runs", "2"])
         .args(["--episodes", "2", "--max-elements", "2", "--seed", "3"])
+        .args(["--restarts", "2"])
         .arg("--out")
         .arg(&out)
         .output()
@@ -151,5 +152,6 @@ fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
     }
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("NN experiences seen"), "{report}");
+    assert!(report.contains("2 search run(s)"), "{report}");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -89,6 +89,9 @@ pub struct Protocol {
     pub epsilon: Epsilon,
     /// Relearn trigger of the rule agents.
     pub relearn: Relearn,
+    /// Independent search runs per re-learning of the rule agents (the best
+    /// is kept; [`relkin_rules::LearnConfig::restarts`]).
+    pub restarts: usize,
     /// The learners to run.
     pub learners: Vec<Learner>,
     /// World options (rewards, action domain).
@@ -114,6 +117,7 @@ impl Protocol {
             max_elements: 4,
             epsilon: Epsilon::default(),
             relearn: Relearn::default(),
+            restarts: 1,
             learners: Learner::ALL.to_vec(),
             options: WorldOptions::default(),
         }
@@ -234,11 +238,12 @@ pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -
         Learner::Random => Box::new(RandomAgent::new()),
         Learner::Nn => Box::new(EpsilonGreedy::new(NnAgent::new(nn_config()), p.epsilon)),
         Learner::Default => Box::new(EpsilonGreedy::new(
-            RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn),
+            RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn).with_restarts(p.restarts),
             p.epsilon,
         )),
         Learner::Ts => Box::new(EpsilonGreedy::new(
-            RuleAgent::task_sensitive(rel.deriver().clone(), seed, p.relearn),
+            RuleAgent::task_sensitive(rel.deriver().clone(), seed, p.relearn)
+                .with_restarts(p.restarts),
             p.epsilon,
         )),
     }

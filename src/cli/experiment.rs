@@ -71,6 +71,10 @@ pub struct Options {
     /// Relearn trigger of the rule learners.
     #[arg(long, value_enum, default_value_t = Trigger::Strict)]
     pub relearn: Trigger,
+    /// Independent search runs per re-learning of the rule learners (the
+    /// best is kept; the search is stochastic).
+    #[arg(long, default_value_t = 1)]
+    pub restarts: usize,
     /// Largest number of cupboard elements (1–4; the paper's set is 4).
     #[arg(long, default_value_t = 4)]
     pub max_elements: usize,
@@ -118,6 +122,7 @@ fn protocol(world: WorldKind, o: &Options) -> Result<Protocol, CliError> {
         Trigger::Reward => Relearn::RewardAware,
         Trigger::Strict => Relearn::Strict,
     };
+    p.restarts = o.restarts.max(1);
     p.max_elements = o.max_elements;
     p.action_cap = o.action_cap;
     if let Some(ls) = &o.learners {
@@ -462,12 +467,13 @@ fn write_outputs(o: &Options, res: &Results, title: &str) -> CliResult {
         .map_err(CliError::other)?;
     write_atomic(o.out.join("summary.json"), summary + "\n").map_err(io)?;
     let report = format!(
-        "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger {:?}. Files: `episodes.csv`, `summary.json`.\n\n{}",
+        "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger `{}`, {} search run(s) per re-learning. Files: `episodes.csv`, `summary.json`.\n\n{}",
         o.seed,
         o.runs,
         o.episodes,
         if o.symbolic { "symbolic" } else { "physics" },
-        o.relearn,
+        format!("{:?}", o.relearn).to_lowercase(),
+        o.restarts.max(1),
         res.report
     );
     write_atomic(o.out.join("REPORT.md"), report).map_err(io)?;

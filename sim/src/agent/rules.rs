@@ -105,6 +105,17 @@ impl RuleAgent {
         RuleAgent::new("ts", cfg, deriver, trigger)
     }
 
+    /// Run `n` independent searches per re-learning and keep the best
+    /// (`n` is at least 1). Resets the model: call it before learning.
+    pub fn with_restarts(mut self, n: usize) -> RuleAgent {
+        let cfg = LearnConfig {
+            restarts: n.max(1),
+            ..self.model.config().clone()
+        };
+        self.model = Model::new(cfg);
+        self
+    }
+
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
@@ -258,6 +269,17 @@ mod tests {
                 "{trigger:?}: {kept} kept, {changed} changed"
             );
         }
+    }
+
+    #[test]
+    fn restarts_are_set_before_learning_and_at_least_one() {
+        let rel = Relational::new(WorldKind::Chain).unwrap();
+        let d = rel.deriver().clone();
+        let a = RuleAgent::task_sensitive(d.clone(), 4, Relearn::Strict).with_restarts(3);
+        assert_eq!(a.model().config().restarts, 3);
+        assert_eq!(a.model().config().seed, 4, "the rest of the config is kept");
+        let b = RuleAgent::pasula(d, 4, Relearn::Strict).with_restarts(0);
+        assert_eq!(b.model().config().restarts, 1);
     }
 
     /// Random episodes on 4-box chains: an experience that only an outcome
