@@ -4,24 +4,13 @@
 use std::path::Path;
 use std::process::Command;
 
-fn run(out: &Path, threads: usize, extra: &[&str]) {
+/// Run `relkin experiment <args…> --out <out>` and require success.
+fn relkin_experiment(args: &[&str], out: &Path) {
     let status = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args([
-            "experiment",
-            "chain",
-            "--symbolic",
-            "--runs",
-            "2",
-            "--episodes",
-            "6",
-            "--seed",
-            "7",
-        ])
-        .arg("--threads")
-        .arg(threads.to_string())
+        .arg("experiment")
+        .args(args)
         .arg("--out")
         .arg(out)
-        .args(extra)
         .output()
         .expect("run relkin");
     assert!(
@@ -29,6 +18,14 @@ fn run(out: &Path, threads: usize, extra: &[&str]) {
         "stderr: {}",
         String::from_utf8_lossy(&status.stderr)
     );
+}
+
+fn run(out: &Path, threads: usize, extra: &[&str]) {
+    let threads = threads.to_string();
+    let mut args = vec!["chain", "--symbolic", "--runs", "2", "--episodes", "6"];
+    args.extend(["--seed", "7", "--threads", &threads]);
+    args.extend(extra);
+    relkin_experiment(&args, out);
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
@@ -118,19 +115,16 @@ fn records_do_not_depend_on_the_thread_count() {
 #[test]
 fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
     let out = tmp("compactness");
-    let status = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(["experiment", "compactness", "--symbolic", "--runs", "2"])
-        .args(["--episodes", "2", "--max-elements", "2", "--seed", "3"])
-        .args(["--restarts", "2"])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("run relkin");
-    assert!(
-        status.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    let args = [
+        "compactness",
+        "--symbolic",
+        "--runs",
+        "2",
+        "--episodes",
+        "2",
+    ];
+    let more = ["--max-elements", "2", "--seed", "3", "--restarts", "2"];
+    relkin_experiment(&[&args[..], &more[..]].concat(), &out);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for world in ["chain", "furniture"] {
