@@ -469,16 +469,14 @@ impl Model {
                     .iter()
                     .position(|o| outcomes::covers_strictly(vocab, &o.literals, &s));
                 let precedent = match (outcome, strict) {
-                    (Some(o), None) => {
-                        let upto = self.learned_upto.get(&e.action.symbol).copied();
+                    // Rows are in experience order: scan the training data.
+                    (Some(o), None) => self.learned_upto.get(&e.action.symbol).is_some_and(|&u| {
                         self.explained.get(r).is_some_and(|rows| {
-                            rows.iter().any(|row| {
-                                upto.is_some_and(|u| row.exp < u)
-                                    && !row.strict
-                                    && row.covers.contains(&(o as u16))
-                            })
+                            rows.iter()
+                                .take_while(|row| row.exp < u)
+                                .any(|row| !row.strict && row.covers.contains(&(o as u16)))
                         })
-                    }
+                    }),
                     _ => false,
                 };
                 Explanation {
