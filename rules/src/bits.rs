@@ -65,6 +65,19 @@ impl Bits {
             len: self.len,
         }
     }
+    /// The complement (bits past `len` stay clear).
+    pub fn not(&self) -> Bits {
+        let mut words: Vec<u64> = self.words.iter().map(|w| !w).collect();
+        if let Some(last) = words.last_mut()
+            && !self.len.is_multiple_of(64)
+        {
+            *last &= (1u64 << (self.len % 64)) - 1;
+        }
+        Bits {
+            words,
+            len: self.len,
+        }
+    }
     /// Indices of set bits.
     pub fn ones(&self) -> impl Iterator<Item = usize> + '_ {
         self.words.iter().enumerate().flat_map(|(k, &w)| {
@@ -79,5 +92,25 @@ impl Bits {
                 }
             })
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Bits;
+
+    #[test]
+    fn complement_keeps_the_bits_past_len_clear() {
+        for len in [1, 63, 64, 65, 130] {
+            let mut b = Bits::zeros(len);
+            b.set(0, true);
+            b.set(len - 1, true);
+            let n = b.not();
+            assert_eq!(n.len(), len);
+            assert_eq!(n.count(), len - b.count());
+            assert!(!n.get(0) && !n.get(len - 1));
+            assert!(n.and(&b).none());
+            assert_eq!(n.not(), b);
+        }
     }
 }

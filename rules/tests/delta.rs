@@ -43,7 +43,7 @@ fn only_action(
     out
 }
 
-const OPS: [OperatorKind; 11] = [
+const OPS: [OperatorKind; 12] = [
     OperatorKind::ExplainExperiences,
     OperatorKind::ExplainExperiences,
     OperatorKind::DropLiterals,
@@ -54,6 +54,7 @@ const OPS: [OperatorKind; 11] = [
     OperatorKind::AddReferences,
     OperatorKind::SplitOnLiterals,
     OperatorKind::SplitOnLiteralConjunctions,
+    OperatorKind::SplitOnLiteralPartitions,
     OperatorKind::MergeRules,
 ];
 

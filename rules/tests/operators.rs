@@ -322,3 +322,82 @@ fn merge_rules_removes_a_useless_split() {
     assert_eq!(p.remove.len(), 2);
     assert!(p.score.score > s.total.score);
 }
+
+/// `turn(X)`: turning a key that is not yet open opens it (ρ = +1, `nd`
+/// times); turning it again changes nothing (ρ = −0.1, but `open(X)` already
+/// holds, so the discovery outcome covers it too; `nr` times); turning
+/// anything else changes nothing (`nn` times).
+const KEYS_SYMS: &str = "turn 1 action binary\nkey 1 primitive binary\nopen 1 primitive binary\n\
+red 1 primitive binary\n";
+
+fn keys_data(nd: usize, nr: usize, nn: usize) -> String {
+    let mut s = String::new();
+    for i in 0..nd {
+        s += &format!("key(k{i})\nturn(k{i})\nkey(k{i}) open(k{i})\n1\n");
+    }
+    for i in 0..nr {
+        s += &format!("key(k{i}) open(k{i})\nturn(k{i})\nkey(k{i}) open(k{i})\n-0.1\n");
+    }
+    for i in 0..nn {
+        let red = if i % 2 == 0 { "red(b) " } else { "" };
+        s += &format!("{red}key(k)\nturn(b)\n{red}key(k)\n-0.1\n");
+    }
+    s
+}
+
+#[test]
+fn split_on_partitions_escapes_the_lumped_local_optimum() {
+    let (v, dset) = world(KEYS_SYMS, &keys_data(1, 2, 8));
+    let f = Fix { v, d: dset };
+    let d = data(&f, "turn");
+    let ts = ScoreParams {
+        kind: relkin_rules::ScoreKind::TaskSensitive(TsParams::new(30.0)),
+        ..ScoreParams::pasula(1e-5, 1e-7)
+    };
+    let ev = Evaluator::new(&d, &ts, false);
+    let lumped = eval(&ev, pattern(&f.v, "turn"), Vec::new());
+    let s = SearchState::new(&d, &ev.params, ev.scorer.as_ref(), vec![lumped]);
+    // Neither two-way split nor REF's conjunction split improves on the
+    // rule that lumps the discoveries with the repeats and the no-ops.
+    for k in [
+        OperatorKind::SplitOnLiterals,
+        OperatorKind::SplitOnLiteralConjunctions,
+        OperatorKind::AddLiterals,
+    ] {
+        let cands = candidates(&d, &s, k);
+        if let Some(p) = best(&d, &ev, &s, &cands) {
+            assert!(
+                p.score.score <= s.total.score,
+                "{k}: {} > {}",
+                p.score.score,
+                s.total.score
+            );
+        }
+    }
+    // The three-way partition does, and it is the one that separates the
+    // discovery from the repeat.
+    let cands = candidates(&d, &s, OperatorKind::SplitOnLiteralPartitions);
+    assert!(cands.iter().all(|c| c.add.len() == 3));
+    let p = best(&d, &ev, &s, &cands).expect("candidates");
+    assert!(p.score.score > s.total.score + 1.0, "{}", p.score.score);
+    let mut got: Vec<Vec<Literal>> = cands
+        .iter()
+        .find(|c| {
+            c.add
+                .iter()
+                .any(|r| r.key.context == lits(&f.v, "key(X) -open(X)"))
+        })
+        .expect("the key/open partition")
+        .add
+        .iter()
+        .map(|r| r.key.context.clone())
+        .collect();
+    got.sort();
+    let mut want = vec![
+        lits(&f.v, "-key(X)"),
+        lits(&f.v, "key(X) open(X)"),
+        lits(&f.v, "key(X) -open(X)"),
+    ];
+    want.sort();
+    assert_eq!(got, want);
+}

@@ -63,11 +63,15 @@ pub enum OperatorKind {
     /// rule whose context is the intersection of theirs. Removes useless
     /// splits such as `big(X) → ∅` next to `-big(X) → ∅` (baseline.md §7.13).
     MergeRules,
+    /// SplitOnLiteralPartitions (ours, not in REF): a rule split three ways
+    /// on two unary literals, `r + ¬L1`, `r + {L1, L2}`, `r + {L1, ¬L2}`,
+    /// the two SplitOnLiterals steps whose first step alone loses.
+    SplitOnLiteralPartitions,
 }
 
 impl OperatorKind {
     /// Every operator, in list order.
-    pub const ALL: [OperatorKind; 17] = [
+    pub const ALL: [OperatorKind; 18] = [
         OperatorKind::ExplainExperiences,
         OperatorKind::DropLiterals,
         OperatorKind::DropLiteralsApprox,
@@ -85,6 +89,7 @@ impl OperatorKind {
         OperatorKind::ChangeRange,
         OperatorKind::MakeInterval,
         OperatorKind::MergeRules,
+        OperatorKind::SplitOnLiteralPartitions,
     ];
 
     /// Is the operator approximative (re-applied until it produces nothing)?
@@ -112,6 +117,7 @@ impl OperatorKind {
             OperatorKind::ChangeRange => "ChangeRange",
             OperatorKind::MakeInterval => "MakeInterval",
             OperatorKind::MergeRules => "MergeRules",
+            OperatorKind::SplitOnLiteralPartitions => "SplitOnLiteralPartitions",
         }
     }
 }
@@ -144,12 +150,13 @@ impl OperatorWeights {
             (SplitOnLiteralConjunctions, 0.5),
         ])
     }
-    /// The reference weights plus MergeRules (3) and the exhaustive
-    /// DropLiterals (2): our default.
+    /// The reference weights plus MergeRules (3), the exhaustive
+    /// DropLiterals (2) and SplitOnLiteralPartitions (1): our default.
     pub fn improved() -> OperatorWeights {
         let mut w = OperatorWeights::reference();
         w.0.push((OperatorKind::MergeRules, 3.0));
         w.0.push((OperatorKind::DropLiterals, 2.0));
+        w.0.push((OperatorKind::SplitOnLiteralPartitions, 1.0));
         w
     }
     /// The weight of an operator.
@@ -213,12 +220,17 @@ pub struct Candidate {
 
 impl Candidate {
     fn one(spec: RuleSpec) -> Candidate {
+        Candidate::batch(vec![spec], BatchMode::All)
+    }
+
+    /// The rules `add`, integrated in order, nothing removed explicitly.
+    fn batch(add: Vec<RuleSpec>, mode: BatchMode) -> Candidate {
         Candidate {
             remove: Vec::new(),
-            add: vec![spec],
+            add,
             reject_ambiguous: false,
             must_cover: None,
-            mode: BatchMode::All,
+            mode,
             needs_outcome: None,
         }
     }
@@ -285,6 +297,7 @@ pub fn generate(k: OperatorKind, ctx: &mut GenCtx) -> Vec<Candidate> {
         OperatorKind::ChangeRange => functions::change_range(ctx),
         OperatorKind::MakeInterval => functions::make_interval(ctx),
         OperatorKind::MergeRules => merge::merge_rules(ctx),
+        OperatorKind::SplitOnLiteralPartitions => split::split_on_partitions(ctx),
     }
 }
 
@@ -301,6 +314,7 @@ pub fn is_per_rule(k: OperatorKind) -> bool {
             | AddReferences
             | SplitOnLiterals
             | SplitOnLiteralConjunctions
+            | SplitOnLiteralPartitions
             | AddAbstractEquality
             | AbstractEquality
             | SplitOnEqualities

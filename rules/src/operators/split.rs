@@ -1,4 +1,5 @@
-//! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9).
+//! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9),
+//! and our SplitOnLiteralPartitions.
 
 use super::{
     BatchMode, Candidate, GenCtx, absent_positive, restriction_literals, truth, worth_adding,
@@ -29,14 +30,7 @@ pub fn split_on_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
                 add.push(s);
             }
             if !add.is_empty() {
-                out.push(Candidate {
-                    remove: Vec::new(),
-                    add,
-                    reject_ambiguous: false,
-                    must_cover: None,
-                    mode: BatchMode::All,
-                    needs_outcome: None,
-                });
+                out.push(Candidate::batch(add, BatchMode::All));
             }
         }
     }
@@ -88,17 +82,93 @@ pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
                     .filter_map(|c| RuleSpec::refine(r, c))
                     .collect();
                 if add.len() >= 2 {
-                    out.push(Candidate {
-                        remove: Vec::new(),
-                        add,
-                        reject_ambiguous: false,
-                        must_cover: None,
-                        mode: BatchMode::DisjointAtLeastTwo,
-                        needs_outcome: None,
-                    });
+                    out.push(Candidate::batch(add, BatchMode::DisjointAtLeastTwo));
                 }
             }
         }
     }
     out
+}
+
+/// SplitOnLiteralPartitions (ours): every rule split three ways on a pair of
+/// unary literals without fresh variables, as a partition of its coverage:
+/// `r + ¬L1`, `r + {L1, L2}`, `r + {L1, ¬L2}` (L1 and L2 of either polarity).
+///
+/// This is two SplitOnLiterals steps taken at once. It exists for the local
+/// optimum where the first step alone loses: a rule lumping a discovery
+/// (ρ = +1, `key(X), ¬isRevolute(X)`) with repeats on the open joint
+/// (`key(X), isRevolute(X)`) and no-ops (`¬key(X)`) scores better under the
+/// task-sensitive variance term than either two-way split, because each
+/// split leaves one rule with a larger share of mixed rewards; only the
+/// three-way split separates them (measured on the furniture data of
+/// seed 3: −7.149 lumped, −0.0009 split). SplitOnLiteralConjunctions leaves
+/// the `¬L1, ¬L2` quarter to the default rule, which punishes it.
+/// Only rules with a *mixed* outcome are split (one whose experiences have
+/// different first rewards: what the partition is for); candidates whose
+/// three parts are not all non-empty are skipped by counting (they are
+/// single splits).
+pub fn split_on_partitions(ctx: &mut GenCtx) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for (_, r) in ctx.rules() {
+        if !mixed_outcome(ctx.data, r) {
+            continue;
+        }
+        let lits: Vec<Literal> = absent_positive(ctx.data, r)
+            .into_iter()
+            .filter(|l| l.atom().is_some_and(|a| a.args.len() == 1))
+            .collect();
+        let truths: Vec<_> = lits.iter().map(|l| truth(ctx.data, r, l)).collect();
+        for (i1, l1) in lits.iter().enumerate() {
+            for (i2, l2) in lits.iter().enumerate() {
+                if i1 == i2 {
+                    continue;
+                }
+                for outer in [l1.clone(), l1.negation().expect("predicate")] {
+                    if let (Some(t1), Some(t2)) = (&truths[i1], &truths[i2]) {
+                        let side = if outer.is_positive_pred() {
+                            t1.clone()
+                        } else {
+                            t1.not()
+                        };
+                        let (n_side, with) = (side.count(), side.and(t2).count());
+                        if n_side == 0 || n_side == side.len() || with == 0 || with == n_side {
+                            continue;
+                        }
+                    }
+                    let inner_neg = l2.negation().expect("predicate");
+                    let other = outer.negation().expect("predicate");
+                    let add: Vec<RuleSpec> = [
+                        vec![other],
+                        vec![outer.clone(), l2.clone()],
+                        vec![outer, inner_neg],
+                    ]
+                    .into_iter()
+                    .filter_map(|c| RuleSpec::refine(r, c))
+                    .collect();
+                    if add.len() == 3 {
+                        out.push(Candidate::batch(add, BatchMode::All));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Does some non-noise outcome of `r` explain experiences with different
+/// first rewards?
+fn mixed_outcome(data: &crate::data::ActionData, r: &crate::eval::RuleEval) -> bool {
+    r.rows.iter().any(|row| {
+        let mut rewards = row.ones().map(|i| {
+            data.exp(r.covered[i])
+                .rewards
+                .first()
+                .copied()
+                .unwrap_or(0.0)
+        });
+        let Some(first) = rewards.next() else {
+            return false;
+        };
+        rewards.any(|x| (x - first).abs() > 1e-9)
+    })
 }
