@@ -400,4 +400,12 @@ fn split_on_partitions_escapes_the_lumped_local_optimum() {
     ];
     want.sort();
     assert_eq!(got, want);
+    // Rules without a mixed outcome are not partitioned: the no-op rule, and
+    // the rule of the repeats alone.
+    for c in ["-key(X)", "key(X) open(X)"] {
+        let r = eval(&ev, pattern(&f.v, "turn"), lits(&f.v, c));
+        let s = SearchState::new(&d, &ev.params, ev.scorer.as_ref(), vec![r]);
+        let cands = candidates(&d, &s, OperatorKind::SplitOnLiteralPartitions);
+        assert!(cands.is_empty(), "{c}: {}", cands.len());
+    }
 }
