@@ -51,6 +51,12 @@ fn learn_then_score_cover_predict_and_export() {
         "30",
         "--seed",
         "1",
+        // One search run ends in the local optimum −20.60 (default rule
+        // explaining the no-ops) for about one seed in six: measured 9/60
+        // seeds before SplitOnLiteralPartitions and 11/60 after; seed 1 is
+        // one of them now. Restarts are the remedy, so the test uses them.
+        "--restarts",
+        "4",
         "--json",
         "-o",
         r,

@@ -106,8 +106,9 @@ mod tests {
     use crate::relational::Relational;
     use crate::world::WorldKind;
     use relkin_engine::GroundAtom;
+    use relkin_rules::LearnConfig;
 
-    /// A Pasula agent that sees a door opened and then pushed again (open
+    /// A Pasula agent that sees a joint revealed and then pushed again (open
     /// already) lumps both into one outcome (mixed); the counts say so.
     #[test]
     fn counts_outcomes_that_lump_discoveries_and_repeats() {
@@ -117,7 +118,19 @@ mod tests {
         let rel = Relational::new(WorldKind::Chain).unwrap();
         let v = rel.vocab();
         let spec = ChainSpec::with_default_colours(vec![Size::Small; 4], 1).unwrap();
-        let mut agent = RuleAgent::pasula(rel.deriver().clone(), 1, Relearn::Loose);
+        // Without SplitOnLiteralPartitions: with it, the search may also
+        // end at the split `rigid(X,Y) → revolute` / `isRevolute(X) → ∅`,
+        // which Pasula's score rates about the same (the likelihood is 1
+        // either way), and there is nothing to count.
+        let mut cfg = LearnConfig {
+            seed: 1,
+            ..LearnConfig::with_score(relkin_rules::ScoreParams::paper_pasula())
+        };
+        cfg.weights.set(
+            relkin_rules::operators::OperatorKind::SplitOnLiteralPartitions,
+            0.0,
+        );
+        let mut agent = RuleAgent::new("default", cfg, rel.deriver().clone(), Relearn::Loose);
         let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
         // The revealing push on the end box, then the same push again.
         let a = sim
