@@ -118,18 +118,22 @@ pub fn split_on_partitions(ctx: &mut GenCtx) -> Vec<Candidate> {
             .filter(|l| l.atom().is_some_and(|a| a.args.len() == 1))
             .collect();
         let truths: Vec<_> = lits.iter().map(|l| truth(ctx.data, r, l)).collect();
+        // Per literal, where it holds and where it does not.
+        let sides: Vec<Option<[crate::bits::Bits; 2]>> = truths
+            .iter()
+            .map(|t| t.as_ref().map(|t| [t.clone(), t.not()]))
+            .collect();
         for (i1, l1) in lits.iter().enumerate() {
             for (i2, l2) in lits.iter().enumerate() {
                 if i1 == i2 {
                     continue;
                 }
-                for outer in [l1.clone(), l1.negation().expect("predicate")] {
-                    if let (Some(t1), Some(t2)) = (&truths[i1], &truths[i2]) {
-                        let side = if outer.is_positive_pred() {
-                            t1.clone()
-                        } else {
-                            t1.not()
-                        };
+                for (k, outer) in [l1.clone(), l1.negation().expect("predicate")]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let (Some(s1), Some(t2)) = (&sides[i1], &truths[i2]) {
+                        let side = &s1[k];
                         let (n_side, with) = (side.count(), side.and(t2).count());
                         if n_side == 0 || n_side == side.len() || with == 0 || with == n_side {
                             continue;
