@@ -109,8 +109,9 @@ struct Row {
     exp: usize,
     /// The rule's non-noise outcomes that cover it.
     covers: SmallVec<[u16; 2]>,
-    /// Does one of them cover it strictly ([`outcomes::covers_strictly`])?
-    strict: bool,
+    /// The first of them that covers it strictly
+    /// ([`outcomes::covers_strictly`]).
+    strict: Option<u16>,
 }
 
 /// A model learned from a growing experience set.
@@ -286,7 +287,8 @@ impl Model {
             .collect();
         let strict = covers
             .iter()
-            .any(|&k| outcomes::covers_strictly(vocab, &outs[k as usize].literals, &s));
+            .copied()
+            .find(|&k| outcomes::only_changes(&outs[k as usize].literals, &s));
         Row {
             exp: i,
             covers,
@@ -450,49 +452,42 @@ impl Model {
             return Explanation::default();
         }
         let e = data.get(i);
-        let (pre, post) = (data.pre(i), data.post(i));
-        let delta = delta_of(e);
-        match self.explaining(pre, &e.action) {
+        match self.explaining(data.pre(i), &e.action) {
             Some((r, b)) => {
-                let s = Sample {
-                    pre,
-                    post,
-                    delta: &delta,
-                    binding: &b,
-                    weight: e.weight,
-                };
-                let outs = &self.rules.rules[r].outcomes;
-                let outcome = outs
-                    .iter()
-                    .position(|o| outcomes::covers(vocab, &o.literals, &s));
-                let strict = outs
-                    .iter()
-                    .position(|o| outcomes::covers_strictly(vocab, &o.literals, &s));
-                let precedent = match (outcome, strict) {
-                    // Rows are in experience order: scan the training data.
-                    (Some(o), None) => self.learned_upto.get(&e.action.symbol).is_some_and(|&u| {
-                        self.explained.get(r).is_some_and(|rows| {
-                            rows.iter()
-                                .take_while(|row| row.exp < u)
-                                .any(|row| !row.strict && row.covers.contains(&(o as u16)))
-                        })
-                    }),
-                    _ => false,
-                };
+                let row = self.row(vocab, data, i, r, &b);
+                let outcome = row.covers.first().map(|&o| o as usize);
+                let strict = row.strict.map(usize::from);
                 Explanation {
                     rule: Some(r),
                     outcome,
                     strict,
-                    precedent,
+                    precedent: strict.is_none()
+                        && outcome.is_some_and(|o| self.vacuous_precedent(e.action.symbol, r, o)),
                 }
             }
-            None => Explanation {
-                rule: None,
-                outcome: delta.is_empty().then_some(0),
-                strict: delta.is_empty().then_some(0),
-                precedent: false,
-            },
+            None => {
+                let nothing = delta_of(e).is_empty().then_some(0);
+                Explanation {
+                    rule: None,
+                    outcome: nothing,
+                    strict: nothing,
+                    precedent: false,
+                }
+            }
         }
+    }
+
+    /// Did outcome `o` of rule `r` explain some experience of the rule's
+    /// training data (the first `learned_upto` of `action`) only vacuously?
+    fn vacuous_precedent(&self, action: SymbolId, r: usize, o: usize) -> bool {
+        let (Some(&upto), Some(rows)) = (self.learned_upto.get(&action), self.explained.get(r))
+        else {
+            return false;
+        };
+        // Rows are in experience order.
+        rows.iter()
+            .take_while(|row| row.exp < upto)
+            .any(|row| row.strict.is_none() && row.covers.contains(&(o as u16)))
     }
 
     /// The value of taking `action` in `state` (algorithm.md §7): the value

@@ -139,8 +139,14 @@ pub fn covers(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
 /// held (`+revolute(X,Y)` on a joint that is already open) covers a no-change
 /// experience, but not strictly (experiments.md §9.1).
 pub fn covers_strictly(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
+    only_changes(lits, s) && covers(vocab, lits, s)
+}
+
+/// Is every literal of `lits` (under the sample's binding) one of the
+/// experience's changes, and every change one of them? The part of
+/// [`covers_strictly`] to test on an outcome already known to cover.
+pub fn only_changes(lits: &[Literal], s: &Sample) -> bool {
     lits.len() == s.delta.len()
-        && covers(vocab, lits, s)
         && lits.iter().all(|l| {
             l.atom()
                 .and_then(|a| ground(a, s.binding))

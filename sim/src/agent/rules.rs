@@ -221,6 +221,50 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
     use relkin_engine::GroundAtom;
 
+    /// `chains` random 4-box chains of at most `steps` actions each: `pick`
+    /// chooses the action (the agent, its state and the legal action atoms),
+    /// the agent learns, and `check` sees the model before the experience,
+    /// the agent after it and what learning did.
+    fn drive(
+        rel: &Relational,
+        agent: &mut RuleAgent,
+        rng: &mut ChaCha8Rng,
+        (chains, steps): (usize, usize),
+        mut pick: impl FnMut(&mut RuleAgent, &mut ChaCha8Rng, StateView<'_>, &[GroundAtom]) -> usize,
+        mut check: impl FnMut(&Model, &RuleAgent, LearnInfo),
+    ) {
+        let v = rel.vocab();
+        for _ in 0..chains {
+            let spec = ChainSpec::random(4, rng).unwrap();
+            let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
+            let mut state = rel.state(&sim.primitive_literals()).unwrap();
+            for _ in 0..steps {
+                if sim.done() {
+                    break;
+                }
+                let acts = sim.legal_actions();
+                let atoms: Vec<GroundAtom> = acts
+                    .iter()
+                    .map(|a| rel.action(sim.world(), a).unwrap())
+                    .collect();
+                let k = pick(agent, rng, state.view(), &atoms);
+                let out = sim.step(&acts[k]).unwrap();
+                let post = rel.state(&sim.primitive_literals()).unwrap();
+                let before = agent.model().clone();
+                let info = agent.learn(&Transition {
+                    vocab: v,
+                    pre: state.view(),
+                    action: &atoms[k],
+                    post: post.view(),
+                    reward: out.reward,
+                    episode: 0,
+                });
+                check(&before, agent, info);
+                state = post;
+            }
+        }
+    }
+
     /// Random episodes on 4-box chains; after every experience that did not
     /// trigger a re-learning, the agent's rules must equal its rules before
     /// the experience, refreshed by counting (experiments.md §5.3).
@@ -232,28 +276,13 @@ mod tests {
         for trigger in [Relearn::Loose, Relearn::RewardAware, Relearn::Strict] {
             let mut agent = RuleAgent::task_sensitive(rel.deriver().clone(), 1, trigger);
             let (mut kept, mut changed) = (0, 0);
-            for _ in 0..8 {
-                let spec = ChainSpec::random(4, &mut rng).unwrap();
-                let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
-                let mut state = rel.state(&sim.primitive_literals()).unwrap();
-                for _ in 0..25 {
-                    if sim.done() {
-                        break;
-                    }
-                    let acts = sim.legal_actions();
-                    let a = &acts[rng.random_range(0..acts.len())];
-                    let atom: GroundAtom = rel.action(sim.world(), a).unwrap();
-                    let out = sim.step(a).unwrap();
-                    let post = rel.state(&sim.primitive_literals()).unwrap();
-                    let before = agent.model().clone();
-                    let info = agent.learn(&Transition {
-                        vocab: v,
-                        pre: state.view(),
-                        action: &atom,
-                        post: post.view(),
-                        reward: out.reward,
-                        episode: 0,
-                    });
+            drive(
+                &rel,
+                &mut agent,
+                &mut rng,
+                (8, 25),
+                |_, rng, _, atoms| rng.random_range(0..atoms.len()),
+                |before, agent, info| {
                     if !info.relearned {
                         kept += 1;
                         let mut expected = before.clone();
@@ -261,9 +290,8 @@ mod tests {
                         assert_eq!(expected.rules(), agent.model().rules());
                         changed += usize::from(before.rules() != agent.model().rules());
                     }
-                    state = post;
-                }
-            }
+                },
+            );
             assert!(
                 kept > 20 && changed > 10,
                 "{trigger:?}: {kept} kept, {changed} changed"
@@ -307,44 +335,28 @@ mod tests {
                 RuleAgent::pasula(d, 1, trigger)
             };
             let (mut fresh, mut precedent) = (0, 0);
-            for _ in 0..10 {
-                let spec = ChainSpec::random(4, &mut rng).unwrap();
-                let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
-                let mut state = rel.state(&sim.primitive_literals()).unwrap();
-                for _ in 0..30 {
-                    if sim.done() {
-                        break;
-                    }
-                    // Greedy with some exploration, so revealing actions get
-                    // repeated on open joints.
-                    let acts = sim.legal_actions();
-                    let atoms: Vec<GroundAtom> = acts
-                        .iter()
-                        .map(|a| rel.action(sim.world(), a).unwrap())
-                        .collect();
-                    let k = if rng.random_bool(0.5) {
-                        rng.random_range(0..acts.len())
+            drive(
+                &rel,
+                &mut agent,
+                &mut rng,
+                (10, 30),
+                // Greedy with some exploration, so revealing actions get
+                // repeated on open joints.
+                |agent, rng, state, atoms| {
+                    if rng.random_bool(0.5) {
+                        rng.random_range(0..atoms.len())
                     } else {
                         let ctx = Choice {
                             vocab: v,
-                            state: state.view(),
-                            actions: &atoms,
+                            state,
+                            actions: atoms,
                             episode: 0,
                             episodes: 1,
                         };
-                        agent.choose(&ctx, &mut rng)
-                    };
-                    let out = sim.step(&acts[k]).unwrap();
-                    let post = rel.state(&sim.primitive_literals()).unwrap();
-                    let before = agent.model().clone();
-                    let info = agent.learn(&Transition {
-                        vocab: v,
-                        pre: state.view(),
-                        action: &atoms[k],
-                        post: post.view(),
-                        reward: out.reward,
-                        episode: 0,
-                    });
+                        agent.choose(&ctx, rng)
+                    }
+                },
+                |before, agent, info| {
                     let ex = before.explain(v, agent.data(), agent.data().len() - 1);
                     let loose = ex.rule.is_some() && ex.outcome.is_some();
                     let strict = ex.rule.is_some() && ex.strict.is_some();
@@ -357,9 +369,8 @@ mod tests {
                         _ => loose,
                     };
                     assert_eq!(info.relearned, !explained, "{trigger:?}");
-                    state = post;
-                }
-            }
+                },
+            );
             assert!(
                 fresh > 0 && (ts || precedent > 0),
                 "{trigger:?}: {fresh} fresh and {precedent} known vacuous explanations"
