@@ -110,8 +110,9 @@ fn records_do_not_depend_on_the_thread_count() {
     let _ = std::fs::remove_dir_all(&b);
 }
 
-/// `relkin experiment compactness`: both worlds in the summary, and NN never
-/// stores more experiences than it saw (one per action).
+/// `relkin experiment compactness`: both worlds in the summary, and the chain
+/// again after the generalisation test; NN never stores more experiences
+/// than it saw (one per action), and it never forgets one.
 #[test]
 fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
     let out = tmp("compactness");
@@ -123,11 +124,21 @@ fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
         "--episodes",
         "2",
     ];
-    let more = ["--max-elements", "2", "--seed", "3", "--restarts", "2"];
+    let more = [
+        "--max-elements",
+        "2",
+        "--seed",
+        "3",
+        "--restarts",
+        "2",
+        "--generalize-chains",
+        "2",
+    ];
     relkin_experiment(&[&args[..], &more[..]].concat(), &out);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for world in ["chain", "furniture"] {
+    let at = |world: &str, k: &str| summary["compactness"][world][k].as_f64();
+    for world in ["chain", "furniture", "chain_after_generalize"] {
         let c = &summary["compactness"][world];
         let num = |k: &str| {
             c[k].as_f64()
@@ -144,6 +155,17 @@ fn compactness_reports_both_worlds_and_nn_stores_at_most_what_it_saw() {
         );
         assert!((num("ratio_nn_over_ts") - stored / ts).abs() < 1e-12);
     }
+    // Two long chains per run, at least two actions each, all seen by NN.
+    let (seen_a, seen_c) = (
+        at("chain", "nn_actions_mean").unwrap(),
+        at("chain_after_generalize", "nn_actions_mean").unwrap(),
+    );
+    assert!(seen_c >= seen_a + 4.0, "seen {seen_a} then {seen_c}");
+    let (stored_a, stored_c) = (
+        at("chain", "nn_experiences_mean").unwrap(),
+        at("chain_after_generalize", "nn_experiences_mean").unwrap(),
+    );
+    assert!(stored_c > stored_a, "stored {stored_a} then {stored_c}");
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("NN experiences seen"), "{report}");
     assert!(report.contains("2 search run(s)"), "{report}");

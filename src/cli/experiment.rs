@@ -25,7 +25,8 @@ pub enum Which {
     Furniture,
     /// Models learned on 4-box chains applied to chains of 7–10 boxes.
     Generalize,
-    /// Rules (TS) vs stored unique experiences (NN) in both worlds.
+    /// Rules (TS) vs stored unique experiences (NN) in both worlds, and in
+    /// the chain world again after the generalisation test.
     Compactness,
 }
 
@@ -408,55 +409,98 @@ fn do_generalize(p: &Protocol, out: &mut Outcome, o: &Options, res: &mut Results
     Ok(())
 }
 
-fn do_compactness(chain: &Outcome, furniture: &Outcome, res: &mut Results) {
-    let mut c = serde_json::Map::new();
-    let mut rows = String::from(
-        "| world | TS rules (mean ± sd) | NN stored experiences (mean ± sd) | NN experiences seen | ratio | paper |\n|---|---|---|---|---|---|\n",
-    );
-    for (name, out, paper) in [
-        ("chain", chain, "TS 25.0 ± 9.6 vs NN 210.8 ± 34.9"),
-        ("furniture", furniture, "TS 34.0 ± 3.8 vs NN 567.8 ± 94.4"),
-    ] {
-        let size = |l: Learner| -> Vec<f64> {
-            out.trained
-                .iter()
-                .filter(|t| t.learner == l)
-                .map(|t| t.agent.model_size() as f64)
-                .collect()
-        };
-        let (tm, ts) = mean_sd(&size(Learner::Ts));
-        let (nm, ns) = mean_sd(&size(Learner::Nn));
-        let (dm, ds) = mean_sd(&size(Learner::Default));
-        // Every action is an experience: NN cannot store more than it saw.
-        let runs: std::collections::BTreeSet<usize> = out.records.iter().map(|r| r.run).collect();
-        let seen: Vec<f64> = runs
+/// One row of the compactness table: the models as they are now.
+struct CompactRow {
+    label: &'static str,
+    json: Json,
+    row: String,
+}
+
+/// Measure the models of `out` now (TS rules, default rules, NN stored
+/// experiences) against what NN saw: the actions of its records in `recs`
+/// (every action is an experience, so NN cannot store more).
+fn compactness_row(
+    label: &'static str,
+    out: &Outcome,
+    recs: &[EpisodeRecord],
+    paper: &str,
+) -> CompactRow {
+    let size = |l: Learner| -> Vec<f64> {
+        out.trained
             .iter()
-            .map(|&run| {
-                out.records
-                    .iter()
-                    .filter(|r| r.run == run && r.learner == Learner::Nn.name())
-                    .map(|r| r.actions as f64)
-                    .sum()
-            })
-            .collect();
-        let (am, _) = mean_sd(&seen);
-        c.insert(
-            name.into(),
-            json!({"ts_rules_mean": tm, "ts_rules_sd": ts, "default_rules_mean": dm, "default_rules_sd": ds,
-                   "nn_experiences_mean": nm, "nn_experiences_sd": ns, "nn_actions_mean": am,
-                   "ratio_nn_over_ts": nm / tm}),
-        );
-        rows.push_str(&format!(
-            "| {name} | {tm:.1} ± {ts:.1} | {nm:.1} ± {ns:.1} | {am:.1} | {:.1} | {paper} |\n",
+            .filter(|t| t.learner == l)
+            .map(|t| t.agent.model_size() as f64)
+            .collect()
+    };
+    let (tm, ts) = mean_sd(&size(Learner::Ts));
+    let (nm, ns) = mean_sd(&size(Learner::Nn));
+    let (dm, ds) = mean_sd(&size(Learner::Default));
+    let runs: std::collections::BTreeSet<usize> = out.trained.iter().map(|t| t.run).collect();
+    let seen: Vec<f64> = runs
+        .iter()
+        .map(|&run| {
+            recs.iter()
+                .filter(|r| r.run == run && r.learner == Learner::Nn.name())
+                .map(|r| r.actions as f64)
+                .sum()
+        })
+        .collect();
+    let (am, _) = mean_sd(&seen);
+    CompactRow {
+        label,
+        json: json!({"ts_rules_mean": tm, "ts_rules_sd": ts, "default_rules_mean": dm,
+                     "default_rules_sd": ds, "nn_experiences_mean": nm, "nn_experiences_sd": ns,
+                     "nn_actions_mean": am, "ratio_nn_over_ts": nm / tm}),
+        row: format!(
+            "| {label} | {tm:.1} ± {ts:.1} | {nm:.1} ± {ns:.1} | {am:.1} | {:.1} | {paper} |\n",
             nm / tm
-        ));
+        ),
+    }
+}
+
+const PAPER_CHAIN: &str = "TS 25.0 ± 9.6 vs NN 210.8 ± 34.9";
+const PAPER_FURNITURE: &str = "TS 34.0 ± 3.8 vs NN 567.8 ± 94.4";
+
+/// The compactness rows at the end of the chain and furniture runs
+/// (experiments A and B).
+fn compactness_ab(chain: &Outcome, furniture: &Outcome) -> Vec<CompactRow> {
+    vec![
+        compactness_row("chain", chain, &chain.records, PAPER_CHAIN),
+        compactness_row("furniture", furniture, &furniture.records, PAPER_FURNITURE),
+    ]
+}
+
+/// The chain row again after the generalisation test, which keeps learning
+/// on the long chains (`generalize` records in `res`).
+fn compactness_after_c(chain: &Outcome, res: &Results) -> CompactRow {
+    let recs: Vec<EpisodeRecord> = chain
+        .records
+        .iter()
+        .chain(res.records.iter().filter(|r| r.experiment == "generalize"))
+        .cloned()
+        .collect();
+    compactness_row("chain_after_generalize", chain, &recs, PAPER_CHAIN)
+}
+
+fn do_compactness(rows: Vec<CompactRow>, res: &mut Results) {
+    let mut c = serde_json::Map::new();
+    let mut table = String::from(
+        "| models | TS rules (mean ± sd) | NN stored experiences (mean ± sd) | NN experiences seen | ratio | paper |\n|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        c.insert(r.label.into(), r.json);
+        table.push_str(&r.row);
     }
     res.summary.insert("compactness".into(), Json::Object(c));
     res.report.push_str(&format!(
-        "## compactness (non-default rules vs unique experiences, end of runs)\n\n{rows}\n\
+        "## compactness (non-default rules vs unique experiences)\n\n{table}\n\
+         `chain` and `furniture` count the models at the end of the 30 training episodes \
+         (experiments A and B); `chain_after_generalize` counts the chain models again after \
+         the generalisation test, which keeps learning on the long chains. The paper reports \
+         the chain numbers in its generalisation section (§VI-B.1) without saying which. \
          *NN experiences seen* is the number of actions NN took in a run (mean over runs), \
-         an upper bound on what it can store; the paper's 210.8 stored chain experiences \
-         imply at least that many actions in 30 episodes.\n\n"
+         an upper bound on what it can store: the paper's 210.8 stored chain experiences \
+         imply at least that many actions.\n\n"
     ));
 }
 
@@ -517,8 +561,11 @@ pub fn run_experiment(a: &ExperimentArgs) -> CliResult {
             Which::Compactness => {
                 let c = do_world(WorldKind::Chain, o, &mut res, true)?;
                 let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
-                if let (Some((_, c)), Some((_, f))) = (c, f) {
-                    do_compactness(&c, &f, &mut res);
+                if let (Some((p, mut c)), Some((_, f))) = (c, f) {
+                    let mut rows = compactness_ab(&c, &f);
+                    do_generalize(&p, &mut c, o, &mut res)?;
+                    rows.push(compactness_after_c(&c, &res));
+                    do_compactness(rows, &mut res);
                 }
             }
         }
@@ -539,9 +586,12 @@ pub fn run_reproduce(a: &ReproduceArgs) -> CliResult {
         let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
         if let (Some((p, mut c)), Some((_, f))) = (c, f) {
             // Compactness counts the models at the end of the chain and
-            // furniture runs, before generalize goes on learning.
-            do_compactness(&c, &f, &mut res);
+            // furniture runs, and the chain models again after generalize
+            // has gone on learning.
+            let mut rows = compactness_ab(&c, &f);
             do_generalize(&p, &mut c, o, &mut res)?;
+            rows.push(compactness_after_c(&c, &res));
+            do_compactness(rows, &mut res);
         }
         res.report.push_str(&format!(
             "Total wall time: {:.0} s.\n",
