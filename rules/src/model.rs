@@ -493,8 +493,37 @@ impl Model {
     /// The value of taking `action` in `state` (algorithm.md §7): the value
     /// of the explaining rule under the model's [`ValueReading`].
     pub fn value(&self, vocab: &Vocabulary, state: StateView, action: &GroundAtom) -> f64 {
+        self.value_and_evidence(vocab, state, action).0
+    }
+
+    /// [`Model::value`] and the weight of the experiences behind it: those
+    /// the explaining rule explains (the default rule's, if no unique rule
+    /// covers `action`).
+    pub fn value_and_evidence(
+        &self,
+        vocab: &Vocabulary,
+        state: StateView,
+        action: &GroundAtom,
+    ) -> (f64, f64) {
+        let explaining = self.explaining(state, action);
+        let weight = match explaining {
+            Some((r, _)) => self.stats.get(r).map_or(0.0, |s| s.weight),
+            None => self
+                .default_stats
+                .get(&action.symbol)
+                .map_or(0.0, |s| s.weight),
+        };
+        (self.value_of(vocab, explaining, action), weight)
+    }
+
+    fn value_of(
+        &self,
+        vocab: &Vocabulary,
+        explaining: Option<(usize, Vec<ObjectId>)>,
+        action: &GroundAtom,
+    ) -> f64 {
         let _ = vocab;
-        match (self.explaining(state, action), self.reading) {
+        match (explaining, self.reading) {
             (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
             (Some((r, _)), ValueReading::PlainMean) => {
                 self.stats.get(r).map_or(0.0, |s| s.mean_reward)

@@ -9,7 +9,7 @@
 use crate::Simulator;
 use crate::agent::{
     Agent, Choice, Epsilon, EpsilonGreedy, NnAgent, NnConfig, RandomAgent, Relearn, RuleAgent,
-    Transition,
+    Ties, Transition,
 };
 use crate::relational::{Relational, RelationalError};
 use crate::report::EpisodeRecord;
@@ -92,6 +92,8 @@ pub struct Protocol {
     /// Independent search runs per re-learning of the rule agents (the best
     /// is kept; [`relkin_rules::LearnConfig::restarts`]).
     pub restarts: usize,
+    /// How the rule agents break ties between equally valued actions.
+    pub ties: Ties,
     /// The learners to run.
     pub learners: Vec<Learner>,
     /// World options (rewards, action domain).
@@ -118,6 +120,7 @@ impl Protocol {
             epsilon: Epsilon::default(),
             relearn: Relearn::default(),
             restarts: 1,
+            ties: Ties::default(),
             learners: Learner::ALL.to_vec(),
             options: WorldOptions::default(),
         }
@@ -238,12 +241,15 @@ pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -
         Learner::Random => Box::new(RandomAgent::new()),
         Learner::Nn => Box::new(EpsilonGreedy::new(NnAgent::new(nn_config()), p.epsilon)),
         Learner::Default => Box::new(EpsilonGreedy::new(
-            RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn).with_restarts(p.restarts),
+            RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn)
+                .with_restarts(p.restarts)
+                .with_ties(p.ties),
             p.epsilon,
         )),
         Learner::Ts => Box::new(EpsilonGreedy::new(
             RuleAgent::task_sensitive(rel.deriver().clone(), seed, p.relearn)
-                .with_restarts(p.restarts),
+                .with_restarts(p.restarts)
+                .with_ties(p.ties),
             p.epsilon,
         )),
     }

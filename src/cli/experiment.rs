@@ -3,7 +3,7 @@
 
 use super::{CliError, CliResult};
 use relkin::engine::io::write_atomic;
-use relkin::sim::agent::Relearn;
+use relkin::sim::agent::{Relearn, Ties};
 use relkin::sim::experiment::{self, Backend, Learner, Outcome, Protocol};
 use relkin::sim::relational::Relational;
 use relkin::sim::report::{
@@ -40,9 +40,23 @@ pub enum Trigger {
     Reward,
     /// Relearn unless an outcome reproduces s' with exactly the observed
     /// changes (re-asserting facts that already held does not count, unless
-    /// the rule was learned from such an experience). The default.
-    #[default]
+    /// the rule was learned from such an experience).
     Strict,
+    /// As strict, and the explaining outcome must be one of the rule's most
+    /// probable ones. The default.
+    #[default]
+    Likely,
+}
+
+/// How the rule agents break ties between equally valued actions.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TieBreak {
+    /// Uniformly at random.
+    Random,
+    /// Rules with more evidence first among positive values, with less among
+    /// negative ones (value shrunk by w/(w+1)), then at random. The default.
+    #[default]
+    Evidence,
 }
 
 /// Options shared by `experiment` and `reproduce`.
@@ -70,12 +84,15 @@ pub struct Options {
     #[arg(long)]
     pub symbolic: bool,
     /// Relearn trigger of the rule learners.
-    #[arg(long, value_enum, default_value_t = Trigger::Strict)]
+    #[arg(long, value_enum, default_value_t = Trigger::Likely)]
     pub relearn: Trigger,
     /// Independent search runs per re-learning of the rule learners (the
     /// best is kept; the search is stochastic).
     #[arg(long, default_value_t = 1)]
     pub restarts: usize,
+    /// How the rule learners break ties between equally valued actions.
+    #[arg(long, value_enum, default_value_t = TieBreak::Evidence)]
+    pub ties: TieBreak,
     /// Largest number of cupboard elements (1–4; the paper's set is 4).
     #[arg(long, default_value_t = 4)]
     pub max_elements: usize,
@@ -122,8 +139,13 @@ fn protocol(world: WorldKind, o: &Options) -> Result<Protocol, CliError> {
         Trigger::Loose => Relearn::Loose,
         Trigger::Reward => Relearn::RewardAware,
         Trigger::Strict => Relearn::Strict,
+        Trigger::Likely => Relearn::Likely,
     };
     p.restarts = o.restarts.max(1);
+    p.ties = match o.ties {
+        TieBreak::Random => Ties::Random,
+        TieBreak::Evidence => Ties::Evidence,
+    };
     p.max_elements = o.max_elements;
     p.action_cap = o.action_cap;
     if let Some(ls) = &o.learners {
@@ -511,12 +533,13 @@ fn write_outputs(o: &Options, res: &Results, title: &str) -> CliResult {
         .map_err(CliError::other)?;
     write_atomic(o.out.join("summary.json"), summary + "\n").map_err(io)?;
     let report = format!(
-        "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger `{}`, {} search run(s) per re-learning. Files: `episodes.csv`, `summary.json`.\n\n{}",
+        "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger `{}`, ties `{}`, {} search run(s) per re-learning. Files: `episodes.csv`, `summary.json`.\n\n{}",
         o.seed,
         o.runs,
         o.episodes,
         if o.symbolic { "symbolic" } else { "physics" },
         format!("{:?}", o.relearn).to_lowercase(),
+        format!("{:?}", o.ties).to_lowercase(),
         o.restarts.max(1),
         res.report
     );

@@ -32,7 +32,7 @@ pub mod rules;
 
 pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
 pub use random::RandomAgent;
-pub use rules::{Relearn, RuleAgent};
+pub use rules::{Relearn, RuleAgent, Ties};
 
 /// What an agent sees when it has to act.
 #[derive(Clone, Copy, Debug)]

@@ -6,10 +6,11 @@
 //! current rules *explain* it; if not, it re-learns the rule set of that
 //! action symbol incrementally (warm-started from its current rules). The
 //! greedy action maximises the value of the explaining rule (the mean reward
-//! of each outcome's experiences, weighted by the outcome probabilities),
-//! ties broken uniformly at random.
+//! of each outcome's experiences, weighted by the outcome probabilities);
+//! ties are broken by the evidence behind the value, then at random
+//! ([`Ties`]).
 //!
-//! Three readings of "explained" ([`Relearn`]), all requiring a unique
+//! Four readings of "explained" ([`Relearn`]), all requiring a unique
 //! non-default rule with a non-noise outcome that reproduces s′:
 //! - *loose* (the reference's): nothing more. Repeating a revealing action
 //!   on an already open joint reproduces s′ (the outcome re-asserts literals
@@ -20,7 +21,7 @@
 //!   failure. Measured on physics, seed 2014: one long chain took 134
 //!   actions this way (`pushForward(X): right(Y,X), rightMost(X) →
 //!   revolute(X,Y)`, value 0.93, pushed 60 times on the open joint).
-//! - *strict* (the default): the outcome must reproduce s′ with exactly the
+//! - *strict*: the outcome must reproduce s′ with exactly the
 //!   experience's changes, so such a repeat is unexplained and TS, whose
 //!   variance term separates the +1 and −0.1 experiences, splits the rule on
 //!   the joint's belief literal. The default learner's likelihood cannot
@@ -29,13 +30,37 @@
 //!   rule's training data vacuously counts as explaining
 //!   ([`relkin_rules::Explanation::precedent`]).
 //! - *reward-aware*: the outcome's mean reward must also equal the reward.
+//! - *likely* (the default): as strict, and the explaining outcome must be
+//!   one of the rule's most probable ones. On a long chain a rule learned on
+//!   4-box chains without the lock condition (`pushTowards(X,Y): rigid(Z,X),
+//!   white(Y), −white(X), −redBig(Z) → prismatic`, 26 successes) absorbed
+//!   the first failure on the locked joint into a rare no-change outcome;
+//!   under the strict trigger every repeat was explained and only lowered
+//!   the value by counting (0.96, 0.92, …), 130 repeats of the same action.
 //!
-//! Measured (physics, 5 runs × 30 episodes per seed), strict against loose:
-//! long chains TS 2.28 / 2.32 / 2.18 / 2.23 / 2.66 against 5.77 / 4.02 /
-//! 3.39 / 2.86 / 3.41 actions (seeds 1–4, 2014); furniture TS final-5
-//! reward 0.94 / 0.86 against 0.81 / 0.71 (seeds 2014, 1); 4-box chains
-//! equal within the seed-to-seed spread (mean over the five seeds 3.17
-//! against 3.20).
+//! Measured on physics, 5 runs × 30 episodes per seed:
+//! - strict against loose (random ties, before SplitOnLiteralPartitions):
+//!   long chains TS 2.28 / 2.32 / 2.18 / 2.23 / 2.66 against 5.77 / 4.02 /
+//!   3.39 / 2.86 / 3.41 actions (seeds 1–4, 2014); furniture TS final-5
+//!   reward 0.94 / 0.86 against 0.81 / 0.71 (seeds 2014, 1); 4-box chains
+//!   equal within the seed-to-seed spread (3.17 against 3.20).
+//! - ties and likely against strict, TS, pooled over seeds 2014 and 1–4
+//!   (125 final episodes, 500 long chains):
+//!
+//!   | ties, trigger | chain final-5 reward | long chains, actions | chains ≥ 4 actions | longest |
+//!   |---|---|---|---|---|
+//!   | random, strict | 3.12 | 2.32 ± 0.89 | 26 | 10 |
+//!   | random, likely | 3.11 | 2.29 ± 0.81 | 24 | 10 |
+//!   | evidence, strict | 3.31 | 2.53 ± 6.22 | 18 | 137 |
+//!   | evidence, likely | 3.33 | 2.28 ± 1.62 | 19 | 32 |
+//!
+//!   Furniture TS final-5 reward, seeds 2014 / 1 / 2 / 3: 0.93 / 0.94 /
+//!   0.88 / 0.93 (random, strict) against 0.93 / 0.93 / 0.96 / 0.93
+//!   (evidence, likely). Evidence ties help on chains because a rule learned
+//!   from a handful of experiences without the lock condition no longer
+//!   ties with the well-tried revolute rule; they also make the agent try
+//!   such big rules first on long chains, where the likely trigger stops the
+//!   repeat loop above.
 
 use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
@@ -58,9 +83,41 @@ pub enum Relearn {
     /// on an open joint) does not explain the experience, unless the rule
     /// was learned from data in which that outcome already explained an
     /// experience so (the learner has seen such evidence and kept the rule;
-    /// [`relkin_rules::Explanation::precedent`]). The default.
-    #[default]
+    /// [`relkin_rules::Explanation::precedent`]).
     Strict,
+    /// As `Strict`, and the explaining outcome must also be one of the
+    /// rule's most probable outcomes: an experience the rule calls unlikely
+    /// (a failure absorbed by a rare no-change outcome of a rule that mostly
+    /// reveals a joint) re-learns, instead of lowering the rule's value by
+    /// about 1/n per repeat. The default.
+    #[default]
+    Likely,
+}
+
+/// How a rule agent breaks ties between actions of equal value.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Ties {
+    /// Uniformly at random (experiments.md §5.1).
+    Random,
+    /// By the value shrunk towards 0 by the evidence behind it,
+    /// V · w / (w + 1) with w the weight of the experiences the explaining
+    /// rule explains, then at random: of two rules promising +1 the one with
+    /// the longer record goes first, of two promising −0.1 the one with the
+    /// shorter. Actions no experience speaks for keep the value 0. The
+    /// default.
+    #[default]
+    Evidence,
+}
+
+impl Ties {
+    /// The greedy choice's key of an action of value `v` with evidence of
+    /// weight `w` behind it (compared lexicographically, exact ties random).
+    pub fn key(self, v: f64, w: f64) -> (f64, f64) {
+        match self {
+            Ties::Random => (v, 0.0),
+            Ties::Evidence => (v, v * w / (w + 1.0)),
+        }
+    }
 }
 
 /// A rule-learning agent.
@@ -70,6 +127,7 @@ pub struct RuleAgent {
     data: ExperienceSet,
     deriver: Deriver,
     trigger: Relearn,
+    ties: Ties,
     relearns: usize,
 }
 
@@ -83,8 +141,15 @@ impl RuleAgent {
             data: ExperienceSet::new(),
             deriver,
             trigger,
+            ties: Ties::default(),
             relearns: 0,
         }
+    }
+
+    /// Break ties between equally valued actions by `ties`.
+    pub fn with_ties(mut self, ties: Ties) -> RuleAgent {
+        self.ties = ties;
+        self
     }
 
     /// The default (Pasula-score) learner with the paper's α and p_min.
@@ -139,6 +204,14 @@ impl RuleAgent {
         match self.trigger {
             Relearn::Loose => true,
             Relearn::Strict => ex.strict.is_some() || ex.precedent,
+            Relearn::Likely => {
+                let Some(o) = ex.strict.or(ex.precedent.then_some(o)) else {
+                    return false;
+                };
+                let outs = &self.model.rules().rules[r].outcomes;
+                let most = outs.iter().map(|x| x.probability).fold(0.0, f64::max);
+                outs[o].probability >= most - 1e-12
+            }
             Relearn::RewardAware => {
                 let predicted = self.model.rules().rules[r].outcomes[o].reward;
                 predicted.is_some_and(|p| (p - t.reward).abs() < 1e-9)
@@ -158,7 +231,12 @@ impl Agent for RuleAgent {
 
     fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize {
         let keys: Vec<(f64, f64)> = (0..ctx.actions.len())
-            .map(|a| (self.value(ctx, ctx.state, a), 0.0))
+            .map(|a| {
+                let (v, w) = self
+                    .model
+                    .value_and_evidence(ctx.vocab, ctx.state, &ctx.actions[a]);
+                self.ties.key(v, w)
+            })
             .collect();
         argmax_ties(&keys, rng)
     }
@@ -221,7 +299,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
     use relkin_engine::GroundAtom;
 
-    /// `chains` random 4-box chains of at most `steps` actions each: `pick`
+    /// `chains` random chains of `len` boxes, at most `steps` actions each: `pick`
     /// chooses the action (the agent, its state and the legal action atoms),
     /// the agent learns, and `check` sees the model before the experience,
     /// the agent after it and what learning did.
@@ -229,13 +307,13 @@ mod tests {
         rel: &Relational,
         agent: &mut RuleAgent,
         rng: &mut ChaCha8Rng,
-        (chains, steps): (usize, usize),
+        (len, chains, steps): (usize, usize, usize),
         mut pick: impl FnMut(&mut RuleAgent, &mut ChaCha8Rng, StateView<'_>, &[GroundAtom]) -> usize,
         mut check: impl FnMut(&Model, &RuleAgent, LearnInfo),
     ) {
         let v = rel.vocab();
         for _ in 0..chains {
-            let spec = ChainSpec::random(4, rng).unwrap();
+            let spec = ChainSpec::random(len, rng).unwrap();
             let mut sim = SymbolicSim::new(&spec.into(), WorldOptions::default());
             let mut state = rel.state(&sim.primitive_literals()).unwrap();
             for _ in 0..steps {
@@ -273,14 +351,19 @@ mod tests {
         let rel = Relational::new(WorldKind::Chain).unwrap();
         let v = rel.vocab();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        for trigger in [Relearn::Loose, Relearn::RewardAware, Relearn::Strict] {
+        for trigger in [
+            Relearn::Loose,
+            Relearn::RewardAware,
+            Relearn::Strict,
+            Relearn::Likely,
+        ] {
             let mut agent = RuleAgent::task_sensitive(rel.deriver().clone(), 1, trigger);
             let (mut kept, mut changed) = (0, 0);
             drive(
                 &rel,
                 &mut agent,
                 &mut rng,
-                (8, 25),
+                (4, 8, 25),
                 |_, rng, _, atoms| rng.random_range(0..atoms.len()),
                 |before, agent, info| {
                     if !info.relearned {
@@ -339,7 +422,7 @@ mod tests {
                 &rel,
                 &mut agent,
                 &mut rng,
-                (10, 30),
+                (4, 10, 30),
                 // Greedy with some exploration, so revealing actions get
                 // repeated on open joints.
                 |agent, rng, state, atoms| {
@@ -376,5 +459,143 @@ mod tests {
                 "{trigger:?}: {fresh} fresh and {precedent} known vacuous explanations"
             );
         }
+    }
+
+    /// Greedy choices of a TS agent breaking ties by evidence, on random
+    /// 4-box chains: the chosen action has the highest value, and among the
+    /// actions of that value the most evidence if it is positive, the least
+    /// if it is negative; such ties must actually occur.
+    #[test]
+    fn evidence_ties_prefer_long_records_of_success_and_short_ones_of_failure() {
+        let rel = Relational::new(WorldKind::Chain).unwrap();
+        let v = rel.vocab();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let d = rel.deriver().clone();
+        let mut agent = RuleAgent::task_sensitive(d, 1, Relearn::Strict).with_ties(Ties::Evidence);
+        let (mut good, mut bad) = (0, 0);
+        drive(
+            &rel,
+            &mut agent,
+            &mut rng,
+            (4, 10, 30),
+            |agent, rng, state, atoms| {
+                let ve: Vec<(f64, f64)> = atoms
+                    .iter()
+                    .map(|a| agent.model().value_and_evidence(v, state, a))
+                    .collect();
+                let ctx = Choice {
+                    vocab: v,
+                    state,
+                    actions: atoms,
+                    episode: 0,
+                    episodes: 1,
+                };
+                let k = agent.choose(&ctx, rng);
+                let best = ve.iter().map(|x| x.0).fold(f64::MIN, f64::max);
+                assert!(
+                    (ve[k].0 - best).abs() < 1e-9,
+                    "{:?} chosen, best {best}",
+                    ve[k]
+                );
+                let tied: Vec<f64> = ve
+                    .iter()
+                    .filter(|x| (x.0 - best).abs() < 1e-9)
+                    .map(|x| x.1)
+                    .collect();
+                let differ = tied.iter().any(|&w| (w - ve[k].1).abs() > 1e-9);
+                if best > 0.0 {
+                    assert!(tied.iter().all(|&w| w <= ve[k].1 + 1e-9), "{tied:?}");
+                    good += usize::from(differ);
+                } else if best < 0.0 {
+                    assert!(tied.iter().all(|&w| w >= ve[k].1 - 1e-9), "{tied:?}");
+                    bad += usize::from(differ);
+                }
+                if rng.random_bool(0.4) {
+                    rng.random_range(0..atoms.len())
+                } else {
+                    k
+                }
+            },
+            |_, _, _| {},
+        );
+        // An action no rule speaks for has value 0, so a negative best is
+        // rare; the key's order for it is checked on its own below.
+        assert!(
+            good > 0 && bad == 0,
+            "{good} positive and {bad} negative ties decided"
+        );
+    }
+
+    #[test]
+    fn evidence_keys_order_records() {
+        let k = |v, w| Ties::Evidence.key(v, w);
+        assert!(k(1.0, 5.0) > k(1.0, 1.0), "more successes first");
+        assert!(k(-0.1, 1.0) > k(-0.1, 5.0), "fewer failures first");
+        assert!(
+            k(1.0, 0.0).1 == 0.0 && k(0.0, 3.0).1 == 0.0,
+            "no evidence or no value: no bonus"
+        );
+        assert!(k(0.5, 100.0) < k(0.6, 0.5), "the value comes first");
+        assert_eq!(Ties::Random.key(1.0, 5.0), Ties::Random.key(1.0, 1.0));
+    }
+
+    /// Random episodes on 6-box chains (where rules meet situations their
+    /// data lacked), both rule learners: under the
+    /// `Likely` trigger an experience re-learns exactly when the strict
+    /// trigger would, or when its explaining outcome is less probable than
+    /// another outcome of its rule; the second case must occur.
+    #[test]
+    fn likely_trigger_relearns_on_unlikely_outcomes() {
+        let rel = Relational::new(WorldKind::Chain).unwrap();
+        let v = rel.vocab();
+        let mut unlikely = 0;
+        for ts in [true, false] {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            let d = rel.deriver().clone();
+            let agent = if ts {
+                RuleAgent::task_sensitive(d, 1, Relearn::Likely)
+            } else {
+                RuleAgent::pasula(d, 1, Relearn::Likely)
+            };
+            // The trigger does not depend on the ties; random ones give
+            // this seed's chains an unlikely explanation.
+            let mut agent = agent.with_ties(Ties::Random);
+            drive(
+                &rel,
+                &mut agent,
+                &mut rng,
+                (6, 12, 30),
+                |agent, rng, state, atoms| {
+                    if rng.random_bool(0.5) {
+                        rng.random_range(0..atoms.len())
+                    } else {
+                        let ctx = Choice {
+                            vocab: v,
+                            state,
+                            actions: atoms,
+                            episode: 0,
+                            episodes: 1,
+                        };
+                        agent.choose(&ctx, rng)
+                    }
+                },
+                |before, agent, info| {
+                    let ex = before.explain(v, agent.data(), agent.data().len() - 1);
+                    let strict = ex.rule.is_some() && (ex.strict.is_some() || ex.precedent);
+                    let likely = strict && {
+                        let outs = &before.rules().rules[ex.rule.unwrap()].outcomes;
+                        let o = ex.strict.or(ex.outcome).unwrap();
+                        outs.iter()
+                            .all(|x| x.probability <= outs[o].probability + 1e-12)
+                    };
+                    unlikely += usize::from(strict && !likely);
+                    assert_eq!(info.relearned, !likely, "ts {ts}: {ex:?}");
+                },
+            );
+        }
+        assert!(
+            unlikely > 0,
+            "no experience explained by an unlikely outcome"
+        );
     }
 }
