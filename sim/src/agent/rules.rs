@@ -343,6 +343,36 @@ mod tests {
         }
     }
 
+    /// The task-sensitive (`ts`) or the default learner, seed 1.
+    fn learner(d: Deriver, ts: bool, trigger: Relearn) -> RuleAgent {
+        if ts {
+            RuleAgent::task_sensitive(d, 1, trigger)
+        } else {
+            RuleAgent::pasula(d, 1, trigger)
+        }
+    }
+
+    /// A `drive` policy: a random action half of the time, else the agent's.
+    fn half_greedy(
+        v: &relkin_engine::Vocabulary,
+    ) -> impl FnMut(&mut RuleAgent, &mut ChaCha8Rng, StateView<'_>, &[GroundAtom]) -> usize + '_
+    {
+        move |agent, rng, state, atoms| {
+            if rng.random_bool(0.5) {
+                rng.random_range(0..atoms.len())
+            } else {
+                let ctx = Choice {
+                    vocab: v,
+                    state,
+                    actions: atoms,
+                    episode: 0,
+                    episodes: 1,
+                };
+                agent.choose(&ctx, rng)
+            }
+        }
+    }
+
     /// Random episodes on 4-box chains; after every experience that did not
     /// trigger a re-learning, the agent's rules must equal its rules before
     /// the experience, refreshed by counting (experiments.md §5.3).
@@ -412,11 +442,7 @@ mod tests {
         ] {
             let mut rng = ChaCha8Rng::seed_from_u64(5);
             let d = rel.deriver().clone();
-            let mut agent = if ts {
-                RuleAgent::task_sensitive(d, 1, trigger)
-            } else {
-                RuleAgent::pasula(d, 1, trigger)
-            };
+            let mut agent = learner(d, ts, trigger);
             let (mut fresh, mut precedent) = (0, 0);
             drive(
                 &rel,
@@ -425,20 +451,7 @@ mod tests {
                 (4, 10, 30),
                 // Greedy with some exploration, so revealing actions get
                 // repeated on open joints.
-                |agent, rng, state, atoms| {
-                    if rng.random_bool(0.5) {
-                        rng.random_range(0..atoms.len())
-                    } else {
-                        let ctx = Choice {
-                            vocab: v,
-                            state,
-                            actions: atoms,
-                            episode: 0,
-                            episodes: 1,
-                        };
-                        agent.choose(&ctx, rng)
-                    }
-                },
+                half_greedy(v),
                 |before, agent, info| {
                     let ex = before.explain(v, agent.data(), agent.data().len() - 1);
                     let loose = ex.rule.is_some() && ex.outcome.is_some();
@@ -552,33 +565,15 @@ mod tests {
         for ts in [true, false] {
             let mut rng = ChaCha8Rng::seed_from_u64(1);
             let d = rel.deriver().clone();
-            let agent = if ts {
-                RuleAgent::task_sensitive(d, 1, Relearn::Likely)
-            } else {
-                RuleAgent::pasula(d, 1, Relearn::Likely)
-            };
             // The trigger does not depend on the ties; random ones give
             // this seed's chains an unlikely explanation.
-            let mut agent = agent.with_ties(Ties::Random);
+            let mut agent = learner(d, ts, Relearn::Likely).with_ties(Ties::Random);
             drive(
                 &rel,
                 &mut agent,
                 &mut rng,
                 (6, 12, 30),
-                |agent, rng, state, atoms| {
-                    if rng.random_bool(0.5) {
-                        rng.random_range(0..atoms.len())
-                    } else {
-                        let ctx = Choice {
-                            vocab: v,
-                            state,
-                            actions: atoms,
-                            episode: 0,
-                            episodes: 1,
-                        };
-                        agent.choose(&ctx, rng)
-                    }
-                },
+                half_greedy(v),
                 |before, agent, info| {
                     let ex = before.explain(v, agent.data(), agent.data().len() - 1);
                     let strict = ex.rule.is_some() && (ex.strict.is_some() || ex.precedent);
