@@ -90,7 +90,9 @@ pub struct Protocol {
     /// Relearn trigger of the rule agents.
     pub relearn: Relearn,
     /// Independent search runs per re-learning of the rule agents (the best
-    /// is kept; [`relkin_rules::LearnConfig::restarts`]).
+    /// is kept; [`relkin_rules::LearnConfig::restarts`]); 3 in
+    /// [`Protocol::paper`] (the paper does not say; one run leaves the rules
+    /// learned on 4-box chains positional more often).
     pub restarts: usize,
     /// How the rule agents break ties between equally valued actions.
     pub ties: Ties,
@@ -119,7 +121,7 @@ impl Protocol {
             max_elements: 4,
             epsilon: Epsilon::default(),
             relearn: Relearn::default(),
-            restarts: 1,
+            restarts: 3,
             ties: Ties::default(),
             learners: Learner::ALL.to_vec(),
             options: WorldOptions::default(),

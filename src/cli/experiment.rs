@@ -87,8 +87,9 @@ pub struct Options {
     #[arg(long, value_enum, default_value_t = Trigger::Likely)]
     pub relearn: Trigger,
     /// Independent search runs per re-learning of the rule learners (the
-    /// best is kept; the search is stochastic).
-    #[arg(long, default_value_t = 1)]
+    /// best is kept; the search is stochastic). Three by default: one
+    /// search run leaves rules learned on 4-box chains positional more often.
+    #[arg(long, default_value_t = 3)]
     pub restarts: usize,
     /// How the rule learners break ties between equally valued actions.
     #[arg(long, value_enum, default_value_t = TieBreak::Evidence)]

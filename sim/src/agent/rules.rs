@@ -44,8 +44,8 @@
 //!   3.39 / 2.86 / 3.41 actions (seeds 1–4, 2014); furniture TS final-5
 //!   reward 0.94 / 0.86 against 0.81 / 0.71 (seeds 2014, 1); 4-box chains
 //!   equal within the seed-to-seed spread (3.17 against 3.20).
-//! - ties and likely against strict, TS, pooled over seeds 2014 and 1–4
-//!   (125 final episodes, 500 long chains):
+//! - ties and likely against strict, TS, one search run per re-learning,
+//!   pooled over seeds 2014 and 1–4 (125 final episodes, 500 long chains):
 //!
 //!   | ties, trigger | chain final-5 reward | long chains, actions | chains ≥ 4 actions | longest |
 //!   |---|---|---|---|---|
