@@ -513,16 +513,11 @@ impl Model {
                 .get(&action.symbol)
                 .map_or(0.0, |s| s.weight),
         };
-        (self.value_of(vocab, explaining, action), weight)
+        let _ = vocab;
+        (self.value_of(explaining, action), weight)
     }
 
-    fn value_of(
-        &self,
-        vocab: &Vocabulary,
-        explaining: Option<(usize, Vec<ObjectId>)>,
-        action: &GroundAtom,
-    ) -> f64 {
-        let _ = vocab;
+    fn value_of(&self, explaining: Option<(usize, Vec<ObjectId>)>, action: &GroundAtom) -> f64 {
         match (explaining, self.reading) {
             (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
             (Some((r, _)), ValueReading::PlainMean) => {

@@ -442,10 +442,10 @@ struct CompactRow {
 /// Measure the models of `out` now (TS rules, default rules, NN stored
 /// experiences) against what NN saw: the actions of its records in `recs`
 /// (every action is an experience, so NN cannot store more).
-fn compactness_row(
+fn compactness_row<'a>(
     label: &'static str,
     out: &Outcome,
-    recs: &[EpisodeRecord],
+    recs: impl IntoIterator<Item = &'a EpisodeRecord>,
     paper: &str,
 ) -> CompactRow {
     let size = |l: Learner| -> Vec<f64> {
@@ -458,17 +458,15 @@ fn compactness_row(
     let (tm, ts) = mean_sd(&size(Learner::Ts));
     let (nm, ns) = mean_sd(&size(Learner::Nn));
     let (dm, ds) = mean_sd(&size(Learner::Default));
-    let runs: std::collections::BTreeSet<usize> = out.trained.iter().map(|t| t.run).collect();
-    let seen: Vec<f64> = runs
-        .iter()
-        .map(|&run| {
-            recs.iter()
-                .filter(|r| r.run == run && r.learner == Learner::Nn.name())
-                .map(|r| r.actions as f64)
-                .sum()
-        })
-        .collect();
-    let (am, _) = mean_sd(&seen);
+    let mut seen: BTreeMap<usize, f64> = out.trained.iter().map(|t| (t.run, 0.0)).collect();
+    for r in recs {
+        if r.learner == Learner::Nn.name()
+            && let Some(n) = seen.get_mut(&r.run)
+        {
+            *n += r.actions as f64;
+        }
+    }
+    let (am, _) = mean_sd(&seen.into_values().collect::<Vec<_>>());
     CompactRow {
         label,
         json: json!({"ts_rules_mean": tm, "ts_rules_sd": ts, "default_rules_mean": dm,
@@ -483,27 +481,6 @@ fn compactness_row(
 
 const PAPER_CHAIN: &str = "TS 25.0 ± 9.6 vs NN 210.8 ± 34.9";
 const PAPER_FURNITURE: &str = "TS 34.0 ± 3.8 vs NN 567.8 ± 94.4";
-
-/// The compactness rows at the end of the chain and furniture runs
-/// (experiments A and B).
-fn compactness_ab(chain: &Outcome, furniture: &Outcome) -> Vec<CompactRow> {
-    vec![
-        compactness_row("chain", chain, &chain.records, PAPER_CHAIN),
-        compactness_row("furniture", furniture, &furniture.records, PAPER_FURNITURE),
-    ]
-}
-
-/// The chain row again after the generalisation test, which keeps learning
-/// on the long chains (`generalize` records in `res`).
-fn compactness_after_c(chain: &Outcome, res: &Results) -> CompactRow {
-    let recs: Vec<EpisodeRecord> = chain
-        .records
-        .iter()
-        .chain(res.records.iter().filter(|r| r.experiment == "generalize"))
-        .cloned()
-        .collect();
-    compactness_row("chain_after_generalize", chain, &recs, PAPER_CHAIN)
-}
 
 fn do_compactness(rows: Vec<CompactRow>, res: &mut Results) {
     let mut c = serde_json::Map::new();
@@ -582,21 +559,39 @@ pub fn run_experiment(a: &ExperimentArgs) -> CliResult {
                     do_generalize(&p, &mut out, o, &mut res)?;
                 }
             }
-            Which::Compactness => {
-                let c = do_world(WorldKind::Chain, o, &mut res, true)?;
-                let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
-                if let (Some((p, mut c)), Some((_, f))) = (c, f) {
-                    let mut rows = compactness_ab(&c, &f);
-                    do_generalize(&p, &mut c, o, &mut res)?;
-                    rows.push(compactness_after_c(&c, &res));
-                    do_compactness(rows, &mut res);
-                }
-            }
+            // Compactness needs every experiment (the chain models are
+            // counted again after the generalisation test).
+            Which::Compactness => every_experiment(o, &mut res)?,
         }
         write_outputs(o, &res, &format!("experiment {:?}", a.which))?;
         println!("{}", res.report);
         Ok(())
     })?
+}
+
+/// Chain, furniture, generalize and compactness: compactness counts the
+/// models at the end of the chain and furniture runs, and the chain models
+/// again after generalize has gone on learning.
+fn every_experiment(o: &Options, res: &mut Results) -> CliResult {
+    let c = do_world(WorldKind::Chain, o, res, true)?;
+    let f = do_world(WorldKind::Furniture, o, res, true)?;
+    if let (Some((p, mut c)), Some((_, f))) = (c, f) {
+        let mut rows = vec![
+            compactness_row("chain", &c, &c.records, PAPER_CHAIN),
+            compactness_row("furniture", &f, &f.records, PAPER_FURNITURE),
+        ];
+        do_generalize(&p, &mut c, o, res)?;
+        let long = res.records.iter().filter(|r| r.experiment == "generalize");
+        let seen = c.records.iter().chain(long);
+        rows.push(compactness_row(
+            "chain_after_generalize",
+            &c,
+            seen,
+            PAPER_CHAIN,
+        ));
+        do_compactness(rows, res);
+    }
+    Ok(())
 }
 
 /// Run `relkin reproduce`: every experiment, one report.
@@ -606,17 +601,7 @@ pub fn run_reproduce(a: &ReproduceArgs) -> CliResult {
     pool(o, || -> CliResult {
         let t = Instant::now();
         let mut res = Results::default();
-        let c = do_world(WorldKind::Chain, o, &mut res, true)?;
-        let f = do_world(WorldKind::Furniture, o, &mut res, true)?;
-        if let (Some((p, mut c)), Some((_, f))) = (c, f) {
-            // Compactness counts the models at the end of the chain and
-            // furniture runs, and the chain models again after generalize
-            // has gone on learning.
-            let mut rows = compactness_ab(&c, &f);
-            do_generalize(&p, &mut c, o, &mut res)?;
-            rows.push(compactness_after_c(&c, &res));
-            do_compactness(rows, &mut res);
-        }
+        every_experiment(o, &mut res)?;
         res.report.push_str(&format!(
             "Total wall time: {:.0} s.\n",
             t.elapsed().as_secs_f64()

@@ -361,16 +361,54 @@ mod tests {
             if rng.random_bool(0.5) {
                 rng.random_range(0..atoms.len())
             } else {
-                let ctx = Choice {
-                    vocab: v,
-                    state,
-                    actions: atoms,
-                    episode: 0,
-                    episodes: 1,
-                };
-                agent.choose(&ctx, rng)
+                greedy(agent, v, state, atoms, rng)
             }
         }
+    }
+
+    /// The agent's own choice among `atoms` in `state`.
+    fn greedy(
+        agent: &mut RuleAgent,
+        vocab: &relkin_engine::Vocabulary,
+        state: StateView<'_>,
+        actions: &[GroundAtom],
+        rng: &mut ChaCha8Rng,
+    ) -> usize {
+        let ctx = Choice {
+            vocab,
+            state,
+            actions,
+            episode: 0,
+            episodes: 1,
+        };
+        agent.choose(&ctx, rng)
+    }
+
+    /// Half-greedy episodes of a fresh `learner(ts, trigger)` breaking ties
+    /// by `ties`, from `seed`: `check` sees the model before each
+    /// experience, the experience's explanation under it, and what learning
+    /// did.
+    fn explained_run(
+        rel: &Relational,
+        (ts, trigger, ties): (bool, Relearn, Ties),
+        seed: u64,
+        shape: (usize, usize, usize),
+        mut check: impl FnMut(&Model, &relkin_rules::Explanation, LearnInfo),
+    ) {
+        let v = rel.vocab();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut agent = learner(rel.deriver().clone(), ts, trigger).with_ties(ties);
+        drive(
+            rel,
+            &mut agent,
+            &mut rng,
+            shape,
+            half_greedy(v),
+            |before, agent, info| {
+                let ex = before.explain(v, agent.data(), agent.data().len() - 1);
+                check(before, &ex, info)
+            },
+        );
     }
 
     /// Random episodes on 4-box chains; after every experience that did not
@@ -431,7 +469,6 @@ mod tests {
     #[test]
     fn strict_trigger_relearns_on_vacuous_explanations() {
         let rel = Relational::new(WorldKind::Chain).unwrap();
-        let v = rel.vocab();
         // TS splits such a rule on the joint's belief literal when it
         // re-learns; the default learner keeps it (its likelihood cannot
         // tell the two apart), which gives the precedent case.
@@ -440,20 +477,15 @@ mod tests {
             (true, Relearn::Strict),
             (false, Relearn::Strict),
         ] {
-            let mut rng = ChaCha8Rng::seed_from_u64(5);
-            let d = rel.deriver().clone();
-            let mut agent = learner(d, ts, trigger);
             let (mut fresh, mut precedent) = (0, 0);
-            drive(
+            // Greedy with some exploration, so revealing actions get
+            // repeated on open joints.
+            explained_run(
                 &rel,
-                &mut agent,
-                &mut rng,
+                (ts, trigger, Ties::default()),
+                5,
                 (4, 10, 30),
-                // Greedy with some exploration, so revealing actions get
-                // repeated on open joints.
-                half_greedy(v),
-                |before, agent, info| {
-                    let ex = before.explain(v, agent.data(), agent.data().len() - 1);
+                |_, ex, info| {
                     let loose = ex.rule.is_some() && ex.outcome.is_some();
                     let strict = ex.rule.is_some() && ex.strict.is_some();
                     assert!(!strict || loose, "strict implies loose");
@@ -496,14 +528,7 @@ mod tests {
                     .iter()
                     .map(|a| agent.model().value_and_evidence(v, state, a))
                     .collect();
-                let ctx = Choice {
-                    vocab: v,
-                    state,
-                    actions: atoms,
-                    episode: 0,
-                    episodes: 1,
-                };
-                let k = agent.choose(&ctx, rng);
+                let k = greedy(agent, v, state, atoms, rng);
                 let best = ve.iter().map(|x| x.0).fold(f64::MIN, f64::max);
                 assert!(
                     (ve[k].0 - best).abs() < 1e-9,
@@ -560,22 +585,16 @@ mod tests {
     #[test]
     fn likely_trigger_relearns_on_unlikely_outcomes() {
         let rel = Relational::new(WorldKind::Chain).unwrap();
-        let v = rel.vocab();
         let mut unlikely = 0;
         for ts in [true, false] {
-            let mut rng = ChaCha8Rng::seed_from_u64(1);
-            let d = rel.deriver().clone();
             // The trigger does not depend on the ties; random ones give
             // this seed's chains an unlikely explanation.
-            let mut agent = learner(d, ts, Relearn::Likely).with_ties(Ties::Random);
-            drive(
+            explained_run(
                 &rel,
-                &mut agent,
-                &mut rng,
+                (ts, Relearn::Likely, Ties::Random),
+                1,
                 (6, 12, 30),
-                half_greedy(v),
-                |before, agent, info| {
-                    let ex = before.explain(v, agent.data(), agent.data().len() - 1);
+                |before, ex, info| {
                     let strict = ex.rule.is_some() && (ex.strict.is_some() || ex.precedent);
                     let likely = strict && {
                         let outs = &before.rules().rules[ex.rule.unwrap()].outcomes;
