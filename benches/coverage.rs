@@ -3,10 +3,10 @@
 //! vocabulary of experiments.md (primitive and derived literals), as the
 //! learner's covering test runs them (action variable bound, unique mode with
 //! "dref ≠ action object" constraints, stop at the second solution). The
-//! workload is [`relkin::workloads::coverage`] (shared with `relkin bench`).
+//! workload is [`relkin::lab::workloads::coverage`] (shared with `relkin bench`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use relkin::workloads::coverage::{RULES, SEED, STATES, Workload};
+use relkin::lab::workloads::coverage::{RULES, SEED, STATES, Workload};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

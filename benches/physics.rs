@@ -1,15 +1,15 @@
 //! One action in the rapier worlds: a 10-box chain and a 4-element cupboard.
 //! Target: ≥ 150 actions/s per core. The cases are
-//! [`relkin::workloads::physics`] (shared with `relkin bench`).
+//! [`relkin::lab::workloads::physics`] (shared with `relkin bench`).
 
 use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use relkin::lab::workloads::physics::{cases, random_cases};
 use relkin::sim::Simulator;
 use relkin::sim::physics::{PhysicsConfig, PhysicsSim};
-use relkin::workloads::physics::{cases, random_cases};
 
 fn benches(c: &mut Criterion) {
     for case in cases().expect("physics cases") {

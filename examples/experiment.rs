@@ -1,12 +1,12 @@
 //! A short run of the paper's chain experiment and its generalisation test.
 //!
-//! Runs [`relkin::sim::experiment::Protocol::paper`] for the chain world on
+//! Runs [`relkin::lab::experiment::Protocol::paper`] for the chain world on
 //! the symbolic twin (`Backend::Symbolic`), shortened to 2 runs of 6
 //! episodes and three of the four learners (random, nearest neighbour, the
 //! task-sensitive rule learner), prints each learner's mean episode reward
 //! per episode and its final reward, and then lets every trained agent act
 //! on a few new, longer chains (6–8 boxes; the generalisation test,
-//! [`relkin::sim::experiment::generalize`]).
+//! [`relkin::lab::experiment::generalize`]).
 //!
 //! Run it with
 //!
@@ -14,8 +14,8 @@
 //! cargo run --release --example experiment
 //! ```
 
-use relkin::sim::experiment::{Backend, Learner, Protocol, generalize, run_protocol};
-use relkin::sim::report::EpisodeRecord;
+use relkin::lab::experiment::{Backend, Learner, Protocol, generalize, run_protocol};
+use relkin::lab::report::EpisodeRecord;
 use relkin::sim::world::WorldKind;
 use std::collections::BTreeMap;
 use std::error::Error;

@@ -1,12 +1,14 @@
 //! # relkin
 //!
 //! Learning kinematic background knowledge from interactions: relational
-//! states, NID rules learned with Pasula's and the task-sensitive score, and
-//! simulated worlds on rapier3d. This facade re-exports the three crates.
+//! states, NID rules learned with Pasula's and the task-sensitive score,
+//! agents, simulated worlds on rapier3d and the experiments of the paper.
+//! This facade re-exports the workspace's crates; the `relkin` binary is
+//! its command-line interface.
 #![warn(missing_docs)]
 
+pub use relkin_agents as agents;
 pub use relkin_engine as engine;
+pub use relkin_lab as lab;
 pub use relkin_rules as rules;
 pub use relkin_sim as sim;
-
-pub mod workloads;

@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p relkin-rules --example learn_prof -- N ts|pasula [ops]`
 
-use relkin_rules::fixtures::chain::Chain;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{LearnConfig, LogTarget, RoundLog, ScoreParams, learn, score_rules};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};

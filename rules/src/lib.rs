@@ -17,8 +17,6 @@ pub mod canon;
 pub mod coverage;
 pub mod data;
 pub mod eval;
-#[cfg(feature = "fixtures")]
-pub mod fixtures;
 pub mod hash128;
 pub mod ids;
 pub mod io;
@@ -31,6 +29,7 @@ pub mod rule;
 pub mod score;
 pub mod search;
 pub mod state;
+pub mod synthetic;
 
 pub use coverage::{Cover, cover};
 pub use learner::{

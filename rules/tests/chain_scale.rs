@@ -2,7 +2,7 @@
 
 mod common;
 
-use relkin_rules::fixtures::chain::Chain;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{LearnConfig, ScoreParams, learn, score_rules};
 
 #[test]

@@ -9,10 +9,10 @@ use rand_chacha::ChaCha8Rng;
 use relkin_engine::{Deriver, ExperienceSet, Fact};
 use relkin_rules::data::ActionData;
 use relkin_rules::eval::Evaluator;
-use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::operators::{ApproxState, GenCtx, OperatorKind, generate};
 use relkin_rules::search::{Cache, score_candidates};
 use relkin_rules::state::SearchState;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{ScoreKind, ScoreParams, TsParams, Variance, score_rules};
 
 fn only_action(

@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use relkin_engine::{Literal, Vocabulary};
-use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::model::{Model, UpdateMode, ValueReading};
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{
     LearnConfig, LearnError, OperatorWeights, RoundLog, RuleSet, ScoreParams, StopReason, Strategy,
     learn, learn_from_rules, score_rules, to_ppddl,

@@ -2,8 +2,8 @@
 //! new experience is explained (experiments.md §5.3, "covered → append the
 //! experience and refresh outcome probabilities/values by counting").
 
-use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::model::Model;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{LearnConfig, ScoreParams};
 
 fn learned(n: usize, seed: u64) -> (Chain, relkin_engine::ExperienceSet, Model) {

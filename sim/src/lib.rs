@@ -8,6 +8,8 @@
 //!   specs and seeded generators, parts with libPRADA object names, attached
 //!   connections with true joints and locks, actions, belief, rewards, the
 //!   relational vocabulary;
+//! * [`relational`] — the worlds' states and actions as engine facts and
+//!   ground atoms (the one module that depends on relkin-engine);
 //! * [`symbolic`] — the pure-symbolic twin (the §2.3/§3.3 tables);
 //! * [`physics`] (feature `physics`) — rapier3d worlds with real rigid-body
 //!   dynamics, locks as joint limits, and perception of the recorded poses;
@@ -32,9 +34,7 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod agent;
 pub mod error;
-pub mod experiment;
 pub mod geometry;
 pub mod perception;
 #[cfg(feature = "physics")]
@@ -42,7 +42,6 @@ pub mod physics;
 pub mod relational;
 #[cfg(feature = "render")]
 pub mod render;
-pub mod report;
 mod sim;
 pub mod symbolic;
 pub mod world;

@@ -1,12 +1,18 @@
-//! The worlds' relational states in the engine's terms: the vocabulary of a
-//! world (parsed from its libPRADA symbols file, objects pre-interned), and
-//! conversion of the simulators' string literals into indexed states with
-//! their derived facts, and of actions into ground atoms.
+//! The worlds' relational states in the engine's terms, typed end to end:
+//! the engine vocabulary of a world is declared once through the engine's
+//! API (actions, the primitive predicates of [`Pred::of_world`], the derived
+//! symbols), with lookup tables from [`Pred`], [`ActionKind`] and part index
+//! to engine ids; a state is then built from [`World::primitive_facts`] by
+//! table lookups, without any text.
 
+use crate::Simulator;
 use crate::error::SimError;
-use crate::world::{Action, World, WorldKind, vocab};
-use relkin_engine::io::libprada;
-use relkin_engine::{Deriver, Fact, GroundAtom, ObjectId, State, SymbolId, Vocabulary};
+use crate::world::{Action, ActionKind, Belief, Colour, Pred, Size, World, WorldKind};
+use crate::world::{Label, PartId};
+use relkin_engine::{
+    Atom, Cmp, Definition, Deriver, Fact, GroundAtom, Literal, ObjectId, Quantifier, Range, State,
+    SymbolId, SymbolKind, Term, Value, VarId, VocabError, Vocabulary,
+};
 use thiserror::Error;
 
 /// Largest number of parts of any object (a 4-element cupboard with keys has
@@ -18,10 +24,10 @@ pub const MAX_OBJECTS: usize = 64;
 /// Errors of the relational layer.
 #[derive(Debug, Error)]
 pub enum RelationalError {
-    /// The world's symbols file does not parse or derive (a bug).
+    /// The world's vocabulary could not be declared or derived (a bug).
     #[error("world vocabulary: {0}")]
     Vocabulary(String),
-    /// A literal names a symbol or object the vocabulary lacks.
+    /// A fact or action the world's vocabulary has no symbol or object for.
     #[error("{0}")]
     Unknown(String),
     /// A state could not be built.
@@ -32,29 +38,162 @@ pub enum RelationalError {
     Sim(#[from] SimError),
 }
 
-/// A world's vocabulary and derivation, shared by every episode.
+impl From<VocabError> for RelationalError {
+    fn from(e: VocabError) -> Self {
+        RelationalError::Vocabulary(e.to_string())
+    }
+}
+
+/// A world's vocabulary and derivation, shared by every episode, with the
+/// tables from the world's typed facts and actions to engine ids.
 #[derive(Clone, Debug)]
 pub struct Relational {
     kind: WorldKind,
     vocab: Vocabulary,
     deriver: Deriver,
+    preds: [Option<SymbolId>; Pred::COUNT],
+    actions: [SymbolId; 12],
+    objects: Vec<ObjectId>,
+}
+
+/// The first conjunct of a chain pair conjunction.
+enum First {
+    /// A label (the colour of `yellowBig`).
+    Label(Label),
+    /// An end predicate (`leftMost`, `rightMost`).
+    End(&'static str),
+}
+
+/// The 21 chain pair conjunctions `(name, first, second)` in declaration
+/// order: 9 colour×size (`yellowBig`), 6 end×colour (`rightMostYellow`),
+/// 6 end×size (`leftMostSmall`).
+fn pair_conjunctions() -> Vec<(String, First, Label)> {
+    fn cap(s: &str) -> String {
+        let mut c = s.chars();
+        c.next()
+            .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+            .unwrap_or_default()
+    }
+    let mut v = Vec::new();
+    for c in Colour::CHAIN {
+        for s in Size::ALL {
+            let name = format!("{}{}", c.name(), cap(s.name()));
+            v.push((name, First::Label(Label::Colour(c)), Label::Size(s)));
+        }
+    }
+    let colours = Colour::CHAIN.map(Label::Colour);
+    let sizes = Size::ALL.map(Label::Size);
+    for group in [&colours[..], &sizes[..]] {
+        for end in ["leftMost", "rightMost"] {
+            for &l in group {
+                v.push((format!("{end}{}", cap(l.name())), First::End(end), l));
+            }
+        }
+    }
+    v
+}
+
+fn var(i: u32) -> Term {
+    Term::var(VarId(i))
+}
+
+fn pos(s: SymbolId, args: impl IntoIterator<Item = Term>) -> Literal {
+    Literal::pos(Atom::new(s, args))
+}
+
+/// Declare the chain world's derived symbols: `rightTC` (transitive closure
+/// of `right`), `numLeft`/`numRight` (counts), `leftMost`/`rightMost`
+/// (`numLeft(X)=0`, `numRight(X)=0`) and the 21 pair conjunctions.
+fn declare_chain_derived(v: &mut Vocabulary) -> Result<(), RelationalError> {
+    let sym = |v: &Vocabulary, n: &str| {
+        v.lookup(n)
+            .ok_or_else(|| RelationalError::Vocabulary(format!("no symbol `{n}`")))
+    };
+    let right = sym(v, "right")?;
+    let tc = v.declare("rightTC", 2, SymbolKind::Derived, Range::Binary)?;
+    v.set_definition(tc, Definition::TransClosure { base: right });
+    let mut ends = Vec::new();
+    for (count, end, (a, b)) in [
+        ("numLeft", "leftMost", (1, 0)),
+        ("numRight", "rightMost", (0, 1)),
+    ] {
+        let n = v.declare(count, 1, SymbolKind::Derived, Range::Integers)?;
+        let body = pos(tc, [var(a), var(b)]);
+        v.set_definition(n, Definition::Count { body });
+        ends.push((end, n));
+    }
+    for (end, n) in ends {
+        let e = v.declare(end, 1, SymbolKind::Derived, Range::Binary)?;
+        let body = vec![Literal::Cmp {
+            atom: Atom::new(n, [var(0)]),
+            cmp: Cmp::Eq,
+            value: Value::from(0i64),
+        }];
+        v.set_definition(
+            e,
+            Definition::Conjunction {
+                quantifier: Quantifier::Exists,
+                body,
+            },
+        );
+    }
+    for (name, first, second) in pair_conjunctions() {
+        let first = match first {
+            First::Label(l) => sym(v, l.name())?,
+            First::End(end) => sym(v, end)?,
+        };
+        let second = sym(v, second.name())?;
+        let s = v.declare(&name, 1, SymbolKind::Derived, Range::Binary)?;
+        v.set_definition(
+            s,
+            Definition::Conjunction {
+                quantifier: Quantifier::Exists,
+                body: vec![pos(first, [var(0)]), pos(second, [var(0)])],
+            },
+        );
+    }
+    Ok(())
 }
 
 impl Relational {
-    /// The relational layer of a world.
+    /// The relational layer of a world: its vocabulary (the 12 actions, the
+    /// world's primitive predicates, the derived symbols; objects "10"…
+    /// pre-interned) and the derivation.
     pub fn new(kind: WorldKind) -> Result<Relational, RelationalError> {
-        let text = vocab::vocabulary(kind);
-        let mut vocab = libprada::read_symbols(&text)
-            .map_err(|e| RelationalError::Vocabulary(e.to_string()))?;
-        for i in 0..MAX_OBJECTS {
-            vocab.intern_object(&(10 + i).to_string());
+        let mut vocab = Vocabulary::new();
+        let mut actions = [SymbolId(0); 12];
+        for a in ActionKind::ALL {
+            actions[a.index()] = vocab.declare(
+                a.name(),
+                a.arity() as u32,
+                SymbolKind::Action,
+                Range::Binary,
+            )?;
         }
+        let mut preds = [None; Pred::COUNT];
+        for p in Pred::of_world(kind) {
+            preds[p.index()] = Some(vocab.declare(
+                p.name(),
+                p.arity() as u32,
+                SymbolKind::Primitive,
+                Range::Binary,
+            )?);
+        }
+        if kind == WorldKind::Chain {
+            declare_chain_derived(&mut vocab)?;
+        }
+        let objects = (0..MAX_OBJECTS)
+            .map(|i| vocab.intern_object(&World::object_name_of(PartId(i as u32))))
+            .collect();
         let deriver =
             Deriver::new(&vocab).map_err(|e| RelationalError::Vocabulary(e.to_string()))?;
         Ok(Relational {
             kind,
             vocab,
             deriver,
+            preds,
+            actions,
+            objects,
         })
     }
 
@@ -73,36 +212,46 @@ impl Relational {
         &self.deriver
     }
 
-    fn symbol(&self, name: &str) -> Result<SymbolId, RelationalError> {
-        self.vocab.lookup(name).ok_or_else(|| {
-            RelationalError::Unknown(format!("symbol `{name}` is not in the world vocabulary"))
+    /// The engine symbol of a primitive predicate, if the world has it.
+    pub fn symbol(&self, p: Pred) -> Option<SymbolId> {
+        self.preds[p.index()]
+    }
+
+    /// The engine object of a part.
+    pub fn object(&self, p: PartId) -> Result<ObjectId, RelationalError> {
+        self.objects.get(p.index()).copied().ok_or_else(|| {
+            RelationalError::Unknown(format!(
+                "part {} is beyond the {MAX_OBJECTS} interned objects",
+                p.index()
+            ))
         })
     }
 
-    fn object(&self, name: &str) -> Result<ObjectId, RelationalError> {
-        self.vocab
-            .lookup_object(name)
-            .ok_or_else(|| RelationalError::Unknown(format!("object `{name}` is not interned")))
-    }
-
-    /// The primitive facts of string literals.
-    pub fn facts(&self, literals: &[vocab::Literal]) -> Result<Vec<Fact>, RelationalError> {
-        literals
-            .iter()
-            .map(|(p, args)| {
-                let s = self.symbol(p)?;
-                let objs = args
-                    .iter()
-                    .map(|a| self.object(a))
-                    .collect::<Result<Vec<_>, _>>()?;
-                Ok(Fact::pred(s, objs))
+    /// The primitive facts of a world's state under `belief`.
+    pub fn facts(&self, world: &World, belief: &Belief) -> Result<Vec<Fact>, RelationalError> {
+        world
+            .primitive_facts(belief)
+            .into_iter()
+            .map(|f| {
+                let s = self.symbol(f.pred).ok_or_else(|| {
+                    RelationalError::Unknown(format!(
+                        "predicate `{}` is not in the {:?} vocabulary",
+                        f.pred.name(),
+                        self.kind
+                    ))
+                })?;
+                let x = self.object(f.x)?;
+                Ok(match f.y {
+                    Some(y) => Fact::pred(s, [x, self.object(y)?]),
+                    None => Fact::pred(s, [x]),
+                })
             })
             .collect()
     }
 
-    /// The full state (primitive and derived facts) of string literals.
-    pub fn state(&self, literals: &[vocab::Literal]) -> Result<State, RelationalError> {
-        let facts = self.facts(literals)?;
+    /// The full state (primitive and derived facts) of a world under `belief`.
+    pub fn state(&self, world: &World, belief: &Belief) -> Result<State, RelationalError> {
+        let facts = self.facts(world, belief)?;
         let all = self
             .deriver
             .derive(&self.vocab, facts)
@@ -110,25 +259,62 @@ impl Relational {
         State::new(all).map_err(|e| RelationalError::State(e.to_string()))
     }
 
-    /// The ground atom of an action in `world`.
-    pub fn action(&self, world: &World, a: &Action) -> Result<GroundAtom, RelationalError> {
-        let (name, args) = world.action_literal(a)?;
-        let s = self.symbol(&name)?;
-        let objs = args
-            .iter()
-            .map(|x| self.object(x))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(GroundAtom::new(s, objs))
+    /// The primitive facts of a simulator's current state.
+    pub fn observe_facts(&self, sim: &dyn Simulator) -> Result<Vec<Fact>, RelationalError> {
+        self.facts(sim.world(), sim.belief())
     }
 
-    /// The simulator action of a ground atom in `world`.
+    /// The full state of a simulator's current state.
+    pub fn observe(&self, sim: &dyn Simulator) -> Result<State, RelationalError> {
+        self.state(sim.world(), sim.belief())
+    }
+
+    /// The ground atom of an action.
+    pub fn action(&self, a: &Action) -> Result<GroundAtom, RelationalError> {
+        let x = self.object(a.x)?;
+        let s = self.actions[a.kind.index()];
+        Ok(match a.y {
+            Some(y) => GroundAtom::new(s, [x, self.object(y)?]),
+            None => GroundAtom::new(s, [x]),
+        })
+    }
+
+    /// The simulator action of a ground atom in `world` (validated).
     pub fn parse_action(&self, world: &World, g: &GroundAtom) -> Result<Action, RelationalError> {
-        let name = &self.vocab.symbol(g.symbol).name;
-        let args: Vec<String> = g
-            .args
-            .iter()
-            .map(|&o| self.vocab.object_name(o).to_string())
-            .collect();
-        Ok(world.parse_action(name, &args)?)
+        let unknown = || {
+            RelationalError::Unknown(format!(
+                "`{}` is not an action of the world",
+                self.vocab.symbol(g.symbol).name
+            ))
+        };
+        let kind = ActionKind::ALL
+            .into_iter()
+            .find(|k| self.actions[k.index()] == g.symbol)
+            .ok_or_else(unknown)?;
+        let part = |o: ObjectId| {
+            self.objects
+                .iter()
+                .position(|&x| x == o)
+                .map(|i| PartId(i as u32))
+                .ok_or_else(|| {
+                    RelationalError::Unknown(format!(
+                        "object `{}` is not a part",
+                        self.vocab.object_name(o)
+                    ))
+                })
+        };
+        if g.args.len() != kind.arity() {
+            return Err(SimError::Arity {
+                action: kind.name(),
+                expected: kind.arity(),
+                got: g.args.len(),
+            }
+            .into());
+        }
+        let x = part(g.args[0])?;
+        let y = g.args.get(1).map(|&o| part(o)).transpose()?;
+        let a = Action { kind, x, y };
+        world.validate(&a)?;
+        Ok(a)
     }
 }

@@ -1,7 +1,7 @@
 //! The interface both simulators implement.
 
 use crate::error::SimError;
-use crate::world::{Action, Belief, ObjectSpec, StepOutcome, World, vocab::Literal};
+use crate::world::{Action, Belief, ObjectSpec, PrimFact, StepOutcome, World, vocab::Literal};
 
 /// A world the agent can act in: the symbolic twin ([`crate::symbolic::SymbolicSim`])
 /// or the rapier world ([`crate::physics::PhysicsSim`]). Deterministic for a
@@ -30,7 +30,12 @@ pub trait Simulator: Send {
         self.belief().all_found(self.world())
     }
 
-    /// Primitive literals of the current state (perception + belief).
+    /// Primitive facts of the current state (perception + belief).
+    fn primitive_facts(&self) -> Vec<PrimFact> {
+        self.world().primitive_facts(self.belief())
+    }
+
+    /// Primitive facts of the current state as string literals (display).
     fn primitive_literals(&self) -> Vec<Literal> {
         self.world().primitive_literals(self.belief())
     }

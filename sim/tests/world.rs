@@ -2,8 +2,21 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use relkin_engine::io::{Syntax, write_symbols};
+use relkin_sim::relational::Relational;
 use relkin_sim::world::*;
 use relkin_sim::{SimError, Simulator, symbolic::SymbolicSim};
+
+/// The world's vocabulary as the libPRADA symbols file `relkin gen
+/// --symbols-out` writes, with runs of spaces collapsed.
+fn vocabulary(kind: WorldKind) -> String {
+    let rel = Relational::new(kind).unwrap();
+    let text = write_symbols(rel.vocab(), Syntax::LibPrada).unwrap();
+    text.lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
 
 #[test]
 fn cupboard_count_is_1727604() {

@@ -8,8 +8,8 @@ use rand::seq::IndexedRandom;
 use rand_chacha::ChaCha8Rng;
 use relkin::engine::io::{self, DataLayout, Syntax, write_atomic};
 use relkin::engine::{ExperienceSet, Fact};
+use relkin::lab::experiment::{Backend, make_sim};
 use relkin::sim::Simulator;
-use relkin::sim::experiment::{Backend, make_sim};
 use relkin::sim::physics::{PhysicsConfig, PhysicsSim};
 use relkin::sim::relational::Relational;
 use relkin::sim::render::{ActionArrow, snapshot_png};
@@ -274,15 +274,11 @@ pub fn run_gen(a: &GenArgs) -> CliResult {
         );
         let mut steps = 0;
         while !sim.done() && steps < a.cap {
-            let pre: Vec<Fact> = rel
-                .facts(&sim.primitive_literals())
-                .map_err(CliError::other)?;
+            let pre: Vec<Fact> = rel.observe_facts(sim.as_ref()).map_err(CliError::other)?;
             let act = *sim.legal_actions().choose(&mut rng).expect("legal actions");
-            let atom = rel.action(sim.world(), &act).map_err(CliError::other)?;
+            let atom = rel.action(&act).map_err(CliError::other)?;
             let out = sim.step(&act).map_err(CliError::other)?;
-            let post = rel
-                .facts(&sim.primitive_literals())
-                .map_err(CliError::other)?;
+            let post = rel.observe_facts(sim.as_ref()).map_err(CliError::other)?;
             set.push(&vocab, rel.deriver(), pre, atom, post, [out.reward], 1.0)
                 .map_err(CliError::other)?;
             steps += 1;

@@ -7,8 +7,8 @@
 //!   their true joint kinds and locks, and the rest-pose [`layout`];
 //! * [`action`]: the 12 action symbols, argument domains, legal actions;
 //! * [`belief`]: the robot's belief about the joints, rewards, episode reward;
-//! * [`vocab`]: the relational vocabulary (libPRADA symbols file) and the
-//!   primitive literals of a state.
+//! * [`vocab`]: the primitive predicates and the primitive facts of a state
+//!   (the engine vocabulary is built from them in [`crate::relational`]).
 //!
 //! # Frame convention
 //! One right-handed frame for everything, the robot frame of experiments.md §1.2:
@@ -31,7 +31,7 @@ pub use spec::{
     CUPBOARD_COUNT, ChainSpec, DoorMechanism, DrawerHandle, ELEMENT_KINDS, Element, ElementKind,
     FurnitureSpec, HingeSide, ObjectSpec, Sampling, WorldKind,
 };
-pub use vocab::vocabulary;
+pub use vocab::{Label, Pred, PrimFact};
 
 use crate::error::SimError;
 
@@ -58,7 +58,7 @@ impl ConnId {
 }
 
 /// Object colours of both worlds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Colour {
     /// Chain.
     Yellow,
@@ -104,7 +104,7 @@ impl Colour {
 }
 
 /// Box sizes of the chain world.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Size {
     /// 8 × 8 × 6 cm.
     Small,
@@ -157,7 +157,7 @@ pub enum HandleKind {
 }
 
 /// Joint type of a connection (true type, or believed type).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum JointKind {
     /// No relative motion.
     Rigid,
@@ -197,37 +197,6 @@ pub struct Part {
     pub key_attached: bool,
     /// Furniture: index of the element this part belongs to (`None` for the frame and chain boxes).
     pub element: Option<u32>,
-}
-
-impl Part {
-    /// The unary primitive predicates that hold for this part (perception, static).
-    pub fn labels(&self) -> Vec<&'static str> {
-        let mut l = Vec::new();
-        match self.role {
-            Role::Box => {}
-            Role::Frame => l.push("frame"),
-            Role::Plane => l.push("plane"),
-            Role::Handle => l.push("handle"),
-            Role::Key => l.push("key"),
-        }
-        if let Some(c) = self.colour {
-            l.push(c.name());
-        }
-        if let Some(s) = self.size {
-            l.push(s.name());
-        }
-        if self.key_attached {
-            l.push("keyAttached");
-        }
-        match self.handle {
-            Some(HandleKind::Knob) => l.extend(["knob", "singleAttached"]),
-            Some(HandleKind::Lever) => l.extend(["singleAttached", "horizontal"]),
-            Some(HandleKind::VerticalBar) => l.extend(["doubleAttached", "vertical"]),
-            Some(HandleKind::HorizontalBar) => l.extend(["doubleAttached", "horizontal"]),
-            None => {}
-        }
-        l
-    }
 }
 
 /// An attached pair of parts with its true joint.
@@ -365,6 +334,11 @@ impl World {
     /// The libPRADA object name of a part.
     pub fn object_name(&self, id: PartId) -> Result<&str, SimError> {
         Ok(&self.part(id)?.name)
+    }
+
+    /// The libPRADA object name of the part with index `p`: `"10"`, `"11"`, …
+    pub fn object_name_of(p: PartId) -> String {
+        (FIRST_OBJECT_NAME as usize + p.index()).to_string()
     }
 
     /// The part with a given object name.
@@ -532,7 +506,7 @@ impl World {
 }
 
 fn name(i: usize) -> String {
-    (FIRST_OBJECT_NAME as usize + i).to_string()
+    World::object_name_of(PartId(i as u32))
 }
 
 fn build_chain(c: &ChainSpec) -> (Vec<Part>, Vec<Connection>) {

@@ -4,8 +4,8 @@ use super::graph::{Builder, Graph, Labels, Role, common, graph_hash, isomorphic,
 use super::search::{Overlaps, Problem, Scratch, best_score, edge_pairs};
 use super::tree::{Rooting, TreeDp, UNKNOWN, applicable, table_len};
 use super::*;
-use crate::agent::fixtures::{Chain, run_episode};
-use crate::agent::{Epsilon, EpsilonGreedy};
+use crate::fixtures::{Chain, run_episode};
+use crate::{Epsilon, EpsilonGreedy};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use relkin_engine::SymbolId;

@@ -13,7 +13,7 @@
 //! (a context with the joint's belief literal, e.g. `-revolute(X, Y)`).
 //! [`RuleSetStats`] counts exactly these lumped ("mixed") outcomes.
 
-use crate::agent::RuleAgent;
+use relkin_agents::RuleAgent;
 use relkin_engine::Vocabulary;
 use relkin_rules::RuleSet;
 use std::collections::BTreeMap;
@@ -102,19 +102,19 @@ fn render_rule(vocab: &Vocabulary, rules: &RuleSet, r: usize) -> Option<String> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agent::{Agent, Relearn, Transition};
-    use crate::relational::Relational;
-    use crate::world::WorldKind;
+    use relkin_agents::{Agent, Relearn, Transition};
     use relkin_engine::GroundAtom;
     use relkin_rules::LearnConfig;
+    use relkin_sim::relational::Relational;
+    use relkin_sim::world::WorldKind;
 
     /// A Pasula agent that sees a joint revealed and then pushed again (open
     /// already) lumps both into one outcome (mixed); the counts say so.
     #[test]
     fn counts_outcomes_that_lump_discoveries_and_repeats() {
-        use crate::Simulator;
-        use crate::symbolic::SymbolicSim;
-        use crate::world::{ChainSpec, Size, WorldOptions};
+        use relkin_sim::Simulator;
+        use relkin_sim::symbolic::SymbolicSim;
+        use relkin_sim::world::{ChainSpec, Size, WorldOptions};
         let rel = Relational::new(WorldKind::Chain).unwrap();
         let v = rel.vocab();
         let spec = ChainSpec::with_default_colours(vec![Size::Small; 4], 1).unwrap();
@@ -142,10 +142,10 @@ mod tests {
             })
             .expect("a revealing action");
         for _ in 0..3 {
-            let pre = rel.state(&sim.primitive_literals()).unwrap();
-            let atom: GroundAtom = rel.action(sim.world(), &a).unwrap();
+            let pre = rel.observe(&sim).unwrap();
+            let atom: GroundAtom = rel.action(&a).unwrap();
             let out = sim.step(&a).unwrap();
-            let post = rel.state(&sim.primitive_literals()).unwrap();
+            let post = rel.observe(&sim).unwrap();
             agent.learn(&Transition {
                 vocab: v,
                 pre: pre.view(),

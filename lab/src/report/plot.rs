@@ -1,7 +1,9 @@
 //! Learning-curve figures (mean ± σ per learner), drawn with plotters into
-//! PNG files, in the style of the paper's Figs. 4 and 5.
+//! PNG files (feature `render`), in the style of the paper's Figs. 4 and 5.
 
+#[cfg(feature = "render")]
 use plotters::prelude::*;
+#[cfg(feature = "render")]
 use std::path::Path;
 
 /// One learner's curve.
@@ -30,6 +32,7 @@ pub struct Figure {
 }
 
 /// Errors drawing a figure.
+#[cfg(feature = "render")]
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
     /// plotters failed.
@@ -50,6 +53,7 @@ pub enum PlotError {
     },
 }
 
+#[cfg(feature = "render")]
 const COLORS: [RGBColor; 6] = [
     RGBColor(40, 40, 40),
     RGBColor(20, 150, 60),
@@ -59,6 +63,7 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(140, 40, 160),
 ];
 
+#[cfg(feature = "render")]
 /// Draw `fig` into a PNG at `path` (written to a temporary file first and
 /// renamed, so an existing file is never left half-written).
 pub fn draw_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {

@@ -52,8 +52,8 @@ impl Agent for RandomAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agent::fixtures::Chain;
-    use crate::agent::{Epsilon, EpsilonGreedy};
+    use crate::fixtures::Chain;
+    use crate::{Epsilon, EpsilonGreedy};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

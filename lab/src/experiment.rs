@@ -6,21 +6,21 @@
 //! with rayon; every random choice flows from the protocol's seed, so the
 //! records are identical whatever the thread count.
 
-use crate::Simulator;
-use crate::agent::{
-    Agent, Choice, Epsilon, EpsilonGreedy, NnAgent, NnConfig, RandomAgent, Relearn, RuleAgent,
-    Ties, Transition,
-};
-use crate::relational::{Relational, RelationalError};
 use crate::report::EpisodeRecord;
-use crate::symbolic::SymbolicSim;
-use crate::world::{
-    ChainSpec, FurnitureSpec, ObjectSpec, Sampling, WorldKind, WorldOptions, episode_reward,
-};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use relkin_agents::{
+    Agent, Choice, Epsilon, EpsilonGreedy, NnAgent, NnConfig, RandomAgent, Relearn, RuleAgent,
+    Ties, Transition,
+};
 use relkin_engine::GroundAtom;
+use relkin_sim::Simulator;
+use relkin_sim::relational::{Relational, RelationalError};
+use relkin_sim::symbolic::SymbolicSim;
+use relkin_sim::world::{
+    ChainSpec, FurnitureSpec, ObjectSpec, Sampling, WorldKind, WorldOptions, episode_reward,
+};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use thiserror::Error;
 
@@ -62,8 +62,11 @@ pub enum Backend {
     Physics,
 }
 
-/// An experiment protocol.
+/// An experiment protocol. Start from [`Protocol::paper`] and change the
+/// fields you need (the struct is `#[non_exhaustive]`, so new settings can
+/// be added without breaking callers).
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct Protocol {
     /// Experiment name written into the records.
     pub name: String,
@@ -137,10 +140,13 @@ pub enum ExperimentError {
     Relational(#[from] RelationalError),
     /// The simulator rejected an action.
     #[error(transparent)]
-    Sim(#[from] crate::SimError),
+    Sim(#[from] relkin_sim::SimError),
     /// A protocol setting is out of range.
     #[error("bad protocol: {0}")]
     Protocol(String),
+    /// Writing an output failed (the message names the file).
+    #[error("{0}")]
+    Io(String),
 }
 
 /// A learner after its run, with its run index.
@@ -211,11 +217,11 @@ pub fn make_sim(
         Backend::Symbolic => Box::new(SymbolicSim::new(object, options)),
         #[cfg(feature = "physics")]
         Backend::Physics => {
-            let cfg = crate::physics::PhysicsConfig {
+            let cfg = relkin_sim::physics::PhysicsConfig {
                 options,
-                ..crate::physics::PhysicsConfig::with_seed(seed)
+                ..relkin_sim::physics::PhysicsConfig::with_seed(seed)
             };
-            Box::new(crate::physics::PhysicsSim::new(object, cfg))
+            Box::new(relkin_sim::physics::PhysicsSim::new(object, cfg))
         }
         #[cfg(not(feature = "physics"))]
         Backend::Physics => {
@@ -275,12 +281,12 @@ pub fn run_episode(
     let mut rewards = Vec::new();
     let mut relearns = 0;
     let mut learn_seconds = 0.0;
-    let mut state = rel.state(&sim.primitive_literals())?;
+    let mut state = rel.observe(&*sim)?;
     while !sim.done() && rewards.len() < cap {
         let actions = sim.legal_actions();
         let atoms: Vec<GroundAtom> = actions
             .iter()
-            .map(|a| rel.action(sim.world(), a))
+            .map(|a| rel.action(a))
             .collect::<Result<_, _>>()?;
         let ctx = Choice {
             vocab,
@@ -291,7 +297,7 @@ pub fn run_episode(
         };
         let i = agent.choose(&ctx, rng).min(atoms.len() - 1);
         let out = sim.step(&actions[i])?;
-        let post = rel.state(&sim.primitive_literals())?;
+        let post = rel.observe(&*sim)?;
         let info = agent.learn(&Transition {
             vocab,
             pre: state.view(),
@@ -487,7 +493,7 @@ impl Agent for FinalEpsilon<'_> {
         };
         self.inner.choose(&last, rng)
     }
-    fn learn(&mut self, t: &Transition<'_>) -> crate::agent::LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> relkin_agents::LearnInfo {
         self.inner.learn(t)
     }
     fn model_size(&self) -> usize {
