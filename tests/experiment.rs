@@ -97,10 +97,16 @@ fn records_do_not_depend_on_the_thread_count() {
     // Learning times differ between runs; every other column must not.
     let strip = |p: &Path| -> Vec<String> {
         let csv = std::fs::read_to_string(p.join("episodes.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let time = header
+            .iter()
+            .position(|&h| h == "learn_seconds")
+            .expect("a learn_seconds column");
         csv.lines()
             .map(|l| {
                 let mut c: Vec<&str> = l.split(',').collect();
-                c.remove(13);
+                assert_eq!(c.len(), header.len(), "{l}");
+                c.remove(time);
                 c.join(",")
             })
             .collect()

@@ -312,14 +312,16 @@ pub fn run_episode(
         let a = &chain.actions[i];
         let (next, reward) = chain.step(joints, a);
         let post = chain.state(next.0, next.1);
-        agent.learn(&Transition {
-            vocab: &chain.vocab,
-            pre: state.view(),
-            action: a,
-            post: post.view(),
-            reward,
-            episode,
-        });
+        agent
+            .learn(&Transition {
+                vocab: &chain.vocab,
+                pre: state.view(),
+                action: a,
+                post: post.view(),
+                reward,
+                episode,
+            })
+            .expect("the fixture's transitions fit its vocabulary");
         total += reward;
         t += 1;
         joints = next;

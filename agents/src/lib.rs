@@ -83,6 +83,18 @@ pub struct LearnInfo {
     pub seconds: f64,
 }
 
+/// Why an agent could not learn from an experience.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// The experience does not fit the vocabulary (a rule agent could not
+    /// store it).
+    #[error("storing the experience: {0}")]
+    Experience(#[from] relkin_engine::ExperienceError),
+    /// Re-learning the rules failed; the previous rules are kept.
+    #[error("re-learning: {0}")]
+    Learn(#[from] relkin_rules::LearnError),
+}
+
 /// A learning agent.
 ///
 /// The protocol of one step: the runner calls [`choose`](Agent::choose) with
@@ -103,8 +115,9 @@ pub trait Agent: Send {
     /// May panic if `ctx.actions` is empty.
     fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize;
 
-    /// Learn from one experience.
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo;
+    /// Learn from one experience. An error leaves the agent usable (a rule
+    /// agent keeps its previous rules); the runner records it.
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError>;
 
     /// The size of the model: stored unique experiences (NN), rules (rule
     /// learners), 0 (random).
@@ -132,7 +145,7 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize {
         (**self).choose(ctx, rng)
     }
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         (**self).learn(t)
     }
     fn model_size(&self) -> usize {
@@ -255,7 +268,7 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
         }
     }
 
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         self.inner.learn(t)
     }
 

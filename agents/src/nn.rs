@@ -75,7 +75,7 @@ mod search;
 mod tests;
 mod tree;
 
-use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
+use super::{Agent, AgentError, Choice, LearnInfo, Transition, argmax_ties};
 use graph::{Builder, FeatureFilter, Graph, Labels, graph_hash, isomorphic, wl_colours};
 use rand::Rng;
 use relkin_engine::{Fact, GroundAtom, ObjectId, State, StateView, SymbolId, Vocabulary};
@@ -490,7 +490,7 @@ impl Agent for NnAgent {
         open[argmax_ties(&keys, rng)]
     }
 
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         let start = Instant::now();
         let Encoded {
             graph,
@@ -527,6 +527,7 @@ impl Agent for NnAgent {
                 .action
                 .args
                 .iter()
+                // `encode` makes every action argument a node.
                 .map(|&o| graph.node(o).expect("argument is a node"))
                 .collect();
             let pairs = edge_pairs(&graph);
@@ -554,11 +555,11 @@ impl Agent for NnAgent {
                 self.by_symbol[s].push(k);
             }
         }
-        LearnInfo {
+        Ok(LearnInfo {
             stored: !duplicate,
             relearned: false,
             seconds: start.elapsed().as_secs_f64(),
-        }
+        })
     }
 
     fn model_size(&self) -> usize {

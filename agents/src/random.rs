@@ -1,7 +1,7 @@
 //! The random learner (experiments.md §5.5): uniform over the legal actions
 //! at every step, no learning, model size 0.
 
-use super::{Agent, Choice, LearnInfo, Transition};
+use super::{Agent, AgentError, Choice, LearnInfo, Transition};
 use rand::{Rng, RngExt};
 
 /// Chooses uniformly among the legal actions.
@@ -40,8 +40,8 @@ impl Agent for RandomAgent {
         rng.random_range(0..ctx.actions.len())
     }
 
-    fn learn(&mut self, _t: &Transition<'_>) -> LearnInfo {
-        LearnInfo::default()
+    fn learn(&mut self, _t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
+        Ok(LearnInfo::default())
     }
 
     fn model_size(&self) -> usize {

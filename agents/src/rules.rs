@@ -62,7 +62,7 @@
 //!   such big rules first on long chains, where the likely trigger stops the
 //!   repeat loop above.
 
-use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
+use super::{Agent, AgentError, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
 use relkin_engine::{Deriver, ExperienceSet, StateView};
 use relkin_rules::{LearnConfig, Model, ScoreParams};
@@ -241,9 +241,9 @@ impl Agent for RuleAgent {
         argmax_ties(&keys, rng)
     }
 
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         let start = Instant::now();
-        let pushed = self.data.push(
+        let i = self.data.push(
             t.vocab,
             &self.deriver,
             t.pre.facts().collect(),
@@ -251,24 +251,22 @@ impl Agent for RuleAgent {
             t.post.facts().collect(),
             [t.reward],
             1.0,
-        );
-        let Ok(i) = pushed else {
-            return LearnInfo::default();
-        };
+        )?;
         let mut relearned = false;
         if self.explained(t, i) {
             // Covered: keep the rules, refresh the explaining rule's outcome
-            // probabilities and values by counting (experiments.md §5.3).
+            // probabilities and values by counting (docs/experiments.md).
             self.model.refresh(t.vocab, &self.data, i);
-        } else if self.model.update(t.vocab, &self.data, i..i + 1).is_ok() {
+        } else {
+            self.model.update(t.vocab, &self.data, i..i + 1)?;
             relearned = true;
             self.relearns += 1;
         }
-        LearnInfo {
+        Ok(LearnInfo {
             stored: true,
             relearned,
             seconds: start.elapsed().as_secs_f64(),
-        }
+        })
     }
 
     fn model_size(&self) -> usize {
@@ -291,7 +289,6 @@ impl Agent for RuleAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-
     #[test]
     fn evidence_keys_order_records() {
         let k = |v, w| Ties::Evidence.key(v, w);

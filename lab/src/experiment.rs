@@ -281,6 +281,7 @@ pub fn run_episode(
     let mut rewards = Vec::new();
     let mut relearns = 0;
     let mut learn_seconds = 0.0;
+    let (mut learn_errors, mut learn_error) = (0, None);
     let mut state = rel.observe(&*sim)?;
     while !sim.done() && rewards.len() < cap {
         let actions = sim.legal_actions();
@@ -306,8 +307,16 @@ pub fn run_episode(
             reward: out.reward,
             episode,
         });
-        relearns += usize::from(info.relearned);
-        learn_seconds += info.seconds;
+        match info {
+            Ok(info) => {
+                relearns += usize::from(info.relearned);
+                learn_seconds += info.seconds;
+            }
+            Err(e) => {
+                learn_errors += 1;
+                learn_error.get_or_insert_with(|| e.to_string());
+            }
+        }
         rewards.push(out.reward);
         state = post;
     }
@@ -326,6 +335,8 @@ pub fn run_episode(
         capped: !sim.done(),
         model_size: agent.model_size(),
         relearns,
+        learn_errors,
+        learn_error,
         learn_seconds,
         parts: world.parts().len(),
     })
@@ -493,7 +504,10 @@ impl Agent for FinalEpsilon<'_> {
         };
         self.inner.choose(&last, rng)
     }
-    fn learn(&mut self, t: &Transition<'_>) -> relkin_agents::LearnInfo {
+    fn learn(
+        &mut self,
+        t: &Transition<'_>,
+    ) -> Result<relkin_agents::LearnInfo, relkin_agents::AgentError> {
         self.inner.learn(t)
     }
     fn model_size(&self) -> usize {

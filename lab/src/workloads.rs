@@ -430,7 +430,7 @@ pub mod nn {
                         post: post.view(),
                         reward: out.reward,
                         episode: 0,
-                    });
+                    })?;
                     fill_steps += 1;
                     state = post;
                 }

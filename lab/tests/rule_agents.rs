@@ -47,7 +47,11 @@ fn drive(
                 reward: out.reward,
                 episode: 0,
             });
-            check(&before, agent, info);
+            check(
+                &before,
+                agent,
+                info.expect("the world's experiences are learnable"),
+            );
             state = post;
         }
     }

@@ -18,14 +18,31 @@ fn vocabulary(kind: WorldKind) -> String {
         .join("\n")
 }
 
+/// The enumeration itself, not the formula of `CUPBOARD_COUNT`: the element
+/// count grows by one exactly at 36, 36 + 36², …; the last index is a
+/// cupboard of four elements and the next one is refused; indices round-trip.
 #[test]
 fn cupboard_count_is_1727604() {
-    assert_eq!(CUPBOARD_COUNT, 1_727_604);
-    assert_eq!(
-        FurnitureSpec::count(),
-        36 + 36u64.pow(2) + 36u64.pow(3) + 36u64.pow(4)
-    );
-    assert_eq!(ELEMENT_KINDS, 36);
+    assert_eq!(CUPBOARD_COUNT, 1_727_604, "the paper's number");
+    assert_eq!(FurnitureSpec::count(), CUPBOARD_COUNT);
+    let len = |i: u64| FurnitureSpec::from_index(i).unwrap().elements().len();
+    let mut first = 0u64;
+    for k in 1..=4usize {
+        assert_eq!(len(first), k, "first cupboard with {k} elements at {first}");
+        if first > 0 {
+            assert_eq!(len(first - 1), k - 1);
+        }
+        // Every ordered sequence of k element kinds once: ELEMENT_KINDS^k.
+        first += (ELEMENT_KINDS as u64).pow(k as u32);
+    }
+    assert_eq!(first, CUPBOARD_COUNT);
+    assert_eq!(len(CUPBOARD_COUNT - 1), 4);
+    assert!(FurnitureSpec::from_index(CUPBOARD_COUNT).is_err());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..2000 {
+        let i = rand::RngExt::random_range(&mut rng, 0..CUPBOARD_COUNT);
+        assert_eq!(FurnitureSpec::from_index(i).unwrap().index(), i);
+    }
 }
 
 #[test]

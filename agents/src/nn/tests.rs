@@ -28,14 +28,16 @@ fn learn_with(
 ) -> LearnInfo {
     let pre = chain.state(joints.0, joints.1);
     let post = chain.state(next.0, next.1);
-    agent.learn(&Transition {
-        vocab: &chain.vocab,
-        pre: pre.view(),
-        action: a,
-        post: post.view(),
-        reward,
-        episode: 0,
-    })
+    agent
+        .learn(&Transition {
+            vocab: &chain.vocab,
+            pre: pre.view(),
+            action: a,
+            post: post.view(),
+            reward,
+            episode: 0,
+        })
+        .unwrap()
 }
 
 fn encode(
@@ -841,7 +843,8 @@ fn positive_only_follows_the_best_positive_match_and_skips_failures() {
         post: s0.view(),
         reward: -0.1,
         episode: 3,
-    });
+    })
+    .unwrap();
     let j = nn.choose(&c.choice(&s0, 3, 30), &mut rng);
     assert_ne!(j, i);
     assert!(nn.evaluate(&c.choice(&s0, 3, 30))[j].score.is_some());

@@ -33,13 +33,20 @@ pub struct EpisodeRecord {
     pub model_size: usize,
     /// Number of re-learning calls in the episode.
     pub relearns: usize,
+    /// Experiences the agent failed to learn from in the episode (storing
+    /// or re-learning returned an error; the agent went on with its
+    /// previous model).
+    pub learn_errors: usize,
+    /// The first of those errors, if any (not a CSV column).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learn_error: Option<String>,
     /// Seconds spent learning in the episode.
     pub learn_seconds: f64,
     /// Number of parts of the object.
     pub parts: usize,
 }
 
-const CSV_HEADER: &str = "experiment,run,learner,episode,epsilon,reward,reward_sum,actions,joints_found,joints,capped,model_size,relearns,learn_seconds,parts";
+const CSV_HEADER: &str = "experiment,run,learner,episode,epsilon,reward,reward_sum,actions,joints_found,joints,capped,model_size,relearns,learn_errors,learn_seconds,parts";
 
 /// The records as CSV (one header line, one row per record).
 pub fn write_csv(records: &[EpisodeRecord]) -> String {
@@ -49,7 +56,7 @@ pub fn write_csv(records: &[EpisodeRecord]) -> String {
     for r in records {
         let _ = writeln!(
             s,
-            "{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{},{},{:.6},{}",
+            "{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{},{},{},{:.6},{}",
             r.experiment,
             r.run,
             r.learner,
@@ -63,6 +70,7 @@ pub fn write_csv(records: &[EpisodeRecord]) -> String {
             r.capped,
             r.model_size,
             r.relearns,
+            r.learn_errors,
             r.learn_seconds,
             r.parts
         );
@@ -106,6 +114,8 @@ pub struct LearnerSummary {
     pub runs: usize,
     /// Episodes that hit the action cap.
     pub capped_episodes: usize,
+    /// Experiences the agents failed to learn from, over all runs.
+    pub learn_errors: usize,
 }
 
 /// Per-run statistics of one learner.
@@ -115,6 +125,7 @@ struct RunStats {
     size: f64,
     secs: f64,
     capped: usize,
+    errors: usize,
 }
 
 /// Summaries per learner over the records of one experiment; "final" means
@@ -136,12 +147,14 @@ pub fn summarize(
         let size = eps.last().map_or(0.0, |r| r.model_size as f64);
         let secs: f64 = eps.iter().map(|r| r.learn_seconds).sum();
         let capped = eps.iter().filter(|r| r.capped).count();
+        let errors = eps.iter().map(|r| r.learn_errors).sum();
         per_learner.entry(learner).or_default().push(RunStats {
             reward: mean_sd(&rew).0,
             actions: mean_sd(&act).0,
             size,
             secs,
             capped,
+            errors,
         });
     }
     per_learner
@@ -164,6 +177,7 @@ pub fn summarize(
                     learn_seconds: ls,
                     runs: runs.len(),
                     capped_episodes: runs.iter().map(|r| r.capped).sum(),
+                    learn_errors: runs.iter().map(|r| r.errors).sum(),
                 },
             )
         })
@@ -196,6 +210,8 @@ mod tests {
             capped: false,
             model_size: size,
             relearns: 1,
+            learn_errors: 0,
+            learn_error: None,
             learn_seconds: 0.5,
             parts: 4,
         }

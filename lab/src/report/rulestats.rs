@@ -146,14 +146,16 @@ mod tests {
             let atom: GroundAtom = rel.action(&a).unwrap();
             let out = sim.step(&a).unwrap();
             let post = rel.observe(&sim).unwrap();
-            agent.learn(&Transition {
-                vocab: v,
-                pre: pre.view(),
-                action: &atom,
-                post: post.view(),
-                reward: out.reward,
-                episode: 0,
-            });
+            agent
+                .learn(&Transition {
+                    vocab: v,
+                    pre: pre.view(),
+                    action: &atom,
+                    post: post.view(),
+                    reward: out.reward,
+                    episode: 0,
+                })
+                .unwrap();
         }
         let s = rule_set_stats(v, &agent, -0.1);
         assert_eq!(s.experiences, 3);

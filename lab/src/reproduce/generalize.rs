@@ -53,7 +53,8 @@ pub(super) fn run(
     }
     res.summary.insert("generalize".into(), Json::Object(g));
     res.report.push_str(&format!(
-        "## generalize ({n} chains of 7–10 boxes per run, learning on, ε = e⁻³)\n\nPaper: TS 2.1 (σ 0.3), NN 5.8 (σ 3.8) actions.\n\n{rows}\n",
+        "## generalize ({n} chains of 7–10 boxes per run, learning on, ε = e⁻³)\n\nPaper: TS 2.1 (σ 0.3), NN 5.8 (σ 3.8) actions.\n\n{rows}\n{}",
+        super::learn_errors_note(&recs)
     ));
     res.records.extend(recs);
     Ok(())

@@ -250,6 +250,28 @@ impl Results {
     }
 }
 
+/// A report paragraph on the experiences the agents failed to learn from
+/// (empty when there were none): the count per learner and the first message.
+pub(crate) fn learn_errors_note(records: &[EpisodeRecord]) -> String {
+    let mut by: std::collections::BTreeMap<&str, (usize, Option<&str>)> = Default::default();
+    for r in records.iter().filter(|r| r.learn_errors > 0) {
+        let e = by.entry(r.learner.as_str()).or_default();
+        e.0 += r.learn_errors;
+        e.1 = e.1.or(r.learn_error.as_deref());
+    }
+    if by.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = by
+        .iter()
+        .map(|(l, (n, m))| format!("{l} {n} (first: {})", m.unwrap_or("?")))
+        .collect();
+    format!(
+        "**Learning errors** (experiences an agent could not learn from; it went on with its previous model): {}.\n\n",
+        list.join("; ")
+    )
+}
+
 /// The name of a relearn trigger in reports and on the command line.
 pub fn relearn_name(r: Relearn) -> &'static str {
     match r {
@@ -317,4 +339,40 @@ fn every_experiment(
     ));
     compactness::table(rows, res);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_report_names_learning_errors_only_when_there_are_some() {
+        let rec = |learner: &str, n: usize, msg: Option<&str>| EpisodeRecord {
+            experiment: "chain".into(),
+            run: 0,
+            learner: learner.into(),
+            episode: 1,
+            epsilon: 0.5,
+            reward: 0.0,
+            reward_sum: 0.0,
+            actions: 3,
+            joints_found: 0,
+            joints: 2,
+            capped: false,
+            model_size: 0,
+            relearns: 0,
+            learn_errors: n,
+            learn_error: msg.map(String::from),
+            learn_seconds: 0.0,
+            parts: 4,
+        };
+        assert_eq!(learn_errors_note(&[rec("ts", 0, None)]), "");
+        let note = learn_errors_note(&[
+            rec("ts", 2, Some("re-learning: bad")),
+            rec("ts", 1, Some("later")),
+            rec("nn", 0, None),
+        ]);
+        assert!(note.contains("ts 3 (first: re-learning: bad)"), "{note}");
+        assert!(!note.contains("nn"), "{note}");
+    }
 }

@@ -62,6 +62,7 @@ pub(super) fn run_world(
         p.name,
         p.name
     ));
+    res.report.push_str(&super::learn_errors_note(&out.records));
     let ceiling = (p.episodes == 30).then_some(ceiling);
     res.figures.push((
         PathBuf::from(format!("{}.png", p.name)),
