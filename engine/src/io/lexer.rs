@@ -233,6 +233,16 @@ pub fn fmt_f64(x: f64) -> String {
     plain
 }
 
+/// A value as written (both syntaxes): integers without a fraction, other
+/// numbers in the shortest form that reads back to the same bits
+/// ([`fmt_f64`]).
+pub fn fmt_value(v: crate::value::Value) -> String {
+    match v.as_int() {
+        Some(i) => i.to_string(),
+        None => fmt_f64(v.0),
+    }
+}
+
 /// Format like C++ `ostream << x` at precision `digits` (the `%g` style the
 /// reference writers use): `digits` significant digits, trailing zeros
 /// removed, exponent form `1e-05` when the exponent is below −4 or at least
