@@ -9,7 +9,7 @@
 //!
 //! [`parser`] holds the token cursor every section parser uses (the rules
 //! crate's too), [`document`] the file structure and the data sections,
-//! [`symbols`] the `symbols:` section and [`write`] the printers. Everything
+//! [`symbols`] the `symbols:` section and [`write`](mod@write) the printers. Everything
 //! is re-exported here.
 
 pub mod document;

@@ -111,7 +111,7 @@ impl VarScope {
 }
 
 /// A token cursor over a native file, owning the vocabulary being read. The
-/// rules crate parses its `rules:` section with it (see [`SectionHook`]).
+/// rules crate parses its `rules:` section with it (see [`SectionHook`](super::SectionHook)).
 pub struct Parser<'a> {
     toks: Vec<Token<'a>>,
     i: usize,
