@@ -141,8 +141,10 @@ impl Eval {
                 if t.is_empty() {
                     return;
                 }
-                let mut seen = vec![usize::MAX; n];
-                let mut stack: Vec<ObjectId> = Vec::new();
+                let seen = &mut scratch.seen;
+                seen.clear();
+                seen.resize(n, usize::MAX);
+                let stack = &mut scratch.stack;
                 for (xi, &x) in objs.iter().enumerate() {
                     let first = t.with_first(x);
                     if first.is_empty() {
@@ -165,7 +167,9 @@ impl Eval {
             }
             Kind::Count(p) => {
                 let size = n.checked_pow(p.own.len() as u32).unwrap_or(0);
-                let mut counts = vec![0u32; size];
+                let mut counts = std::mem::take(&mut scratch.counts);
+                counts.clear();
+                counts.resize(size, 0);
                 p.query.for_each(view, scratch.binding(&p.query), |b| {
                     if let Some(i) = dense_index(objs, &p.own, b) {
                         counts[i] += 1;
@@ -175,10 +179,13 @@ impl Eval {
                 emit_all(objs, self.arity, &p.own, head, out, |i| {
                     Value(counts[i] as f64)
                 });
+                scratch.counts = counts;
             }
             Kind::Reward { value, body } => {
                 let size = n.checked_pow(body.own.len() as u32).unwrap_or(0);
-                let mut holds = vec![false; size];
+                let mut holds = std::mem::take(&mut scratch.holds);
+                holds.clear();
+                holds.resize(size, false);
                 body.query
                     .for_each(view, scratch.binding(&body.query), |b| {
                         if let Some(i) = dense_index(objs, &body.own, b) {
@@ -190,6 +197,7 @@ impl Eval {
                 emit_all(objs, self.arity, &body.own, head, out, |i| {
                     if holds[i] { value } else { Value(0.0) }
                 });
+                scratch.holds = holds;
             }
             Kind::Aggregate {
                 base,

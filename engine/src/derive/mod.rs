@@ -85,11 +85,12 @@
 //! Per state, the deriver builds one indexed state per level, sorts only the
 //! (small) output of each definition, and assembles the result by symbol id
 //! without a global sort. Scratch buffers, including the pool of
-//! intermediate states, are reused across calls on the same thread. On the
-//! chain world with 10 boxes (closure, two counts, two conjunctions over
-//! counts and 21 pair conjunctions; ≈ 300 facts out), one derivation takes
-//! about 50 µs of CPU time on a loaded machine, about half of it in the
-//! matcher.
+//! intermediate states (cleared, not freed, after every derivation), are
+//! reused across calls on the same thread: a derivation allocates only its
+//! result. On the chain world with 10 boxes (closure, two counts, two
+//! conjunctions over counts and 21 pair conjunctions; ≈ 300 facts out), one
+//! derivation takes about 22 µs of CPU time (`derive` bench,
+//! `derive_allocations` example; docs/architecture.md).
 //!
 //! # Input facts
 //!

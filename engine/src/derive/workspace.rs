@@ -33,6 +33,8 @@ impl Workspace {
     pub(super) fn recycle(&mut self) {
         if self.pool.heap_bytes() > 1 << 22 {
             self.pool = StatePool::new();
+        } else {
+            self.pool.clear();
         }
         self.buf.clear();
         self.objs.clear();
@@ -92,6 +94,10 @@ pub(super) fn sort_dedup_tail(v: &mut Vec<Fact>, start: usize) {
 pub(super) struct Scratch {
     pub(super) binding: Vec<ObjectId>,
     pub(super) candidates: Vec<Fact>,
+    pub(super) counts: Vec<u32>,
+    pub(super) holds: Vec<bool>,
+    pub(super) seen: Vec<usize>,
+    pub(super) stack: Vec<ObjectId>,
 }
 
 impl Scratch {

@@ -5,6 +5,13 @@ use super::{MASK_OBJECTS, MAX_SYMBOL_BITS, Meta, NO_BITS, StateError, StatePool}
 use crate::ids::{ObjectId, StateId};
 use crate::literal::Fact;
 
+thread_local! {
+    /// The object-mask words of the state being pushed, reused by the next
+    /// push on the thread (they grow word by word; reallocating them every
+    /// state cost 6 allocations and ~2% of push_sorted).
+    static MASK_WORDS: std::cell::Cell<Vec<u64>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 impl StatePool {
     /// Store a state from facts already sorted and deduplicated
     /// (see [`normalize_facts`](super::normalize_facts)).
@@ -15,7 +22,8 @@ impl StatePool {
         let (n, num_local) = self.push_objects(facts, &meta);
         let mut at = Cursor::default();
         let use_masks = n <= MASK_OBJECTS;
-        let mut mask_words: Vec<u64> = Vec::new();
+        let mut mask_words = MASK_WORDS.with(|b| b.take());
+        mask_words.clear();
         let mut i = 0;
         for s in 0..num_symbols {
             // Facts are grouped by symbol: the block of `s` starts at `i`.
@@ -56,6 +64,7 @@ impl StatePool {
         self.mask_off
             .push(mask_words.len().min(u16::MAX as usize) as u16);
         let mask_width = self.push_masks(&mask_words, n, use_masks);
+        MASK_WORDS.with(|b| b.set(mask_words));
         let id = StateId::from(self.metas.len());
         self.metas.push(Meta {
             num_objects: n as u32,

@@ -172,6 +172,26 @@ impl StatePool {
         self.metas.is_empty()
     }
 
+    /// Remove every state, keeping the allocated capacity (for pools of
+    /// short-lived intermediate states).
+    pub(crate) fn clear(&mut self) {
+        self.metas.clear();
+        self.objects.clear();
+        self.sym_off.clear();
+        self.arg_off.clear();
+        self.perm_off.clear();
+        self.args.clear();
+        self.values.clear();
+        self.perm.clear();
+        self.csr_off.clear();
+        self.csr.clear();
+        self.bit_off.clear();
+        self.bits.clear();
+        self.local.clear();
+        self.mask_off.clear();
+        self.masks.clear();
+    }
+
     /// Store a state given by its facts (any order; duplicates merged).
     pub fn push(&mut self, mut facts: Vec<Fact>) -> Result<StateId, StateError> {
         normalize_facts(&mut facts)?;
