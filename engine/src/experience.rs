@@ -140,10 +140,77 @@ pub enum ExperienceError {
 }
 
 /// Experiences with their states stored in one [`StatePool`].
+///
+/// States are interned: experiences whose states have the same primitive
+/// facts (and, when the deriver reads the previous state for
+/// `function_change`, the same predecessor) share one [`StateId`], derived
+/// and indexed once. Exploration data repeat few states many times (10⁵
+/// generated chain experiences hold 486 distinct states), so this saves most
+/// of the derivation time and memory of loading them; every view of every
+/// experience is the same as without sharing.
 #[derive(Clone, Debug, Default)]
 pub struct ExperienceSet {
     pool: StatePool,
     experiences: Vec<Experience>,
+    index: StateIndex,
+}
+
+/// The interned states of an experience set, by hash of their primitive
+/// facts; valid for the deriver that derived them (see [`Deriver::id`]).
+#[derive(Clone, Debug, Default)]
+struct StateIndex {
+    deriver: u64,
+    hasher: hashbrown::DefaultHashBuilder,
+    table: hashbrown::HashTable<Interned>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Interned {
+    hash: u64,
+    id: StateId,
+    /// The state it was derived after (`function_change`), if any.
+    previous: Option<StateId>,
+}
+
+impl StateIndex {
+    fn hash(&self, prims: &[Fact], previous: Option<StateId>) -> u64 {
+        use std::hash::{BuildHasher, Hash, Hasher};
+        let mut h = self.hasher.build_hasher();
+        previous.hash(&mut h);
+        for f in prims {
+            f.atom.hash(&mut h);
+            f.value.0.to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+}
+
+/// Are the facts of `state` that `deriver` does not derive exactly `prims`
+/// (same atoms, same value bits)? Compares symbol by symbol against the
+/// state's tuples, without building facts.
+fn same_primitives(state: StateView<'_>, prims: &[Fact], deriver: &Deriver) -> bool {
+    let mut rest = prims;
+    for s in state.symbols().filter(|&s| !deriver.is_derived(s)) {
+        let n = state.count(s);
+        if rest.len() < n || rest[..n].iter().any(|f| f.atom.symbol != s) {
+            return false;
+        }
+        let (block, tail) = rest.split_at(n);
+        let arity = block[0].atom.args.len();
+        if state.arity(s) != Some(arity) {
+            return false;
+        }
+        let t = state.tuples(s, arity);
+        let same = t.len() == n
+            && block.iter().enumerate().all(|(k, f)| {
+                t.get(k) == f.atom.args.as_slice() && t.value(k).0.to_bits() == f.value.0.to_bits()
+            });
+        if !same {
+            return false;
+        }
+        rest = tail;
+    }
+    rest.is_empty()
 }
 
 impl ExperienceSet {
@@ -180,14 +247,9 @@ impl ExperienceSet {
         let pre = primitives(vocab, pre)?;
         let post = primitives(vocab, post)?;
         let change = Change::between(vocab, &pre, &post);
-        let pre_all = deriver.derive(vocab, pre)?;
-        let pre_id = self.pool.push_sorted(&pre_all)?;
-        let post_all = if deriver.needs_previous() {
-            deriver.derive_with_previous(vocab, post, Some(self.pool.view(pre_id)))?
-        } else {
-            deriver.derive(vocab, post)?
-        };
-        let post_id = self.pool.push_sorted(&post_all)?;
+        let pre_id = self.intern(vocab, deriver, pre, None)?;
+        let previous = deriver.needs_previous().then_some(pre_id);
+        let post_id = self.intern(vocab, deriver, post, previous)?;
         self.experiences.push(Experience {
             pre: pre_id,
             action,
@@ -197,6 +259,43 @@ impl ExperienceSet {
             change,
         });
         Ok(self.experiences.len() - 1)
+    }
+
+    /// The state with these primitive facts (sorted, deduplicated), derived
+    /// after `previous` if given: the stored one if there is one, else
+    /// derived and stored.
+    fn intern(
+        &mut self,
+        vocab: &Vocabulary,
+        deriver: &Deriver,
+        prims: Vec<Fact>,
+        previous: Option<StateId>,
+    ) -> Result<StateId, StateError> {
+        if self.index.deriver != deriver.id() {
+            // States derived by another deriver may differ: start afresh.
+            self.index = StateIndex {
+                deriver: deriver.id(),
+                ..StateIndex::default()
+            };
+        }
+        let hash = self.index.hash(&prims, previous);
+        let pool = &self.pool;
+        let found = self.index.table.find(hash, |e| {
+            e.hash == hash
+                && e.previous == previous
+                && same_primitives(pool.view(e.id), &prims, deriver)
+        });
+        if let Some(e) = found {
+            return Ok(e.id);
+        }
+        let all = match previous {
+            Some(p) => deriver.derive_with_previous(vocab, prims, Some(self.pool.view(p)))?,
+            None => deriver.derive(vocab, prims)?,
+        };
+        let id = self.pool.push_sorted(&all)?;
+        let entry = Interned { hash, id, previous };
+        self.index.table.insert_unique(hash, entry, |e| e.hash);
+        Ok(id)
     }
 
     /// Number of experiences.
@@ -236,7 +335,7 @@ impl ExperienceSet {
         self.pool.view(self.experiences[i].post)
     }
 
-    /// The state pool.
+    /// The state pool (each distinct state once, see [`ExperienceSet`]).
     pub fn pool(&self) -> &StatePool {
         &self.pool
     }

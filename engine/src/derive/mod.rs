@@ -138,6 +138,9 @@ pub struct Deriver {
     levels: Vec<Level>,
     /// Does some definition use `function_change`?
     uses_previous: bool,
+    /// Identifies the compilation: clones share it, every [`Deriver::new`]
+    /// draws a fresh one (0 for [`Deriver::default`], which derives nothing).
+    id: u64,
 }
 
 impl Deriver {
@@ -156,13 +159,27 @@ impl Deriver {
         // through negation or aggregation.
         vocab.strata()?;
         let (levels, uses_previous) = schedule::schedule(vocab, &derived)?;
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         Ok(Deriver {
             num_symbols: n,
             arity,
             derived,
             levels,
             uses_previous,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
+    }
+
+    /// The identity of this compilation (shared by clones): two derivers
+    /// with the same id derive the same facts from the same input.
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// Does the deriver compute `s` (so that facts of `s` in its input are
+    /// dropped)? Symbols it does not know are not derived.
+    pub(crate) fn is_derived(&self, s: SymbolId) -> bool {
+        self.derived.get(s.index()).copied().unwrap_or(false)
     }
 
     /// Does some definition (`function_change`) depend on the previous state?

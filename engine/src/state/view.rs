@@ -349,6 +349,13 @@ impl<'a> StateView<'a> {
         }
     }
 
+    /// The arity of a symbol's facts in this state (`None` without facts).
+    pub(crate) fn arity(&self, symbol: SymbolId) -> Option<usize> {
+        let n = self.count(symbol);
+        let s = symbol.index();
+        (n > 0).then(|| (self.raw_arg_off()[s + 1] - self.raw_arg_off()[s]) as usize / n)
+    }
+
     /// Number of facts of a symbol.
     #[inline]
     pub fn count(&self, symbol: SymbolId) -> usize {
