@@ -357,6 +357,14 @@ impl Vocabulary {
         id
     }
 
+    /// Forget the objects interned after the first `n` (readers that try a
+    /// fast path undo its interning before the checked parser re-reads a line).
+    pub(crate) fn truncate_objects(&mut self, n: usize) {
+        for name in self.objects.drain(n.min(self.objects.len())..) {
+            self.object_by_name.remove(&name);
+        }
+    }
+
     /// Look an object up by name.
     pub fn lookup_object(&self, name: &str) -> Option<ObjectId> {
         self.object_by_name.get(name).copied()

@@ -205,12 +205,11 @@ pub fn detect_kind(text: &str, syntax: Syntax, vocab: Option<&Vocabulary>) -> Op
             if context && out {
                 return Some(FileKind::Rules);
             }
-            let content: Vec<&str> = text
+            let mut content = text
                 .lines()
                 .map(str::trim)
-                .filter(|l| !l.is_empty() && !l.starts_with('#'))
-                .collect();
-            let first = content.first()?;
+                .filter(|l| !l.is_empty() && !l.starts_with('#'));
+            let first = content.next()?;
             let words: Vec<&str> = first.split_whitespace().collect();
             if words.len() >= 4
                 && words[1].bytes().all(|b| b.is_ascii_digit())
@@ -221,11 +220,11 @@ pub fn detect_kind(text: &str, syntax: Syntax, vocab: Option<&Vocabulary>) -> Op
             if lexer::parse_number(first).is_some() {
                 return Some(FileKind::Goal);
             }
-            if content.len() == 1 {
+            if content.clone().next().is_none() {
                 return Some(FileKind::State);
             }
             if let Some(v) = vocab {
-                let any_action = content.iter().any(|l| {
+                let any_action = std::iter::once(first).chain(content).any(|l| {
                     let mut c = lexer::LineCursor::new(l, 0);
                     matches!(libprada::parse_raw_list(&mut c), Ok(r) if r.len() == 1
                         && v.lookup(r[0].name).is_some_and(|s| v.symbol(s).kind == SymbolKind::Action))
@@ -264,8 +263,10 @@ pub fn read_text(path: &Path) -> Result<String, LoadError> {
         path: path.to_path_buf(),
         source,
     })?;
-    decode(&bytes, Some(path))?;
-    Ok(String::from_utf8(bytes).expect("checked"))
+    String::from_utf8(bytes).map_err(|e| {
+        let err = decode(e.as_bytes(), Some(path)).expect_err("invalid UTF-8");
+        LoadError::from(err)
+    })
 }
 
 /// Skips sections the engine does not parse (`rules:`), so that data can be

@@ -11,6 +11,7 @@
 //! [`literal`] (the literal syntax shared by all of them), [`symbols`],
 //! [`state`], [`transitions`] and [`goal`]. Everything is re-exported here.
 
+mod fast;
 pub mod goal;
 pub mod literal;
 pub mod state;

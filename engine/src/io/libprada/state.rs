@@ -10,11 +10,32 @@ use crate::value::{Cmp, Value};
 use crate::vocab::{SymbolKind, Vocabulary};
 use hashbrown::HashMap;
 
-/// Parse a state (a literal list on one line) into its primitive facts.
-/// Derived literals are checked and dropped (they are recomputed); action
-/// literals, negated literals and comparisons other than `=` are errors.
-/// Returns `(facts, derived literals dropped)`.
+/// Parse a state (a literal list on one line) into its primitive facts,
+/// sorted. Derived literals are checked and dropped (they are recomputed);
+/// action literals, negated literals and comparisons other than `=` are
+/// errors.
+///
+/// Lines in the common form (plain literals `p(a b)` and `f(a)=v`, no
+/// duplicates) take a fast path that allocates only the result; every other
+/// line, and every error, goes through the checked parser, with the fast
+/// path's object interning undone first, so the result, the interned objects
+/// and the error are the same either way.
 pub fn parse_state_line(
+    c: &mut LineCursor<'_>,
+    vocab: &mut Vocabulary,
+) -> Result<Vec<Fact>, ParseError> {
+    let (start, objects) = (c.offset(), vocab.num_objects());
+    if let Some(facts) = super::fast::state_line(c, vocab) {
+        return Ok(facts);
+    }
+    vocab.truncate_objects(objects);
+    c.set_offset(start);
+    parse_state_line_checked(c, vocab)
+}
+
+/// [`parse_state_line`] without the fast path: the reference the fast path
+/// is tested against.
+pub(super) fn parse_state_line_checked(
     c: &mut LineCursor<'_>,
     vocab: &mut Vocabulary,
 ) -> Result<Vec<Fact>, ParseError> {

@@ -37,6 +37,13 @@ fn classify(vocab: &Vocabulary, line: &str) -> Class {
     if reward_of(line).is_some() {
         return Class::Reward;
     }
+    // An action line is exactly one literal, which has one `)` and no `#`:
+    // a line with two `)` before its first `#` is a state (no need to parse
+    // it, which is most of the cost of detecting the layout of a big file).
+    let code = line.split('#').next().unwrap_or("");
+    if code.bytes().filter(|&b| b == b')').nth(1).is_some() {
+        return Class::State;
+    }
     let mut c = LineCursor::new(line, 0);
     match parse_raw_list(&mut c) {
         Ok(raws) if raws.len() == 1 => match vocab.lookup(raws[0].name) {
