@@ -13,52 +13,40 @@
 
 mod common;
 
-use common::{BOXES, STATES, state, vocabulary};
+use common::{BOXES, STATES, push_experiences, world};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use relkin_engine::{Deriver, ExperienceSet, Fact, GroundAtom, StatePool};
+use relkin_engine::{ExperienceSet, StatePool};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let mut voc = vocabulary();
-    let states: Vec<Vec<Fact>> = (0..STATES).map(|t| state(&mut voc, t)).collect();
-    let d = Deriver::new(&voc).expect("chain definitions");
-    let full: Vec<Vec<Fact>> = states
-        .iter()
-        .map(|s| d.derive(&voc, s.clone()).expect("derivation"))
-        .collect();
-    let facts = full.iter().map(Vec::len).sum::<usize>() / full.len();
+    let w = world();
+    let facts = w.derived.iter().map(Vec::len).sum::<usize>() / w.derived.len();
     eprintln!(
         "chain world, {BOXES} boxes: {facts} facts per derived state, {} levels",
-        d.num_levels()
+        w.deriver.num_levels()
     );
     let mut g = c.benchmark_group("derive");
     g.throughput(Throughput::Elements(u64::from(STATES)));
     g.bench_function("chain-10", |b| {
         b.iter(|| {
-            for s in &states {
-                black_box(d.derive(&voc, s.clone()).expect("derivation"));
+            for s in &w.states {
+                black_box(w.deriver.derive(&w.voc, s.clone()).expect("derivation"));
             }
         })
     });
     g.bench_function("push-chain-10", |b| {
         b.iter(|| {
             let mut pool = StatePool::new();
-            for s in &full {
+            for s in &w.derived {
                 black_box(pool.push_sorted(s).expect("state"));
             }
             pool
         })
     });
-    let act = voc.lookup("push_left").expect("action");
     g.bench_function("experience-chain-10", |b| {
         b.iter(|| {
             let mut set = ExperienceSet::new();
-            for (t, s) in states.iter().enumerate() {
-                let next = states[(t + 1) % states.len()].clone();
-                let a = GroundAtom::new(act, [s[0].atom.args[0]]);
-                set.push(&voc, &d, s.clone(), a, next, [0.0], 1.0)
-                    .expect("experience");
-            }
+            push_experiences(&w, &mut set);
             set
         })
     });

@@ -11,8 +11,8 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-use common::{BOXES, STATES, state, vocabulary};
-use relkin_engine::{Deriver, ExperienceSet, Fact, GroundAtom, StatePool};
+use common::{BOXES, STATES, push_experiences, world};
+use relkin_engine::{ExperienceSet, StatePool};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
@@ -76,26 +76,20 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(20);
-    let mut voc = vocabulary();
-    let states: Vec<Vec<Fact>> = (0..STATES).map(|t| state(&mut voc, t)).collect();
-    let d = Deriver::new(&voc).expect("chain definitions");
-    let full: Vec<Vec<Fact>> = states
-        .iter()
-        .map(|s| d.derive(&voc, s.clone()).expect("derivation"))
-        .collect();
+    let w = world();
     println!("chain world, {BOXES} boxes, {passes} passes over {STATES} states");
-    let n = passes * states.len();
+    let n = passes * w.states.len();
     measure("derive (input clone included)", n, || {
         for _ in 0..passes {
-            for s in &states {
-                std::hint::black_box(d.derive(&voc, s.clone()).expect("derivation"));
+            for s in &w.states {
+                std::hint::black_box(w.deriver.derive(&w.voc, s.clone()).expect("derivation"));
             }
         }
     });
     let mut pool = StatePool::new();
     measure("StatePool::push_sorted (growth included)", n, || {
         for _ in 0..passes {
-            for s in &full {
+            for s in &w.derived {
                 pool.push_sorted(s).expect("state");
             }
         }
@@ -103,18 +97,12 @@ fn main() {
     println!(
         "  {} bytes of pool per state of {} facts",
         pool.heap_bytes() / pool.len(),
-        full.iter().map(Vec::len).sum::<usize>() / full.len()
+        w.derived.iter().map(Vec::len).sum::<usize>() / w.derived.len()
     );
-    let act = voc.lookup("push_left").expect("action");
     let mut set = ExperienceSet::new();
     measure("ExperienceSet::push", n, || {
         for _ in 0..passes {
-            for (t, s) in states.iter().enumerate() {
-                let next = states[(t + 1) % states.len()].clone();
-                let a = GroundAtom::new(act, [s[0].atom.args[0]]);
-                set.push(&voc, &d, s.clone(), a, next, [0.0], 1.0)
-                    .expect("experience");
-            }
+            push_experiences(&w, &mut set);
         }
     });
 }

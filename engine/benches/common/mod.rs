@@ -4,8 +4,8 @@
 //! states of 10 boxes in a row with varying sizes and joints.
 
 use relkin_engine::{
-    Atom, Cmp, Definition, Fact, Literal, ObjectId, Quantifier, Range, SymbolId, SymbolKind, Term,
-    Value, VarId, Vocabulary,
+    Atom, Cmp, Definition, Deriver, ExperienceSet, Fact, GroundAtom, Literal, ObjectId, Quantifier,
+    Range, SymbolId, SymbolKind, Term, Value, VarId, Vocabulary,
 };
 
 pub const BOXES: u32 = 10;
@@ -129,4 +129,45 @@ pub fn state(voc: &mut Vocabulary, t: u32) -> Vec<Fact> {
     }
     facts.sort();
     facts
+}
+
+/// The world, ready to measure.
+pub struct World {
+    /// The vocabulary (with the states' objects).
+    pub voc: Vocabulary,
+    /// Its deriver.
+    pub deriver: Deriver,
+    /// The primitive facts of the 64 states.
+    pub states: Vec<Vec<Fact>>,
+    /// Their derivations.
+    pub derived: Vec<Vec<Fact>>,
+}
+
+/// Build the world and derive its states once.
+pub fn world() -> World {
+    let mut voc = vocabulary();
+    let states: Vec<Vec<Fact>> = (0..STATES).map(|t| state(&mut voc, t)).collect();
+    let deriver = Deriver::new(&voc).expect("chain definitions");
+    let derived = states
+        .iter()
+        .map(|s| deriver.derive(&voc, s.clone()).expect("derivation"))
+        .collect();
+    World {
+        voc,
+        deriver,
+        states,
+        derived,
+    }
+}
+
+/// Push one experience per state (`push_left` of its first object, to the
+/// next state).
+pub fn push_experiences(w: &World, set: &mut ExperienceSet) {
+    let act = w.voc.lookup("push_left").expect("action");
+    for (t, s) in w.states.iter().enumerate() {
+        let next = w.states[(t + 1) % w.states.len()].clone();
+        let a = GroundAtom::new(act, [s[0].atom.args[0]]);
+        set.push(&w.voc, &w.deriver, s.clone(), a, next, [0.0], 1.0)
+            .expect("experience");
+    }
 }
