@@ -5,9 +5,14 @@
 //! `cargo run --release -p relkin-engine --example load -- SYMBOLS DATA`
 //!
 //! (`relkin gen --world chain --episodes 6700 -o chain.dat --symbols-out
-//! symbols.dat` writes ≈ 10⁵ experiences, 46 MB.)
+//! symbols.dat` writes ≈ 10⁵ experiences, 46 MB.) Without arguments, loads
+//! 10⁴ generated experiences written to a temporary directory.
+
+#[path = "../benches/common/transitions.rs"]
+mod transitions;
 
 use relkin_engine::io;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// On-CPU nanoseconds of this thread (0 where Linux does not report it).
@@ -26,9 +31,19 @@ fn peak_kb() -> Option<u64> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut generated = None;
+    if args.is_empty() {
+        let dir = std::env::temp_dir().join(format!("relkin-load-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        let (s, d): (PathBuf, PathBuf) = (dir.join("symbols.dat"), dir.join("data.dat"));
+        io::write_atomic(&s, transitions::SYMBOLS)?;
+        io::write_atomic(&d, transitions::transitions(10_000, false, 5))?;
+        args = vec![s.display().to_string(), d.display().to_string()];
+        generated = Some(dir);
+    }
     let [symbols, data] = args.as_slice() else {
-        return Err("usage: load SYMBOLS DATA".into());
+        return Err("usage: load [SYMBOLS DATA]".into());
     };
     let (wall, cpu) = (Instant::now(), on_cpu());
     let mut vocab = io::load_symbols(symbols.as_ref(), None)?;
@@ -60,6 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             kb as f64 / 1e3,
             kb as f64 * 1e3 / listed.max(1) as f64
         );
+    }
+    if let Some(dir) = generated {
+        std::fs::remove_dir_all(dir)?;
     }
     Ok(())
 }
