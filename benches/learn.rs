@@ -5,13 +5,37 @@
 //! The workload is [`relkin::workloads::learn`] (shared with `relkin bench`).
 //!
 //! `LEARN_SIZES=100,400` restricts the sizes; `LEARN_TABLE=1` also prints
-//! one line per configuration (wall time, rules, scores) before measuring;
-//! `LEARN_TABLE=only` prints the lines and skips the criterion measurement.
+//! one line per configuration (wall time, rules, rounds, both scores, stop
+//! reason) before measuring; `LEARN_TABLE=only` prints the lines and skips
+//! the criterion measurement. Variants of the scaling runs:
+//! `LEARN_MARKERS=1` learns on data with the isRevolute/isPrismatic markers,
+//! `LEARN_REF=1` with the reference's operator weights (no MergeRules),
+//! `LEARN_RESTARTS=K` with K restarts, `LEARN_THREADS=T` on T threads.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use relkin::rules::{ScoreParams, learn, score_rules};
-use relkin::workloads::learn::{SIZES, config, scores, world};
+use relkin::rules::fixtures::chain::Chain;
+use relkin::rules::{LearnConfig, OperatorWeights, ScoreParams, learn, score_rules};
+use relkin::workloads::learn::{SIZES, config, scores};
 use std::time::Duration;
+
+fn env_usize(name: &str) -> Option<usize> {
+    std::env::var(name).ok().and_then(|s| s.trim().parse().ok())
+}
+
+/// The workload's configuration with the `LEARN_*` variants applied.
+fn variant(score: &ScoreParams) -> LearnConfig {
+    let mut cfg = config(score);
+    if std::env::var("LEARN_REF").is_ok() {
+        cfg = cfg.with_weights(OperatorWeights::reference());
+    }
+    if let Some(k) = env_usize("LEARN_RESTARTS") {
+        cfg = cfg.with_restarts(k);
+    }
+    if let Some(t) = env_usize("LEARN_THREADS") {
+        cfg = cfg.with_threads(Some(t));
+    }
+    cfg
+}
 
 fn sizes() -> Vec<usize> {
     std::env::var("LEARN_SIZES")
@@ -21,7 +45,7 @@ fn sizes() -> Vec<usize> {
 }
 
 fn bench(c: &mut Criterion) {
-    let world = world();
+    let world = Chain::new(std::env::var("LEARN_MARKERS").is_ok());
     let scores = scores();
     let mut group = c.benchmark_group("learn_chain");
     group.sample_size(10);
@@ -30,18 +54,19 @@ fn bench(c: &mut Criterion) {
     for n in sizes() {
         let data = world.generate(n, 1);
         for (name, score) in &scores {
-            let cfg = config(score);
+            let cfg = variant(score);
             if std::env::var("LEARN_TABLE").is_ok() {
                 let r = learn(&world.vocab, &data, &cfg).expect("learn");
                 let ts = score_rules(&world.vocab, &data, &r.rules, &ScoreParams::paper_ts());
                 let pa = score_rules(&world.vocab, &data, &r.rules, &ScoreParams::paper_pasula());
                 println!(
-                    "n={n} {name}: {:.3} s, {} rules, {} rounds, TS {:.5}, Pasula {:.5}",
+                    "n={n} {name}: {:.3} s, {} rules, {} rounds, TS {:.5}, Pasula {:.5}, stop {}",
                     r.seconds,
                     r.rules.rules.len(),
                     r.rounds,
                     ts.score,
-                    pa.score
+                    pa.score,
+                    r.stop_reason
                 );
             }
             if std::env::var("LEARN_TABLE").as_deref() == Ok("only") {

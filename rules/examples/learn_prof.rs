@@ -29,10 +29,10 @@ fn main() {
     cfg.seed = 1;
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));
     if ops || std::env::var("DUMP").is_ok() {
-        cfg.log = Some(RoundLog {
-            format: relkin_rules::LogFormat::Csv,
-            target: LogTarget::Writer(buf.clone()),
-        });
+        cfg.log = Some(RoundLog::new(
+            relkin_rules::LogFormat::Csv,
+            LogTarget::Writer(buf.clone()),
+        ));
     }
     let mut times = Vec::new();
     let mut last = None;

@@ -203,11 +203,7 @@ impl<'a> Evaluator<'a> {
             scorer: params.scorer(),
             params: params.clone(),
             gate,
-            outcome: OutcomeParams {
-                alpha: params.alpha,
-                p_min: params.p_min,
-                max_initial: 64,
-            },
+            outcome: OutcomeParams::new(params.alpha, params.p_min),
             memo: Mutex::new(HashMap::new()),
         }
     }
@@ -353,7 +349,9 @@ impl<'a> Evaluator<'a> {
         Some((matches, sols, nv))
     }
 
-    #[allow(clippy::needless_range_loop)]
+    /// The evaluated rule from its matches: unique coverage, outcomes, the
+    /// likelihood and reward moments, and the score term; `None` if it
+    /// covers nothing uniquely or its term is not finite.
     fn finish(
         &self,
         key: &RuleKey,
@@ -362,149 +360,21 @@ impl<'a> Evaluator<'a> {
         sols: Vec<ObjectId>,
         nv: usize,
     ) -> Option<RuleEval> {
-        let data = self.data;
-        let mut covered = Vec::new();
-        let mut covered_match = Vec::new();
-        let mut ambiguous = false;
-        for (i, m) in matches.iter().enumerate() {
-            if m.count == 1 {
-                covered.push(m.exp);
-                covered_match.push(i as u32);
-            } else {
-                ambiguous = true;
-            }
-        }
+        let (covered, covered_match, ambiguous) = unique_coverage(&matches);
         if covered.is_empty() {
             return None;
         }
-        let binding = |i: usize| {
-            let s = matches[covered_match[i] as usize].start as usize;
-            &sols[s..s + nv]
-        };
-        let any_value: Vec<Atom> = key
-            .context
+        let bindings: Vec<&[ObjectId]> = covered_match
             .iter()
-            .filter_map(|l| match l {
-                Literal::AnyValue { atom } => Some(atom.clone()),
-                _ => None,
+            .map(|&m| {
+                let s = matches[m as usize].start as usize;
+                &sols[s..s + nv]
             })
             .collect();
-        let memo_key = {
-            let mut h = crate::hash128::Fingerprinter::default();
-            covered.hash(&mut h);
-            for i in 0..covered.len() {
-                binding(i).hash(&mut h);
-            }
-            any_value.hash(&mut h);
-            h.finish128()
-        };
-        let cached = self
-            .memo
-            .lock()
-            .ok()
-            .and_then(|m| m.get(&memo_key).cloned());
-        let learned = match cached {
-            Some(l) => l,
-            None => {
-                let samples: Vec<Sample> = covered
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &e)| {
-                        let x = data.exp(e);
-                        Sample {
-                            pre: data.pre(e),
-                            post: data.post(e),
-                            delta: &x.delta,
-                            binding: binding(i),
-                            weight: x.weight,
-                        }
-                    })
-                    .collect();
-                let l = Arc::new(outcomes::learn(
-                    data.vocab,
-                    &samples,
-                    &any_value,
-                    &self.outcome,
-                ));
-                if let Ok(mut m) = self.memo.lock() {
-                    if m.len() > 200_000 {
-                        m.clear();
-                    }
-                    m.insert(memo_key, l.clone());
-                }
-                l
-            }
-        };
-        // Likelihood, moments.
-        let nr = data.num_rewards;
-        let k = learned.outcomes.len();
-        let mut ll = 0.0;
-        let mut moments: SmallVec<[Moments; 2]> = smallvec::smallvec![Moments::default(); nr];
-        let mut out_m: Vec<SmallVec<[Moments; 2]>> =
-            vec![smallvec::smallvec![Moments::default(); nr]; k + 1];
-        for (i, &e) in covered.iter().enumerate() {
-            let x = data.exp(e);
-            let mut l = self.params.p_min * learned.noise;
-            let mut any = false;
-            for (o, row) in learned.rows.iter().enumerate() {
-                if row.get(i) {
-                    l += learned.probs[o];
-                    any = true;
-                    for r in 0..nr {
-                        out_m[o][r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
-                    }
-                }
-            }
-            if !any {
-                for r in 0..nr {
-                    out_m[k][r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
-                }
-            }
-            ll += x.weight * l.ln();
-            for r in 0..nr {
-                moments[r].add(x.weight, x.rewards[r] - data.reward_shift[r]);
-            }
-        }
-        let mean =
-            |m: &SmallVec<[Moments; 2]>| (m[0].w > 0.0).then(|| m[0].mean() + data.reward_shift[0]);
-        let rule = Rule {
-            action: key.action.clone(),
-            context: key.context.clone(),
-            outcomes: learned
-                .outcomes
-                .iter()
-                .zip(&learned.probs)
-                .enumerate()
-                .map(|(o, (lits, &p))| Outcome {
-                    literals: lits.clone(),
-                    probability: p,
-                    reward: mean(&out_m[o]),
-                })
-                .collect(),
-            noise: learned.noise,
-            noise_reward: mean(&out_m[k]),
-        };
-        let want = self.scorer.needs_outcome_rewards();
-        let outs: Vec<OutcomeTerm> = (0..=k)
-            .map(|o| OutcomeTerm {
-                probability: if o < k {
-                    learned.probs[o]
-                } else {
-                    learned.noise
-                },
-                rewards: if want { &out_m[o][..] } else { &[] },
-            })
-            .collect();
-        let shift: Vec<f64> = data.reward_shift.to_vec();
-        let range: Vec<(f64, f64)> = data.reward_range.to_vec();
-        let term = self.scorer.rule(&RuleTerm {
-            literals: rule.penalty(),
-            log_likelihood: ll,
-            rewards: &moments,
-            outcomes: &outs,
-            reward_shift: &shift,
-            reward_range: &range,
-        });
+        let learned = self.learned_outcomes(key, &covered, &bindings);
+        let stats = self.covered_stats(&covered, &learned);
+        let rule = self.rule_of(key, &learned, &stats);
+        let term = self.term_of(&rule, &learned, &stats);
         if !term.score.is_finite() {
             return None;
         }
@@ -520,9 +390,194 @@ impl<'a> Evaluator<'a> {
             ambiguous,
             rows: learned.rows.clone(),
             term,
-            moments,
+            moments: stats.moments,
         })
     }
+
+    /// The outcomes learned from the covered experiences (memoised by their
+    /// samples: covered experiences, bindings and `=?` atoms).
+    fn learned_outcomes(
+        &self,
+        key: &RuleKey,
+        covered: &[ExpId],
+        bindings: &[&[ObjectId]],
+    ) -> Arc<outcomes::Learned> {
+        let data = self.data;
+        let any_value: Vec<Atom> = key
+            .context
+            .iter()
+            .filter_map(|l| match l {
+                Literal::AnyValue { atom } => Some(atom.clone()),
+                _ => None,
+            })
+            .collect();
+        let memo_key = {
+            let mut h = crate::hash128::Fingerprinter::default();
+            covered.hash(&mut h);
+            for b in bindings {
+                b.hash(&mut h);
+            }
+            any_value.hash(&mut h);
+            h.finish128()
+        };
+        if let Some(l) = self
+            .memo
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&memo_key).cloned())
+        {
+            return l;
+        }
+        let samples: Vec<Sample> = covered
+            .iter()
+            .zip(bindings)
+            .map(|(&e, binding)| {
+                let x = data.exp(e);
+                Sample {
+                    pre: data.pre(e),
+                    post: data.post(e),
+                    delta: &x.delta,
+                    binding,
+                    weight: x.weight,
+                }
+            })
+            .collect();
+        let l = Arc::new(outcomes::learn(
+            data.vocab,
+            &samples,
+            &any_value,
+            &self.outcome,
+        ));
+        if let Ok(mut m) = self.memo.lock() {
+            if m.len() > 200_000 {
+                m.clear();
+            }
+            m.insert(memo_key, l.clone());
+        }
+        l
+    }
+
+    /// The log-likelihood of the covered experiences under `learned`, and
+    /// the (shifted) reward moments of the rule and of each outcome (the
+    /// last entry: the noise outcome, over the experiences no other outcome
+    /// covers).
+    fn covered_stats(&self, covered: &[ExpId], learned: &outcomes::Learned) -> CoveredStats {
+        let data = self.data;
+        let nr = data.num_rewards;
+        let k = learned.outcomes.len();
+        let mut ll = 0.0;
+        let mut moments: SmallVec<[Moments; 2]> = smallvec::smallvec![Moments::default(); nr];
+        let mut per_outcome: Vec<SmallVec<[Moments; 2]>> =
+            vec![smallvec::smallvec![Moments::default(); nr]; k + 1];
+        let add = |m: &mut SmallVec<[Moments; 2]>, x: &crate::data::Exp| {
+            for (r, mr) in m.iter_mut().enumerate() {
+                mr.add(x.weight, x.rewards[r] - data.reward_shift[r]);
+            }
+        };
+        for (i, &e) in covered.iter().enumerate() {
+            let x = data.exp(e);
+            let mut l = self.params.p_min * learned.noise;
+            let mut any = false;
+            for (o, row) in learned.rows.iter().enumerate() {
+                if row.get(i) {
+                    l += learned.probs[o];
+                    any = true;
+                    add(&mut per_outcome[o], x);
+                }
+            }
+            if !any {
+                add(&mut per_outcome[k], x);
+            }
+            ll += x.weight * l.ln();
+            add(&mut moments, x);
+        }
+        CoveredStats {
+            log_likelihood: ll,
+            moments,
+            per_outcome,
+        }
+    }
+
+    /// The rule with its learned outcomes, each with its mean reward.
+    fn rule_of(&self, key: &RuleKey, learned: &outcomes::Learned, stats: &CoveredStats) -> Rule {
+        let shift = self.data.reward_shift[0];
+        let mean = |m: &SmallVec<[Moments; 2]>| (m[0].w > 0.0).then(|| m[0].mean() + shift);
+        let k = learned.outcomes.len();
+        Rule {
+            action: key.action.clone(),
+            context: key.context.clone(),
+            outcomes: learned
+                .outcomes
+                .iter()
+                .zip(&learned.probs)
+                .zip(&stats.per_outcome)
+                .map(|((lits, &p), m)| Outcome {
+                    literals: lits.clone(),
+                    probability: p,
+                    reward: mean(m),
+                })
+                .collect(),
+            noise: learned.noise,
+            noise_reward: mean(&stats.per_outcome[k]),
+        }
+    }
+
+    /// The rule's score term.
+    fn term_of(
+        &self,
+        rule: &Rule,
+        learned: &outcomes::Learned,
+        stats: &CoveredStats,
+    ) -> ScoreParts {
+        let data = self.data;
+        let want = self.scorer.needs_outcome_rewards();
+        let k = learned.outcomes.len();
+        let outs: Vec<OutcomeTerm> = (0..=k)
+            .map(|o| OutcomeTerm {
+                probability: if o < k {
+                    learned.probs[o]
+                } else {
+                    learned.noise
+                },
+                rewards: if want { &stats.per_outcome[o][..] } else { &[] },
+            })
+            .collect();
+        self.scorer.rule(&RuleTerm {
+            literals: rule.penalty(),
+            log_likelihood: stats.log_likelihood,
+            rewards: &stats.moments,
+            outcomes: &outs,
+            reward_shift: &data.reward_shift,
+            reward_range: &data.reward_range,
+        })
+    }
+}
+
+/// What a rule's covered experiences contribute to its score.
+struct CoveredStats {
+    log_likelihood: f64,
+    /// Per reward function, the moments of E_r (shifted).
+    moments: SmallVec<[Moments; 2]>,
+    /// Per outcome (the noise outcome last), per reward function.
+    per_outcome: Vec<SmallVec<[Moments; 2]>>,
+}
+
+/// The experiences with exactly one substitution (sorted, as the matches
+/// are), the index of each one's match, and whether some experience has
+/// several.
+fn unique_coverage(matches: &[Match]) -> (Vec<ExpId>, Vec<u32>, bool) {
+    let mut covered = Vec::new();
+    let mut covered_match = Vec::new();
+    let mut ambiguous = false;
+    for (i, m) in matches.iter().enumerate() {
+        if m.count == 1 {
+            covered.push(m.exp);
+            covered_match.push(i as u32);
+        } else {
+            ambiguous = true;
+        }
+    }
+    (covered, covered_match, ambiguous)
 }
 
 /// Extend binding `b` through `lits[i..]` (predicate literals; at most one

@@ -8,9 +8,11 @@
 //! restart index. The result is therefore identical for identical input and
 //! seed whatever the number of threads (round-log timings aside).
 
+use crate::builder::with_setters;
 use crate::data::{ActionData, DataError, by_action};
 use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
 use crate::operators::OperatorWeights;
+use crate::progress::{Progress, ProgressEvent};
 use crate::rule::{Rule, RuleSet};
 use crate::score::{ScoreKind, ScoreParams, ScoreParts};
 use crate::search::{self, RoundRow, SearchSettings, StopReason, Strategy};
@@ -59,6 +61,7 @@ impl fmt::Debug for LogTarget {
 /// `action, restart, round, operator, candidates, best_candidate, score,
 /// improved, rules, seconds`.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct RoundLog {
     /// Format.
     pub format: LogFormat,
@@ -67,6 +70,10 @@ pub struct RoundLog {
 }
 
 impl RoundLog {
+    /// A log in `format` to `target`.
+    pub fn new(format: LogFormat, target: LogTarget) -> RoundLog {
+        RoundLog { format, target }
+    }
     /// A log file; the format is JSONL for `.jsonl`/`.json` names, else CSV.
     pub fn file(path: impl Into<PathBuf>) -> RoundLog {
         let path = path.into();
@@ -82,8 +89,19 @@ impl RoundLog {
 }
 
 /// Learner configuration. [`LearnConfig::default`] is the paper's
-/// task-sensitive setting with our default search.
+/// task-sensitive setting with our default search; change it with the
+/// `with_*` methods:
+///
+/// ```
+/// use relkin_rules::{LearnConfig, ScoreParams};
+///
+/// let cfg = LearnConfig::with_score(ScoreParams::paper_pasula())
+///     .with_seed(7)
+///     .with_threads(Some(1));
+/// assert_eq!(cfg.seed, 7);
+/// ```
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct LearnConfig {
     /// The score.
     pub score: ScoreParams,
@@ -99,8 +117,8 @@ pub struct LearnConfig {
     pub strategy: Strategy,
     /// Operator weights.
     pub weights: OperatorWeights,
-    /// Show a progress bar (only when stderr is a terminal).
-    pub progress: bool,
+    /// Where progress is reported (`None`: nowhere).
+    pub progress: Option<Progress>,
     /// Per-round log.
     pub log: Option<RoundLog>,
     /// Number of threads (`None`: rayon's global pool).
@@ -126,7 +144,7 @@ impl Default for LearnConfig {
             max_rounds: None,
             strategy: Strategy::Libprada,
             weights: OperatorWeights::improved(),
-            progress: false,
+            progress: None,
             log: None,
             threads: None,
             compress: true,
@@ -152,6 +170,44 @@ impl LearnConfig {
             weights: OperatorWeights::reference(),
             ..LearnConfig::default()
         }
+    }
+}
+
+with_setters!(LearnConfig {
+    /// Set the score.
+    with_score_params => score: ScoreParams,
+    /// Set the seed of every random choice.
+    with_seed => seed: u64,
+    /// Set the independent runs per action (at least 1 is run).
+    with_restarts => restarts: usize,
+    /// Set the wall-time limit of the whole call.
+    with_time_limit => time_limit: Option<Duration>,
+    /// Set the round limit per (action, restart) run (`None`: 100 000).
+    with_max_rounds => max_rounds: Option<usize>,
+    /// Set the search strategy.
+    with_strategy => strategy: Strategy,
+    /// Set the operator weights.
+    with_weights => weights: OperatorWeights,
+    /// Set the per-round log.
+    with_log => log: Option<RoundLog>,
+    /// Set the number of threads (`None`: rayon's global pool).
+    with_threads => threads: Option<usize>,
+    /// Merge identical experiences into weights (or not).
+    with_compress => compress: bool,
+    /// Set the §2.4 function-literal gate.
+    with_function_gate => function_gate: bool,
+    /// Set REF's success-history quirk.
+    with_compat_history => compat_history: bool,
+    /// Set the cap on ExplainExperiences candidates (0 = all).
+    with_explain_limit => explain_limit: usize,
+});
+
+impl LearnConfig {
+    /// Report progress to `p`.
+    #[must_use]
+    pub fn with_progress(mut self, p: Progress) -> LearnConfig {
+        self.progress = Some(p);
+        self
     }
 }
 
@@ -310,12 +366,7 @@ pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, 
     (out, orphan)
 }
 
-pub(crate) fn run_job(
-    job: &Job,
-    cfg: &LearnConfig,
-    deadline: Option<Instant>,
-    pb: Option<&indicatif::ProgressBar>,
-) -> JobResult {
+pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>) -> JobResult {
     let incremental = job.incremental;
     let data = job.data;
     let ev = Evaluator::new(data, &cfg.score, cfg.function_gate);
@@ -328,28 +379,33 @@ pub(crate) fn run_job(
             .map(|(x, &o)| x.is_new || o)
             .collect()
     });
-    let settings = SearchSettings {
-        strategy: cfg.strategy,
-        weights: cfg.weights.clone(),
-        max_rounds: cfg.max_rounds.unwrap_or(100_000),
-        deadline,
-        compat_history: cfg.compat_history,
-        explain_limit: cfg.explain_limit,
-        log: cfg.log.is_some(),
-        parallel: true,
-    };
+    let settings = SearchSettings::default()
+        .with_strategy(cfg.strategy)
+        .with_weights(cfg.weights.clone())
+        .with_max_rounds(cfg.max_rounds.unwrap_or(100_000))
+        .with_deadline(deadline)
+        .with_compat_history(cfg.compat_history)
+        .with_explain_limit(cfg.explain_limit)
+        .with_log(cfg.log.is_some());
     let name = &data.vocab.symbol(data.action).name;
     let mut rng = ChaCha8Rng::seed_from_u64(run_seed(cfg.seed, name, job.restart));
-    let r = search::run(
+    let cx = search::SearchContext {
         data,
-        &ev,
-        state,
-        mask.as_deref(),
-        &settings,
-        &mut rng,
-        job.label,
-        pb,
-    );
+        ev: &ev,
+        settings: &settings,
+        explain_only: mask.as_deref(),
+        restart: job.label,
+        progress: cfg.progress.as_ref(),
+    };
+    let r = search::run(&cx, state, &mut rng);
+    if let Some(p) = &cfg.progress {
+        p.report(&ProgressEvent::RunFinished {
+            action: name,
+            restart: job.label,
+            rounds: r.rounds,
+            score: r.state.total.score,
+        });
+    }
     JobResult {
         rules: r.state.rules.clone(),
         state: r.state,
@@ -360,6 +416,29 @@ pub(crate) fn run_job(
 }
 
 /// Learn a rule set for every action symbol of `data`.
+///
+/// Turning a key opens it; turning anything else changes nothing:
+///
+/// ```
+/// use relkin_engine::io::{Syntax, read_experiences, read_symbols};
+/// use relkin_rules::{LearnConfig, ScoreParams, learn};
+///
+/// let symbols = "turn 1 action binary\nkey 1 primitive binary\nopen 1 primitive binary\n";
+/// let mut vocab = read_symbols(symbols, Syntax::LibPrada, None)?;
+/// // SAS_SAS: pre-state, action, post-state, reward.
+/// let mut text = String::new();
+/// for k in ["a", "b", "c"] {
+///     text += &format!("key({k})\nturn({k})\nkey({k}) open({k})\n1\n");
+///     text += &format!("key({k})\nturn(x)\nkey({k})\n-0.1\n");
+/// }
+/// let data = read_experiences(&text, Syntax::LibPrada, &mut vocab, None, None)?.experiences;
+/// let cfg = LearnConfig::with_score(ScoreParams::paper_ts()).with_seed(1);
+/// let report = learn(&vocab, &data, &cfg)?;
+/// // Two deterministic rules explain all six experiences.
+/// assert_eq!(report.rules.rules.len(), 2);
+/// assert!(report.parts.score > -1e-3, "{}", report.parts.score);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn learn(
     vocab: &Vocabulary,
     data: &ExperienceSet,
@@ -456,27 +535,11 @@ pub(crate) fn learn_from(
         }
         ranges.push(start..jobs.len());
     }
-    let pb = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
-        let pb = indicatif::ProgressBar::new(jobs.len() as u64);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        pb
-    });
-    let exec = || -> Vec<JobResult> {
-        jobs.par_iter()
-            .map(|j| {
-                let r = run_job(j, cfg, deadline, pb.as_ref());
-                if let Some(pb) = &pb {
-                    pb.inc(1);
-                }
-                r
-            })
-            .collect()
-    };
+    if let Some(p) = &cfg.progress {
+        p.report(&ProgressEvent::Started { runs: jobs.len() });
+    }
+    let exec =
+        || -> Vec<JobResult> { jobs.par_iter().map(|j| run_job(j, cfg, deadline)).collect() };
     let results = match cfg.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -485,9 +548,6 @@ pub(crate) fn learn_from(
             .install(exec),
         None => exec(),
     };
-    if let Some(pb) = &pb {
-        pb.finish_and_clear();
-    }
     // Best restart per action.
     let mut rules = RuleSet::default();
     let mut parts = ScoreParts::default();

@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod bits;
+mod builder;
 pub mod canon;
 pub mod coverage;
 pub mod data;
@@ -27,6 +28,7 @@ pub mod model;
 pub mod operators;
 pub mod outcomes;
 pub mod ppddl;
+pub mod progress;
 pub mod rule;
 pub mod score;
 pub mod search;
@@ -40,6 +42,7 @@ pub use learner::{
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
 pub use ppddl::to_ppddl;
+pub use progress::{Progress, ProgressEvent};
 pub use rule::{DefaultRule, Outcome, Rule, RuleSet};
 pub use score::{
     Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,

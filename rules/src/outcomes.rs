@@ -358,8 +358,10 @@ pub fn fit(rows: &[Bits], w: &[f64], p_min: f64) -> Fit {
     }
 }
 
-/// Parameters of outcome learning.
+/// Parameters of outcome learning ([`OutcomeParams::new`], then the
+/// `with_*` methods).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct OutcomeParams {
     /// Penalty per outcome literal.
     pub alpha: f64,
@@ -369,6 +371,27 @@ pub struct OutcomeParams {
     /// kept, the rest start as noise).
     pub max_initial: usize,
 }
+
+impl OutcomeParams {
+    /// Penalty `alpha` per outcome literal, noise state probability `p_min`,
+    /// at most 64 initial outcomes.
+    pub fn new(alpha: f64, p_min: f64) -> OutcomeParams {
+        OutcomeParams {
+            alpha,
+            p_min,
+            max_initial: 64,
+        }
+    }
+}
+
+crate::builder::with_setters!(OutcomeParams {
+    /// Set the penalty per outcome literal.
+    with_alpha => alpha: f64,
+    /// Set the noise state probability.
+    with_p_min => p_min: f64,
+    /// Set the cap on distinct initial outcomes.
+    with_max_initial => max_initial: usize,
+});
 
 /// A learned outcome set.
 #[derive(Clone, Debug, PartialEq)]

@@ -15,6 +15,7 @@
 //! * one explained by the default rule: `p_nochange·100·p_min_nid` if nothing
 //!   changed, else `p_noise·p_min_nid`.
 
+use crate::builder::with_setters;
 use crate::coverage::explaining_rule;
 use crate::data::delta_of;
 use crate::outcomes::{self, Sample};
@@ -218,8 +219,10 @@ impl Score for Pasula {
     }
 }
 
-/// Parameters of the task-sensitive score.
+/// Parameters of the task-sensitive score ([`TsParams::new`], then the
+/// `with_*` methods).
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct TsParams {
     /// One β per reward function: the weight of Σ_r Var(E_r).
     pub betas: Vec<f64>,
@@ -256,6 +259,21 @@ impl TsParams {
         }
     }
 }
+
+with_setters!(TsParams {
+    /// Set the β of every reward function.
+    with_betas => betas: Vec<f64>,
+    /// Set λ_NID.
+    with_nid_factor => nid_factor: f64,
+    /// Set the kind of variance.
+    with_variance => variance: Variance,
+    /// Set β_out.
+    with_beta_outcome => beta_outcome: f64,
+    /// Set β_neg.
+    with_beta_negrew => beta_negrew: f64,
+    /// Multiply the default rule's variance by its experience weight (or not).
+    with_weigh_nid_by_no_exp => weigh_nid_by_no_exp: bool,
+});
 
 /// The task-sensitive score.
 #[derive(Clone, Debug, PartialEq)]
@@ -351,8 +369,20 @@ pub enum ScoreKind {
     Custom(Arc<dyn Score>),
 }
 
-/// Score parameters.
+/// Score parameters ([`ScoreParams::pasula`],
+/// [`ScoreParams::task_sensitive`] or the paper's presets, then the `with_*`
+/// methods).
+///
+/// ```
+/// use relkin_rules::{ScoreKind, ScoreParams, TsParams};
+///
+/// let p = ScoreParams::pasula(1e-5, 1e-7)
+///     .with_kind(ScoreKind::TaskSensitive(TsParams::new(30.0).with_nid_factor(1.0)))
+///     .with_p_min_nid(1e-9);
+/// assert_eq!(p.p_min_nid, 1e-9);
+/// ```
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct ScoreParams {
     /// Penalty weight α.
     pub alpha: f64,
@@ -363,6 +393,17 @@ pub struct ScoreParams {
     /// The score function.
     pub kind: ScoreKind,
 }
+
+with_setters!(ScoreParams {
+    /// Set α.
+    with_alpha => alpha: f64,
+    /// Set p_min (of the non-default rules).
+    with_p_min => p_min: f64,
+    /// Set p_min^NID.
+    with_p_min_nid => p_min_nid: f64,
+    /// Set the score function.
+    with_kind => kind: ScoreKind,
+});
 
 impl ScoreParams {
     /// Pasula's score with α and one p_min for both kinds of rule.
@@ -395,15 +436,7 @@ impl ScoreParams {
     /// The libPRADA blocks-world demo's parameters (Pasula, α = 0.5,
     /// p_min = 1e-10, p_min^NID = 1e-11).
     pub fn libprada_demo() -> ScoreParams {
-        ScoreParams {
-            p_min_nid: 1e-11,
-            ..ScoreParams::pasula(0.5, 1e-10)
-        }
-    }
-    /// Set p_min^NID.
-    pub fn with_p_min_nid(mut self, p: f64) -> ScoreParams {
-        self.p_min_nid = p;
-        self
+        ScoreParams::pasula(0.5, 1e-10).with_p_min_nid(1e-11)
     }
     /// The score function object.
     pub fn scorer(&self) -> Arc<dyn Score> {

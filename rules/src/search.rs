@@ -2,12 +2,14 @@
 //! REF's randomised operator-level hill climbing ("libprada"), or PZK's
 //! all-operators steepest ascent ("pzk").
 
+use crate::builder::with_setters;
 use crate::data::ActionData;
 use crate::eval::{Evaluated, Evaluator, Origin, RuleEval, RuleSpec};
 use crate::ids::{ExpId, RuleIdx};
 use crate::operators::{
     self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights,
 };
+use crate::progress::{Progress, ProgressEvent};
 use crate::state::{Plan, SearchState};
 use hashbrown::HashMap;
 use rand::RngExt;
@@ -88,8 +90,11 @@ pub struct RoundRow {
     pub seconds: f64,
 }
 
-/// Settings of one search run.
+/// Settings of one search run ([`SearchSettings::default`]: REF's strategy,
+/// our operator weights, REF's cap of 100 000 rounds, parallel candidate
+/// evaluation; change them with the `with_*` methods).
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct SearchSettings {
     /// Strategy.
     pub strategy: Strategy,
@@ -108,6 +113,40 @@ pub struct SearchSettings {
     /// Evaluate candidates in parallel.
     pub parallel: bool,
 }
+
+impl Default for SearchSettings {
+    fn default() -> Self {
+        SearchSettings {
+            strategy: Strategy::Libprada,
+            weights: OperatorWeights::improved(),
+            max_rounds: 100_000,
+            deadline: None,
+            compat_history: false,
+            explain_limit: 0,
+            log: false,
+            parallel: true,
+        }
+    }
+}
+
+with_setters!(SearchSettings {
+    /// Set the strategy.
+    with_strategy => strategy: Strategy,
+    /// Set the operator weights.
+    with_weights => weights: OperatorWeights,
+    /// Set the round cap.
+    with_max_rounds => max_rounds: usize,
+    /// Set the deadline.
+    with_deadline => deadline: Option<Instant>,
+    /// Set REF's history quirk.
+    with_compat_history => compat_history: bool,
+    /// Set the cap on ExplainExperiences candidates (0 = all).
+    with_explain_limit => explain_limit: usize,
+    /// Record a row per round.
+    with_log => log: bool,
+    /// Evaluate candidates in parallel.
+    with_parallel => parallel: bool,
+});
 
 /// The result of one run.
 #[derive(Clone, Debug)]
@@ -356,162 +395,237 @@ fn better(a: f64, cur: f64) -> bool {
     a > cur + 1e-12 * cur.abs().max(1e-3)
 }
 
-/// Run the search from `state`.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    data: &ActionData,
-    ev: &Evaluator,
-    mut state: SearchState,
-    explain_only: Option<&[bool]>,
-    settings: &SearchSettings,
-    rng: &mut ChaCha8Rng,
-    restart: usize,
-    progress: Option<&indicatif::ProgressBar>,
-) -> RunResult {
-    let t0 = Instant::now();
-    let name = data.vocab.symbol(data.action).name.clone();
-    let mut cache = Cache::default();
-    let mut memo = GenMemo::default();
-    let mut approx = ApproxState::default();
-    let ops = settings.weights.active();
-    let mut rows = Vec::new();
-    let mut applicable = vec![true; ops.len()];
-    let mut history: Vec<usize> = Vec::new();
-    let mut use_again: Option<usize> = None;
-    let mut rounds = 0;
-    let stop;
-    loop {
-        if settings.deadline.is_some_and(|d| Instant::now() >= d) {
-            stop = StopReason::TimeLimit;
-            break;
+/// What one search run works on: the action's data and evaluator, the
+/// settings, and where its rounds are reported.
+#[derive(Clone, Copy)]
+pub struct SearchContext<'a> {
+    /// The action's data.
+    pub data: &'a ActionData<'a>,
+    /// Its rule evaluator.
+    pub ev: &'a Evaluator<'a>,
+    /// The settings.
+    pub settings: &'a SearchSettings,
+    /// Incremental learning: ExplainExperiences only explains experiences
+    /// flagged here (`None`: all).
+    pub explain_only: Option<&'a [bool]>,
+    /// The run's number in the round log and the progress events.
+    pub restart: usize,
+    /// Where rounds are reported.
+    pub progress: Option<&'a Progress>,
+}
+
+/// The bookkeeping of one run: caches, and REF's operator choice state
+/// (which operators are applicable, the recent successes, the approximative
+/// dropper's re-application).
+struct Climb {
+    cache: Cache,
+    memo: GenMemo,
+    approx: ApproxState,
+    /// The operators with positive weight.
+    ops: Vec<(OperatorKind, f64)>,
+    applicable: Vec<bool>,
+    /// Indices into `ops` of the operators that improved, oldest first.
+    history: Vec<usize>,
+    /// The approximative dropper to apply again next round.
+    use_again: Option<usize>,
+}
+
+/// One round's candidates.
+struct Round {
+    operator: &'static str,
+    /// Index into [`Climb::ops`] (REF's strategy only).
+    op_index: Option<usize>,
+    cands: Vec<Arc<Candidate>>,
+}
+
+impl Climb {
+    fn new(settings: &SearchSettings) -> Climb {
+        let ops = settings.weights.active();
+        Climb {
+            cache: Cache::default(),
+            memo: GenMemo::default(),
+            approx: ApproxState::default(),
+            applicable: vec![true; ops.len()],
+            ops,
+            history: Vec::new(),
+            use_again: None,
         }
-        if rounds >= settings.max_rounds {
-            stop = StopReason::RoundLimit;
-            break;
+    }
+
+    /// REF's operator choice: the approximative dropper again if it is due,
+    /// else an applicable operator drawn with probability ∝ its weight plus
+    /// 0.5 per appearance among the last 20 successes. `None` when no
+    /// operator is applicable.
+    fn pick(&mut self, settings: &SearchSettings, rng: &mut ChaCha8Rng) -> Option<usize> {
+        if let Some(i) = self.use_again {
+            return Some(i);
         }
-        let (op_name, op_index, cands) = match settings.strategy {
+        let recent = &self.history[self.history.len().saturating_sub(20)..];
+        let use_bonus = !settings.compat_history || self.history.len() >= 20;
+        let w: Vec<f64> = self
+            .ops
+            .iter()
+            .enumerate()
+            .map(|(k, (_, w))| {
+                if !self.applicable[k] {
+                    0.0
+                } else if use_bonus {
+                    w + 0.5 * recent.iter().filter(|&&h| h == k).count() as f64
+                } else {
+                    *w
+                }
+            })
+            .collect();
+        let total: f64 = w.iter().sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let mut x = rng.random::<f64>() * total;
+        let mut pick = w.iter().rposition(|&v| v > 0.0).expect("positive weight");
+        for (k, &v) in w.iter().enumerate() {
+            if v > 0.0 && x < v {
+                pick = k;
+                break;
+            }
+            x -= v;
+        }
+        if self.ops[pick].0.is_approximative() {
+            self.approx.reset();
+        }
+        Some(pick)
+    }
+
+    /// The candidates of operator `kind` on `state`.
+    fn generate(
+        &mut self,
+        cx: &SearchContext,
+        state: &SearchState,
+        rng: &mut ChaCha8Rng,
+        kind: OperatorKind,
+    ) -> Vec<Arc<Candidate>> {
+        let mut ctx = GenCtx {
+            data: cx.data,
+            state,
+            rng,
+            explain_only: cx.explain_only,
+            approx: &mut self.approx,
+            explain_limit: cx.settings.explain_limit,
+        };
+        self.memo.generate(kind, &mut ctx)
+    }
+
+    /// The next round's candidates; `None` when REF's strategy has no
+    /// applicable operator left.
+    fn next_round(
+        &mut self,
+        cx: &SearchContext,
+        state: &SearchState,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Round> {
+        match cx.settings.strategy {
             Strategy::Libprada => {
-                let i = match use_again {
-                    Some(i) => i,
-                    None => {
-                        let recent = &history[history.len().saturating_sub(20)..];
-                        let use_bonus = !settings.compat_history || history.len() >= 20;
-                        let w: Vec<f64> = ops
-                            .iter()
-                            .enumerate()
-                            .map(|(k, (_, w))| {
-                                if !applicable[k] {
-                                    0.0
-                                } else if use_bonus {
-                                    w + 0.5 * recent.iter().filter(|&&h| h == k).count() as f64
-                                } else {
-                                    *w
-                                }
-                            })
-                            .collect();
-                        let total: f64 = w.iter().sum();
-                        if total <= 0.0 {
-                            stop = StopReason::LocalOptimum;
-                            break;
-                        }
-                        let mut x = rng.random::<f64>() * total;
-                        let mut pick = w.iter().rposition(|&v| v > 0.0).expect("positive weight");
-                        for (k, &v) in w.iter().enumerate() {
-                            if v > 0.0 && x < v {
-                                pick = k;
-                                break;
-                            }
-                            x -= v;
-                        }
-                        if ops[pick].0.is_approximative() {
-                            approx.reset();
-                        }
-                        pick
-                    }
-                };
-                let mut ctx = GenCtx {
-                    data,
-                    state: &state,
-                    rng,
-                    explain_only,
-                    approx: &mut approx,
-                    explain_limit: settings.explain_limit,
-                };
-                (ops[i].0.name(), Some(i), memo.generate(ops[i].0, &mut ctx))
+                let i = self.pick(cx.settings, rng)?;
+                let kind = self.ops[i].0;
+                Some(Round {
+                    operator: kind.name(),
+                    op_index: Some(i),
+                    cands: self.generate(cx, state, rng, kind),
+                })
             }
             Strategy::Pzk => {
-                let mut all = Vec::new();
-                let mut kinds: Vec<OperatorKind> = ops
-                    .iter()
-                    .map(|(k, _)| {
-                        if k.is_approximative() {
-                            OperatorKind::DropLiterals
-                        } else {
-                            *k
-                        }
-                    })
-                    .collect();
-                kinds.dedup();
-                let mut seen = Vec::new();
-                for k in kinds {
-                    if seen.contains(&k) {
-                        continue;
-                    }
-                    seen.push(k);
-                    let mut ctx = GenCtx {
-                        data,
-                        state: &state,
-                        rng,
-                        explain_only,
-                        approx: &mut approx,
-                        explain_limit: settings.explain_limit,
+                // Every operator once, the approximative dropper replaced by
+                // the exhaustive one.
+                let mut kinds: Vec<OperatorKind> = Vec::new();
+                for (k, _) in &self.ops {
+                    let k = if k.is_approximative() {
+                        OperatorKind::DropLiterals
+                    } else {
+                        *k
                     };
-                    all.extend(memo.generate(k, &mut ctx));
+                    if !kinds.contains(&k) {
+                        kinds.push(k);
+                    }
                 }
-                ("all", None, all)
+                let mut cands = Vec::new();
+                for k in kinds {
+                    cands.extend(self.generate(cx, state, rng, k));
+                }
+                Some(Round {
+                    operator: "all",
+                    op_index: None,
+                    cands,
+                })
             }
+        }
+    }
+
+    /// REF's bookkeeping after a round of operator `i`: an improvement makes
+    /// every operator applicable again; a failed operator is switched off,
+    /// except the approximative dropper, which is re-applied until it finds
+    /// no candidates.
+    fn after_round(&mut self, i: usize, improved: bool, no_candidates: bool) {
+        self.use_again = None;
+        if improved {
+            self.applicable.iter_mut().for_each(|a| *a = true);
+            self.history.push(i);
+        } else if !no_candidates && self.ops[i].0.is_approximative() {
+            self.use_again = Some(i);
+        } else {
+            self.applicable[i] = false;
+        }
+    }
+}
+
+/// Run the search from `state`.
+pub fn run(cx: &SearchContext, mut state: SearchState, rng: &mut ChaCha8Rng) -> RunResult {
+    let t0 = Instant::now();
+    let (data, ev, settings) = (cx.data, cx.ev, cx.settings);
+    let name = data.vocab.symbol(data.action).name.clone();
+    let mut climb = Climb::new(settings);
+    let mut rows = Vec::new();
+    let mut rounds = 0;
+    let stop = loop {
+        if settings.deadline.is_some_and(|d| Instant::now() >= d) {
+            break StopReason::TimeLimit;
+        }
+        if rounds >= settings.max_rounds {
+            break StopReason::RoundLimit;
+        }
+        let Some(round) = climb.next_round(cx, &state, rng) else {
+            break StopReason::LocalOptimum;
         };
         rounds += 1;
-        let plans = score_candidates(data, ev, &state, &cands, &mut cache, settings.parallel);
-        let mut best: Option<Plan> = None;
-        for p in plans.iter() {
-            if best.as_ref().is_none_or(|b| p.score.score > b.score.score) {
-                best = Some(p.clone());
+        let plans = score_candidates(
+            data,
+            ev,
+            &state,
+            &round.cands,
+            &mut climb.cache,
+            settings.parallel,
+        );
+        // The first of the best candidates.
+        let mut best: Option<&Plan> = None;
+        for p in &plans {
+            if best.is_none_or(|b| p.score.score > b.score.score) {
+                best = Some(p);
             }
         }
-        let n_cands = plans.len();
-        let best_score = best.as_ref().map_or(f64::NEG_INFINITY, |b| b.score.score);
-        let improved = best
-            .as_ref()
-            .is_some_and(|b| better(b.score.score, state.total.score));
-        if improved {
-            state.apply(data, &ev.params, ev.scorer.as_ref(), best.expect("best"));
-            memo.retain(&state);
+        let best_score = best.map_or(f64::NEG_INFINITY, |b| b.score.score);
+        let improved = best.is_some_and(|b| better(b.score.score, state.total.score));
+        if let (true, Some(b)) = (improved, best) {
+            state.apply(data, &ev.params, ev.scorer.as_ref(), b.clone());
+            climb.memo.retain(&state);
         }
-        if let (Strategy::Libprada, Some(i)) = (settings.strategy, op_index) {
-            {
-                if improved {
-                    applicable.iter_mut().for_each(|a| *a = true);
-                    history.push(i);
-                    use_again = None;
-                } else if cands.is_empty() {
-                    applicable[i] = false;
-                    use_again = None;
-                } else if ops[i].0.is_approximative() {
-                    use_again = Some(i);
-                } else {
-                    applicable[i] = false;
-                    use_again = None;
-                }
-            }
+        if let Some(i) = round.op_index {
+            climb.after_round(i, improved, round.cands.is_empty());
         }
         if settings.log {
             rows.push(RoundRow {
                 action: name.clone(),
-                restart,
+                restart: cx.restart,
                 round: rounds,
-                operator: op_name,
-                candidates: n_cands,
+                operator: round.operator,
+                candidates: plans.len(),
                 best_candidate: best_score,
                 score: state.total.score,
                 improved,
@@ -519,17 +633,18 @@ pub fn run(
                 seconds: t0.elapsed().as_secs_f64(),
             });
         }
-        if let Some(pb) = progress {
-            pb.set_message(format!(
-                "{name}: round {rounds}, score {:.5}",
-                state.total.score
-            ));
+        if let Some(p) = cx.progress {
+            p.report(&ProgressEvent::Round {
+                action: &name,
+                restart: cx.restart,
+                round: rounds,
+                score: state.total.score,
+            });
         }
         if settings.strategy == Strategy::Pzk && !improved {
-            stop = StopReason::LocalOptimum;
-            break;
+            break StopReason::LocalOptimum;
         }
-    }
+    };
     RunResult {
         state,
         rounds,

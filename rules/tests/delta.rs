@@ -129,10 +129,9 @@ fn score_for(kind: u8) -> ScoreParams {
             t.beta_negrew = 0.5;
             t.variance = Variance::Sample;
             t.weigh_nid_by_no_exp = true;
-            ScoreParams {
-                kind: ScoreKind::TaskSensitive(t),
-                ..ScoreParams::pasula(0.1, 1e-4).with_p_min_nid(1e-6)
-            }
+            ScoreParams::pasula(0.1, 1e-4)
+                .with_p_min_nid(1e-6)
+                .with_kind(ScoreKind::TaskSensitive(t))
         }
     }
 }

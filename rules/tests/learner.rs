@@ -138,10 +138,10 @@ fn limits_stop_reasons_and_round_log() {
     let mut cfg = LearnConfig::with_score(ScoreParams::paper_pasula());
     cfg.max_rounds = Some(7);
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));
-    cfg.log = Some(RoundLog {
-        format: relkin_rules::LogFormat::Csv,
-        target: relkin_rules::LogTarget::Writer(buf.clone()),
-    });
+    cfg.log = Some(RoundLog::new(
+        relkin_rules::LogFormat::Csv,
+        relkin_rules::LogTarget::Writer(buf.clone()),
+    ));
     let r = learn(&c.vocab, &d, &cfg).unwrap();
     assert_eq!(r.stop_reason, StopReason::RoundLimit);
     assert!(r.per_action.iter().all(|a| a.rounds <= 7));

@@ -307,10 +307,7 @@ fn numeric_split_generalise_range_interval_operators() {
 fn merge_rules_removes_a_useless_split() {
     let f = fix();
     let d = data(&f, "grab");
-    let ts = ScoreParams {
-        kind: relkin_rules::ScoreKind::TaskSensitive(TsParams::new(1.0)),
-        ..params()
-    };
+    let ts = params().with_kind(relkin_rules::ScoreKind::TaskSensitive(TsParams::new(1.0)));
     let ev = Evaluator::new(&d, &ts, false);
     // Among the non-red experiences, big/-big is a useless split.
     let a = eval(&ev, pattern(&f.v, "grab"), lits(&f.v, "-red(X) big(X)"));
@@ -350,10 +347,8 @@ fn split_on_partitions_escapes_the_lumped_local_optimum() {
     let (v, dset) = world(KEYS_SYMS, &keys_data(1, 2, 8));
     let f = Fix { v, d: dset };
     let d = data(&f, "turn");
-    let ts = ScoreParams {
-        kind: relkin_rules::ScoreKind::TaskSensitive(TsParams::new(30.0)),
-        ..ScoreParams::pasula(1e-5, 1e-7)
-    };
+    let ts = ScoreParams::pasula(1e-5, 1e-7)
+        .with_kind(relkin_rules::ScoreKind::TaskSensitive(TsParams::new(30.0)));
     let ev = Evaluator::new(&d, &ts, false);
     let lumped = eval(&ev, pattern(&f.v, "turn"), Vec::new());
     let s = SearchState::new(&d, &ev.params, ev.scorer.as_ref(), vec![lumped]);

@@ -269,10 +269,9 @@ fn score_parity_hand_computed_pasula_and_ts() {
     // TS, β = 2, λ_NID = 3: both E_r and E_0 hold one experience: variance 0.
     let mut ts = relkin_rules::TsParams::new(2.0);
     ts.nid_factor = 3.0;
-    let pt = relkin_rules::ScoreParams {
-        kind: relkin_rules::ScoreKind::TaskSensitive(ts.clone()),
-        ..p.clone()
-    };
+    let pt = p
+        .clone()
+        .with_kind(relkin_rules::ScoreKind::TaskSensitive(ts.clone()));
     let got = score_rules(&v, &d, &set, &pt);
     assert!((got.score - want).abs() < 1e-9 * want.abs());
     // Without rules, E_0 = {e0 (change, reward 1), e1 (no change, reward -1)}:
@@ -289,10 +288,9 @@ fn score_parity_hand_computed_pasula_and_ts() {
     // weigh_nid_by_no_exp multiplies by n(E_0) = 2; sample variance = 2.
     ts.weigh_nid_by_no_exp = true;
     ts.variance = relkin_rules::Variance::Sample;
-    let pt2 = relkin_rules::ScoreParams {
-        kind: relkin_rules::ScoreKind::TaskSensitive(ts),
-        ..p.clone()
-    };
+    let pt2 = p
+        .clone()
+        .with_kind(relkin_rules::ScoreKind::TaskSensitive(ts));
     let got = score_rules(&v, &d, &only_default, &pt2);
     assert!((got.variance - 2.0 * 3.0 * 2.0 * 2.0).abs() < 1e-12);
     // Multi-task: two reward functions, one β each.
@@ -302,10 +300,7 @@ fn score_parity_hand_computed_pasula_and_ts() {
     let mut d2 = d.clone();
     d2.get_mut(0).rewards = smallvec::smallvec![1.0, 3.0];
     d2.get_mut(1).rewards = smallvec::smallvec![-1.0, 3.0];
-    let pt3 = relkin_rules::ScoreParams {
-        kind: relkin_rules::ScoreKind::TaskSensitive(ts3),
-        ..p
-    };
+    let pt3 = p.with_kind(relkin_rules::ScoreKind::TaskSensitive(ts3));
     let got = score_rules(&v, &d2, &only_default, &pt3);
     assert!(
         (got.variance - 2.0).abs() < 1e-12,

@@ -3,13 +3,16 @@
 
 use super::check::FormatArg;
 use super::{CliError, CliResult};
+use indicatif::{ProgressBar, ProgressStyle};
 use relkin::engine::io::{self, Syntax, write_atomic};
 use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
 use relkin::rules::io as rules_io;
 use relkin::rules::{
-    LearnConfig, RoundLog, RuleSet, ScoreParams, ScoreParts, cover, learn, score_rules,
+    LearnConfig, Progress, ProgressEvent, RoundLog, RuleSet, ScoreParams, ScoreParts, cover, learn,
+    score_rules,
 };
 use serde_json::json;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -182,14 +185,34 @@ fn print_score(
     }
 }
 
+/// A terminal progress bar over the learner's search runs, and the
+/// [`Progress`] callback that drives it.
+fn progress_bar() -> (ProgressBar, Progress) {
+    let pb = ProgressBar::new(0);
+    pb.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let bar = pb.clone();
+    let p = Progress::new(move |e| match *e {
+        ProgressEvent::Started { runs } => bar.set_length(runs as u64),
+        ProgressEvent::Round {
+            action,
+            round,
+            score,
+            ..
+        } => bar.set_message(format!("{action}: round {round}, score {score:.5}")),
+        ProgressEvent::RunFinished { .. } => bar.inc(1),
+        _ => {}
+    });
+    (pb, p)
+}
+
 /// Run `relkin learn`.
 pub fn run_learn(a: &LearnArgs) -> CliResult {
     let mut v = vocab(&a.inputs)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
-    let mut cfg = LearnConfig::with_score(a.score.params()?);
-    cfg.seed = a.seed;
-    cfg.restarts = a.restarts.max(1);
-    cfg.time_limit = match a.time_limit {
+    let time_limit = match a.time_limit {
         Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
         Some(_) => {
             return Err(CliError::input(
@@ -198,11 +221,22 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
         }
         None => None,
     };
-    cfg.max_rounds = a.max_rounds;
-    cfg.threads = a.threads;
-    cfg.progress = !a.json;
-    cfg.log = a.log.as_ref().map(RoundLog::file);
-    let report = learn(&v, &d, &cfg).map_err(CliError::other)?;
+    let mut cfg = LearnConfig::with_score(a.score.params()?)
+        .with_seed(a.seed)
+        .with_restarts(a.restarts.max(1))
+        .with_time_limit(time_limit)
+        .with_max_rounds(a.max_rounds)
+        .with_threads(a.threads)
+        .with_log(a.log.as_ref().map(RoundLog::file));
+    let bar = (!a.json && std::io::stderr().is_terminal()).then(progress_bar);
+    if let Some((_, p)) = &bar {
+        cfg = cfg.with_progress(p.clone());
+    }
+    let report = learn(&v, &d, &cfg);
+    if let Some((pb, _)) = &bar {
+        pb.finish_and_clear();
+    }
+    let report = report.map_err(CliError::other)?;
     let syntax = syntax_for_output(&a.output, a.to);
     let text = rules_io::write_rules(&v, &report.rules, syntax).map_err(CliError::other)?;
     write_atomic(&a.output, text)

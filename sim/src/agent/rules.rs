@@ -154,29 +154,20 @@ impl RuleAgent {
 
     /// The default (Pasula-score) learner with the paper's α and p_min.
     pub fn pasula(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig {
-            seed,
-            ..LearnConfig::with_score(ScoreParams::paper_pasula())
-        };
+        let cfg = LearnConfig::with_score(ScoreParams::paper_pasula()).with_seed(seed);
         RuleAgent::new("default", cfg, deriver, trigger)
     }
 
     /// The task-sensitive learner with the paper's α, p_min and β.
     pub fn task_sensitive(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig {
-            seed,
-            ..LearnConfig::with_score(ScoreParams::paper_ts())
-        };
+        let cfg = LearnConfig::with_score(ScoreParams::paper_ts()).with_seed(seed);
         RuleAgent::new("ts", cfg, deriver, trigger)
     }
 
     /// Run `n` independent searches per re-learning and keep the best
     /// (`n` is at least 1). Resets the model: call it before learning.
     pub fn with_restarts(mut self, n: usize) -> RuleAgent {
-        let cfg = LearnConfig {
-            restarts: n.max(1),
-            ..self.model.config().clone()
-        };
+        let cfg = self.model.config().clone().with_restarts(n.max(1));
         self.model = Model::new(cfg);
         self
     }

@@ -122,10 +122,8 @@ mod tests {
         // end at the split `rigid(X,Y) → revolute` / `isRevolute(X) → ∅`,
         // which Pasula's score rates about the same (the likelihood is 1
         // either way), and there is nothing to count.
-        let mut cfg = LearnConfig {
-            seed: 1,
-            ..LearnConfig::with_score(relkin_rules::ScoreParams::paper_pasula())
-        };
+        let mut cfg =
+            LearnConfig::with_score(relkin_rules::ScoreParams::paper_pasula()).with_seed(1);
         cfg.weights.set(
             relkin_rules::operators::OperatorKind::SplitOnLiteralPartitions,
             0.0,
