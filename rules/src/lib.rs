@@ -41,9 +41,9 @@ pub use learner::{
 };
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
-pub use ppddl::to_ppddl;
+pub use ppddl::{Effects, ExportOptions, Numbers, to_domain, to_ppddl};
 pub use progress::{Progress, ProgressEvent};
-pub use rule::{DefaultRule, Outcome, Rule, RuleSet};
+pub use rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 pub use score::{
     Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,
     score_rules,

@@ -1,10 +1,13 @@
-//! PPDDL export of a rule set.
+//! PPDDL export of a rule set, in the subset that real PPDDL readers
+//! accept (pddlgym's `PDDLDomainParser`; with [`Effects::OneOf`], FOND
+//! readers such as the `pddl` package).
 //!
-//! Every non-default rule becomes an action `<symbol>__r<i>` whose
-//! parameters are the rule's variables (action arguments, then deictic
-//! references), whose precondition is the context plus `(not (= ?d ?a))`
-//! for every deictic reference `?d` and action argument `?a` (REF's "drefs ≠
-//! action objects"), and whose effect is `(probabilistic p1 e1 … pk ek)`.
+//! Every non-default rule becomes an action `<symbol>__r<N>` (`N` the rule's
+//! number, [`RuleSet::number`]) whose parameters are the rule's variables
+//! (action arguments, then deictic references), whose precondition is the
+//! context plus `(not (= ?d ?a))` for every deictic reference `?d` and
+//! action argument `?a` (REF's "drefs ≠ action objects"), and whose effect is
+//! `(probabilistic p1 e1 … pk ek)`.
 //!
 //! * **Noise outcome**: not rendered as an effect. PPDDL's semantics of a
 //!   `probabilistic` effect whose probabilities sum to less than 1 is "with
@@ -12,25 +15,93 @@
 //!   no-change outcome (as libPRADA's successor sampler treats noise). A
 //!   comment on each action gives the noise probability.
 //!   A rule with only the noise outcome gets the empty effect `(and)`.
+//! * **Probabilities** are written with a decimal point and 6 decimals,
+//!   rounded down so that their sum never exceeds 1 (pddlgym asserts that
+//!   in floating point).
 //! * **Default rule**: one action `<symbol>__default` per action symbol,
-//!   with the action's parameters, no precondition and the empty effect: its
-//!   no-change outcome and its noise (rendered as above) both leave the state
-//!   unchanged. Its probabilities are given in a comment.
+//!   with the action's parameters, the empty precondition `(and)` and the
+//!   empty effect: its no-change outcome and its noise (rendered as above)
+//!   both leave the state unchanged. Its probabilities are given in a comment.
+//! * **Names** keep letters, digits, `-` and `_` (other characters become
+//!   `_`); a name that does not start with a letter gets the prefix `o`
+//!   (objects, e.g. `o60`) or `p` (symbols). Objects named in rules are
+//!   declared as `:constants`.
+//! * **Requirements**: `:strips :negative-preconditions :equality` and
+//!   `:probabilistic-effects` (or `:non-deterministic` for
+//!   [`Effects::OneOf`]); `:numeric-fluents` and a `:functions` block only
+//!   when an exported rule uses a function symbol.
 //! * **Not expressible**: the uniqueness of deictic references (PPDDL
 //!   parameters are read existentially, any binding applies) and the
 //!   "exactly one covering rule, else the default rule" semantics; a planner
 //!   reading the domain may apply several rule actions in one state.
 //!
-//! Function literals become fluents: `(= (f ?x) 3)`, `(<= (f ?x) 3)` in
-//! preconditions, `(assign (f ?x) 3)` and `(increase (f ?x) d)` in effects;
-//! `f(x) =?` contexts are dropped (they only require a defined value).
+//! **Function literals** (`size(X) = 3`, `f(X) += 2`) are written in one of
+//! two ways ([`Numbers`]):
+//!
+//! * [`Numbers::Relations`] (the default; every reader accepts it): a
+//!   function `f/k` becomes a predicate `f/k+1` holding its value, numbers
+//!   become constants (`n3`, `nm1` for −1, `n1_5` for 1.5). `f(X) = 3` is
+//!   `(f ?x0 n3)`, `f(X) != 3` its negation, `f(X) <= 3` the disjunction over
+//!   the values of `f`'s range (or, for unbounded ranges, the values the rules
+//!   mention) that satisfy it. An outcome `f(X) = 5` binds the old value in a
+//!   parameter (`(f ?x0 ?x4)` in the precondition) and replaces it; `f(X) +=
+//!   2` also binds the new value through the static predicate
+//!   `(relkin-plus ?old n2 ?new)`, which a problem file must provide.
+//! * [`Numbers::Fluents`]: numeric fluents (`:numeric-fluents`, a
+//!   `:functions` block of the used functions): `(= (f ?x) 3)`, `(<= (f ?x)
+//!   3)`, `(assign (f ?x) 3)`, `(increase (f ?x) 2)`. pddlgym cannot read
+//!   these.
+//!
+//! `f(X) =?` contexts are dropped (they only require a defined value).
 
 use crate::rule::RuleSet;
-use relkin_engine::{Atom, Cmp, Literal, SymbolKind, Term, Vocabulary};
+use relkin_engine::{Atom, Cmp, Literal, SymbolId, SymbolKind, Term, Vocabulary};
+use std::collections::BTreeSet;
 use std::fmt::Write;
 
-fn name(s: &str) -> String {
-    s.chars()
+/// How rule outcomes become effects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Effects {
+    /// `(probabilistic p1 e1 …)`: PPDDL.
+    #[default]
+    Probabilistic,
+    /// `(oneof e1 …)` without probabilities: the all-outcomes FOND
+    /// determinisation, for non-deterministic planners and PDDL readers
+    /// without PPDDL (the `pddl` package).
+    OneOf,
+}
+
+/// How function literals are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Numbers {
+    /// Functions as value relations, numbers as constants.
+    #[default]
+    Relations,
+    /// Numeric fluents.
+    Fluents,
+}
+
+/// Export options ([`ExportOptions::default`]: PPDDL, functions as
+/// relations).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct ExportOptions {
+    /// How outcomes become effects.
+    pub effects: Effects,
+    /// How function literals are written.
+    pub numbers: Numbers,
+}
+
+crate::builder::with_setters!(ExportOptions {
+    /// Set how outcomes become effects.
+    with_effects => effects: Effects,
+    /// Set how function literals are written.
+    with_numbers => numbers: Numbers,
+});
+
+fn clean(s: &str, prefix: char) -> String {
+    let mut out: String = s
+        .chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
                 c
@@ -38,18 +109,26 @@ fn name(s: &str) -> String {
                 '_'
             }
         })
-        .collect()
+        .collect();
+    if !out.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        out.insert(0, prefix);
+    }
+    out
+}
+
+fn symbol(vocab: &Vocabulary, s: SymbolId) -> String {
+    clean(&vocab.symbol(s).name, 'p')
 }
 
 fn term(vocab: &Vocabulary, t: &Term) -> String {
     match t.as_var() {
         Some(v) => format!("?x{}", v.0),
-        None => name(vocab.object_name(t.as_obj().expect("object"))),
+        None => clean(vocab.object_name(t.as_obj().expect("object")), 'o'),
     }
 }
 
 fn atom(vocab: &Vocabulary, a: &Atom) -> String {
-    let mut s = format!("({}", name(&vocab.symbol(a.symbol).name));
+    let mut s = format!("({}", symbol(vocab, a.symbol));
     for t in &a.args {
         s.push(' ');
         s.push_str(&term(vocab, t));
@@ -66,147 +145,448 @@ fn num(x: f64) -> String {
     }
 }
 
-fn condition(vocab: &Vocabulary, l: &Literal) -> Option<String> {
-    Some(match l {
-        Literal::Pred {
-            atom: a,
-            positive: true,
-        } => atom(vocab, a),
-        Literal::Pred {
-            atom: a,
-            positive: false,
-        } => format!("(not {})", atom(vocab, a)),
-        Literal::Cmp {
-            atom: a,
-            cmp,
-            value,
-        } => {
-            let op = match cmp {
-                Cmp::Eq => "=",
-                Cmp::Lt => "<",
-                Cmp::Le => "<=",
-                Cmp::Gt => ">",
-                Cmp::Ge => ">=",
-                Cmp::Ne => {
-                    return Some(format!("(not (= {} {}))", atom(vocab, a), num(value.get())));
+/// The constant standing for a number (`n3`, `nm1`, `n1_5`).
+fn num_const(x: f64) -> String {
+    let t = num(x.abs()).replace('.', "_");
+    if x < 0.0 {
+        format!("nm{t}")
+    } else {
+        format!("n{t}")
+    }
+}
+
+/// The function atom `(f a…` without its closing parenthesis.
+fn open_atom(vocab: &Vocabulary, a: &Atom) -> String {
+    let mut s = atom(vocab, a);
+    s.pop();
+    s
+}
+
+fn cmp_holds(cmp: Cmp, x: f64, v: f64) -> bool {
+    match cmp {
+        Cmp::Eq => x == v,
+        Cmp::Ne => x != v,
+        Cmp::Lt => x < v,
+        Cmp::Le => x <= v,
+        Cmp::Gt => x > v,
+        Cmp::Ge => x >= v,
+    }
+}
+
+/// What one domain needs beyond its actions: the numbers and objects used
+/// as constants, the functions, whether `relkin-plus` and disjunctions occur.
+#[derive(Default)]
+struct Needs {
+    constants: BTreeSet<String>,
+    functions: BTreeSet<SymbolId>,
+    plus: bool,
+    disjunction: bool,
+}
+
+/// Writes conditions and effects for one domain.
+struct Writer<'a> {
+    vocab: &'a Vocabulary,
+    opts: ExportOptions,
+    /// Per function symbol, the values the rules mention.
+    mentioned: std::collections::BTreeMap<SymbolId, Vec<f64>>,
+}
+
+impl Writer<'_> {
+    /// The values of function `f` to enumerate for an order comparison.
+    fn values(&self, f: SymbolId) -> Vec<f64> {
+        match &self.vocab.symbol(f).range {
+            relkin_engine::Range::IntegerSet(v) => v.iter().map(|&x| x as f64).collect(),
+            _ => self.mentioned.get(&f).cloned().unwrap_or_default(),
+        }
+    }
+
+    fn value_atom(&self, a: &Atom, value: &str) -> String {
+        format!("{} {value})", open_atom(self.vocab, a))
+    }
+
+    fn condition(&self, l: &Literal, needs: &mut Needs) -> Option<String> {
+        let vocab = self.vocab;
+        Some(match l {
+            Literal::Pred {
+                atom: a,
+                positive: true,
+            } => atom(vocab, a),
+            Literal::Pred {
+                atom: a,
+                positive: false,
+            } => format!("(not {})", atom(vocab, a)),
+            Literal::Cmp {
+                atom: a,
+                cmp,
+                value,
+            } if self.opts.numbers == Numbers::Relations => {
+                let v = value.get();
+                match cmp {
+                    Cmp::Eq | Cmp::Ne => {
+                        needs.constants.insert(num_const(v));
+                        let x = self.value_atom(a, &num_const(v));
+                        if *cmp == Cmp::Eq {
+                            x
+                        } else {
+                            format!("(not {x})")
+                        }
+                    }
+                    _ => {
+                        needs.disjunction = true;
+                        let alts: Vec<String> = self
+                            .values(a.symbol)
+                            .into_iter()
+                            .filter(|&x| cmp_holds(*cmp, x, v))
+                            .map(|x| {
+                                needs.constants.insert(num_const(x));
+                                self.value_atom(a, &num_const(x))
+                            })
+                            .collect();
+                        format!("(or {})", alts.join(" "))
+                    }
                 }
-            };
-            format!("({op} {} {})", atom(vocab, a), num(value.get()))
-        }
-        Literal::Distinct(x, y) => format!("(not (= {} {}))", term(vocab, x), term(vocab, y)),
-        Literal::AnyValue { .. } | Literal::Offset { .. } => return None,
-    })
+            }
+            Literal::Cmp {
+                atom: a,
+                cmp,
+                value,
+            } => {
+                needs.functions.insert(a.symbol);
+                let op = match cmp {
+                    Cmp::Eq => "=",
+                    Cmp::Lt => "<",
+                    Cmp::Le => "<=",
+                    Cmp::Gt => ">",
+                    Cmp::Ge => ">=",
+                    Cmp::Ne => {
+                        return Some(format!("(not (= {} {}))", atom(vocab, a), num(value.get())));
+                    }
+                };
+                format!("({op} {} {})", atom(vocab, a), num(value.get()))
+            }
+            Literal::Distinct(x, y) => {
+                format!("(not (= {} {}))", term(vocab, x), term(vocab, y))
+            }
+            Literal::AnyValue { .. } | Literal::Offset { .. } => return None,
+        })
+    }
+
+    /// The effect of outcome literal `l`; in [`Numbers::Relations`], `old`
+    /// gives the parameter holding a function atom's old value, and `fresh`
+    /// hands out new parameters (for an offset's new value) with their
+    /// preconditions pushed to `pre`.
+    fn effect(
+        &self,
+        l: &Literal,
+        old: &dyn Fn(&Atom) -> String,
+        fresh: &mut dyn FnMut() -> String,
+        pre: &mut Vec<String>,
+        needs: &mut Needs,
+    ) -> Option<String> {
+        let vocab = self.vocab;
+        let relations = self.opts.numbers == Numbers::Relations;
+        Some(match l {
+            Literal::Pred {
+                atom: a,
+                positive: true,
+            } => atom(vocab, a),
+            Literal::Pred {
+                atom: a,
+                positive: false,
+            } => format!("(not {})", atom(vocab, a)),
+            Literal::Cmp { atom: a, value, .. } if relations => {
+                let c = num_const(value.get());
+                needs.constants.insert(c.clone());
+                format!(
+                    "(not {}) {}",
+                    self.value_atom(a, &old(a)),
+                    self.value_atom(a, &c)
+                )
+            }
+            Literal::Offset { atom: a, delta } if relations => {
+                let d = num_const(delta.get());
+                needs.constants.insert(d.clone());
+                needs.plus = true;
+                let new = fresh();
+                pre.push(format!("(relkin-plus {} {d} {new})", old(a)));
+                format!(
+                    "(not {}) {}",
+                    self.value_atom(a, &old(a)),
+                    self.value_atom(a, &new)
+                )
+            }
+            Literal::Cmp { atom: a, value, .. } => {
+                needs.functions.insert(a.symbol);
+                format!("(assign {} {})", atom(vocab, a), num(value.get()))
+            }
+            Literal::Offset { atom: a, delta } => {
+                needs.functions.insert(a.symbol);
+                if delta.get() >= 0.0 {
+                    format!("(increase {} {})", atom(vocab, a), num(delta.get()))
+                } else {
+                    format!("(decrease {} {})", atom(vocab, a), num(-delta.get()))
+                }
+            }
+            Literal::Distinct(..) | Literal::AnyValue { .. } => return None,
+        })
+    }
 }
 
-fn effect(vocab: &Vocabulary, l: &Literal) -> Option<String> {
-    Some(match l {
-        Literal::Pred {
-            atom: a,
-            positive: true,
-        } => atom(vocab, a),
-        Literal::Pred {
-            atom: a,
-            positive: false,
-        } => format!("(not {})", atom(vocab, a)),
-        Literal::Cmp { atom: a, value, .. } => {
-            format!("(assign {} {})", atom(vocab, a), num(value.get()))
+/// Branch probabilities in millionths, rounded down, and lowered further
+/// (one millionth at a time, from the largest) until their sum, read back and
+/// added up left to right in floating point as a reader does, is at most 1.
+fn micro_probabilities(ps: &[f64]) -> Vec<u64> {
+    let mut out: Vec<u64> = ps
+        .iter()
+        .map(|&p| (p.clamp(0.0, 1.0) * 1e6).floor() as u64)
+        .collect();
+    let read_sum = |m: &[u64]| -> f64 {
+        m.iter()
+            .map(|&n| decimal(n).parse::<f64>().unwrap_or(0.0))
+            .sum()
+    };
+    while read_sum(&out) > 1.0 {
+        match out.iter_mut().max() {
+            Some(m) if *m > 0 => *m -= 1,
+            _ => break,
         }
-        Literal::Offset { atom: a, delta } if delta.get() >= 0.0 => {
-            format!("(increase {} {})", atom(vocab, a), num(delta.get()))
-        }
-        Literal::Offset { atom: a, delta } => {
-            format!("(decrease {} {})", atom(vocab, a), num(-delta.get()))
-        }
-        _ => return None,
-    })
+    }
+    out
 }
 
-/// The rule set as a PPDDL domain named `relkin` (see the module docs for
-/// how noise and the default rule are rendered).
+/// `n` millionths as a decimal with a decimal point (`0.5`, `1.0`).
+fn decimal(n: u64) -> String {
+    let s = format!("{}.{:06}", n / 1_000_000, n % 1_000_000);
+    let t = s.trim_end_matches('0');
+    if t.ends_with('.') {
+        format!("{t}0")
+    } else {
+        t.to_string()
+    }
+}
+
+/// The rule set as a PPDDL domain named `relkin` (default
+/// [`ExportOptions`]; see the module docs).
 pub fn to_ppddl(vocab: &Vocabulary, rules: &RuleSet) -> String {
+    to_domain(vocab, rules, ExportOptions::default())
+}
+
+/// The rule set as a PDDL domain named `relkin`, written as `opts` says
+/// (see the module docs).
+pub fn to_domain(vocab: &Vocabulary, rules: &RuleSet, opts: ExportOptions) -> String {
+    let mut mentioned: std::collections::BTreeMap<SymbolId, Vec<f64>> = Default::default();
+    for r in &rules.rules {
+        let lits = r
+            .context
+            .iter()
+            .chain(r.outcomes.iter().flat_map(|o| o.literals.iter()));
+        for l in lits {
+            if let Literal::Cmp { atom: a, value, .. } = l {
+                let v = mentioned.entry(a.symbol).or_default();
+                if !v.contains(&value.get()) {
+                    v.push(value.get());
+                }
+            }
+        }
+    }
+    mentioned
+        .values_mut()
+        .for_each(|v| v.sort_by(|a, b| a.total_cmp(b)));
+    let w = Writer {
+        vocab,
+        opts,
+        mentioned,
+    };
+    let mut needs = Needs::default();
+    let mut actions = String::new();
+    for i in 0..rules.rules.len() {
+        write_rule(&w, rules, i, &mut needs, &mut actions);
+    }
+    for (id, sym) in vocab.symbols() {
+        let used = rules.action_defaults.contains_key(&id)
+            || rules.rules.iter().any(|r| r.action.symbol == id);
+        if sym.kind != SymbolKind::Action || !used {
+            continue;
+        }
+        let d = rules.default_for(id);
+        let params: String = (0..sym.arity).map(|v| format!("?x{v} ")).collect();
+        let _ = writeln!(
+            actions,
+            "  ; default rule #{}: no-change {}, noise {}",
+            rules.number(None),
+            d.no_change,
+            d.noise
+        );
+        let _ = writeln!(actions, "  (:action {}__default", symbol(vocab, id));
+        let _ = writeln!(actions, "    :parameters ({})", params.trim_end());
+        let _ = writeln!(actions, "    :precondition (and)");
+        let _ = writeln!(actions, "    :effect (and))");
+    }
     let mut s = String::new();
     let _ = writeln!(
         s,
         "; NID rules exported by relkin; noise = residual probability (no change)"
     );
     let _ = writeln!(s, "(define (domain relkin)");
-    let _ = writeln!(
-        s,
-        "  (:requirements :strips :negative-preconditions :equality :probabilistic-effects :numeric-fluents)"
-    );
+    let mut req = String::from(":strips :negative-preconditions :equality");
+    if needs.disjunction {
+        req.push_str(" :disjunctive-preconditions");
+    }
+    req.push_str(match opts.effects {
+        Effects::Probabilistic => " :probabilistic-effects",
+        Effects::OneOf => " :non-deterministic",
+    });
+    if !needs.functions.is_empty() {
+        req.push_str(" :numeric-fluents");
+    }
+    let _ = writeln!(s, "  (:requirements {req})");
+    if !needs.constants.is_empty() {
+        let list: Vec<&str> = needs.constants.iter().map(String::as_str).collect();
+        let _ = writeln!(s, "  (:constants {})", list.join(" "));
+    }
     let _ = writeln!(s, "  (:predicates");
-    for (_, sym) in vocab.symbols() {
-        if sym.kind != SymbolKind::Action && sym.range.is_binary() {
-            let args: String = (0..sym.arity).map(|i| format!(" ?x{i}")).collect();
-            let _ = writeln!(s, "    ({}{})", name(&sym.name), args);
+    for (id, sym) in vocab.symbols() {
+        let relation = opts.numbers == Numbers::Relations && sym.is_function();
+        if sym.kind != SymbolKind::Action && (sym.range.is_binary() || relation) {
+            let arity = sym.arity as usize + usize::from(relation);
+            let args: String = (0..arity).map(|i| format!(" ?x{i}")).collect();
+            let _ = writeln!(s, "    ({}{})", symbol(vocab, id), args);
         }
     }
+    if needs.plus {
+        let _ = writeln!(s, "    (relkin-plus ?x0 ?x1 ?x2)");
+    }
     let _ = writeln!(s, "  )");
-    if vocab
-        .symbols()
-        .any(|(_, x)| x.kind != SymbolKind::Action && x.is_function())
-    {
+    if !needs.functions.is_empty() {
         let _ = writeln!(s, "  (:functions");
-        for (_, sym) in vocab.symbols() {
-            if sym.kind != SymbolKind::Action && sym.is_function() {
-                let args: String = (0..sym.arity).map(|i| format!(" ?x{i}")).collect();
-                let _ = writeln!(s, "    ({}{})", name(&sym.name), args);
-            }
+        for &id in &needs.functions {
+            let args: String = (0..vocab.symbol(id).arity)
+                .map(|i| format!(" ?x{i}"))
+                .collect();
+            let _ = writeln!(s, "    ({}{})", symbol(vocab, id), args);
         }
         let _ = writeln!(s, "  )");
     }
-    for (i, r) in rules.rules.iter().enumerate() {
-        let aname = name(&vocab.symbol(r.action.symbol).name);
-        let nv = crate::canon::num_vars(&r.action, &r.context);
-        let params: String = (0..nv).map(|v| format!(" ?x{v}")).collect();
-        let mut pre: Vec<String> = r
-            .context
-            .iter()
-            .filter_map(|l| condition(vocab, l))
-            .collect();
-        let act = r.action_vars();
-        for d in r.deictic_vars() {
-            for a in &act {
-                pre.push(format!("(not (= ?x{} ?x{}))", d.0, a.0));
-            }
-        }
-        let _ = writeln!(s, "  ; rule {i}: noise {}", r.noise);
-        let _ = writeln!(s, "  (:action {aname}__r{i}");
-        let _ = writeln!(s, "    :parameters ({})", params.trim_start());
-        let _ = writeln!(s, "    :precondition (and {})", pre.join(" "));
-        let mut eff = String::from(if r.outcomes.is_empty() {
-            "(and"
-        } else {
-            "(probabilistic"
-        });
-        for o in &r.outcomes {
-            let lits: Vec<String> = o.literals.iter().filter_map(|l| effect(vocab, l)).collect();
-            let _ = write!(eff, " {} (and {})", num(o.probability), lits.join(" "));
-        }
-        eff.push(')');
-        let _ = writeln!(s, "    :effect {eff})");
-    }
-    let mut seen = std::collections::BTreeSet::new();
-    for (id, sym) in vocab.symbols() {
-        if sym.kind != SymbolKind::Action {
-            continue;
-        }
-        let used = rules.action_defaults.contains_key(&id)
-            || rules.rules.iter().any(|r| r.action.symbol == id);
-        if !used || !seen.insert(id) {
-            continue;
-        }
-        let d = rules.default_for(id);
-        let params: String = (0..sym.arity).map(|v| format!("?x{v} ")).collect();
-        let _ = writeln!(
-            s,
-            "  ; default rule: no-change {}, noise {}",
-            d.no_change, d.noise
-        );
-        let _ = writeln!(s, "  (:action {}__default", name(&sym.name));
-        let _ = writeln!(s, "    :parameters ({})", params.trim_end());
-        let _ = writeln!(s, "    :effect (and))");
-    }
+    s.push_str(&actions);
     let _ = writeln!(s, ")");
     s
+}
+
+/// One rule's action.
+fn write_rule(w: &Writer, rules: &RuleSet, i: usize, needs: &mut Needs, out: &mut String) {
+    let vocab = w.vocab;
+    let r = &rules.rules[i];
+    let mut nv = crate::canon::num_vars(&r.action, &r.context);
+    let mut pre: Vec<String> = r
+        .context
+        .iter()
+        .filter_map(|l| w.condition(l, needs))
+        .collect();
+    for l in &r.context {
+        if let Some(a) = l.atom() {
+            for t in a.args.iter().filter(|t| t.as_obj().is_some()) {
+                needs.constants.insert(term(vocab, t));
+            }
+        }
+    }
+    let act = r.action_vars();
+    for d in r.deictic_vars() {
+        for a in &act {
+            pre.push(format!("(not (= ?x{} ?x{}))", d.0, a.0));
+        }
+    }
+    // Relations: one parameter per changed function atom for its old value.
+    let mut olds: Vec<(Atom, String)> = Vec::new();
+    if w.opts.numbers == Numbers::Relations {
+        for l in r.outcomes.iter().flat_map(|o| o.literals.iter()) {
+            if let Literal::Cmp { atom: a, .. } | Literal::Offset { atom: a, .. } = l
+                && !olds.iter().any(|(b, _)| b == a)
+            {
+                let v = format!("?x{nv}");
+                nv += 1;
+                pre.push(w.value_atom(a, &v));
+                olds.push((a.clone(), v));
+            }
+        }
+    }
+    let old = |a: &Atom| -> String {
+        olds.iter()
+            .find(|(b, _)| b == a)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_default()
+    };
+    let mut branches: Vec<String> = Vec::new();
+    for o in &r.outcomes {
+        let mut lits: Vec<String> = Vec::new();
+        for l in &o.literals {
+            for t in l.atom().map_or(&[][..], |a| &a.args[..]) {
+                if t.as_obj().is_some() {
+                    needs.constants.insert(term(vocab, t));
+                }
+            }
+            let mut fresh = || {
+                let v = format!("?x{nv}");
+                nv += 1;
+                v
+            };
+            if let Some(e) = w.effect(l, &old, &mut fresh, &mut pre, needs) {
+                lits.push(e);
+            }
+        }
+        branches.push(format!("(and {})", lits.join(" ")));
+    }
+    let params: Vec<String> = (0..nv).map(|v| format!("?x{v}")).collect();
+    let number = rules.number(Some(i));
+    let _ = writeln!(out, "  ; rule #{number}: noise {}", r.noise);
+    let _ = writeln!(
+        out,
+        "  (:action {}__r{number}",
+        symbol(vocab, r.action.symbol)
+    );
+    let _ = writeln!(out, "    :parameters ({})", params.join(" "));
+    let _ = writeln!(out, "    :precondition (and {})", pre.join(" "));
+    let eff = match w.opts.effects {
+        _ if branches.is_empty() => "(and)".to_string(),
+        Effects::Probabilistic => {
+            let ps: Vec<f64> = r.outcomes.iter().map(|o| o.probability).collect();
+            let mut e = String::from("(probabilistic");
+            for (p, b) in micro_probabilities(&ps).into_iter().zip(&branches) {
+                let _ = write!(e, " {} {b}", decimal(p));
+            }
+            e.push(')');
+            e
+        }
+        Effects::OneOf if branches.len() == 1 => branches[0].clone(),
+        Effects::OneOf => format!("(oneof {})", branches.join(" ")),
+    };
+    let _ = writeln!(out, "    :effect {eff})");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn probabilities_have_a_point_and_never_sum_above_one() {
+        assert_eq!(decimal(1_000_000), "1.0");
+        assert_eq!(decimal(500_000), "0.5");
+        assert_eq!(decimal(10), "0.00001");
+        // 0.05 + 0.55 + 0.3 + 0.1 is above 1 in floating point.
+        let m = micro_probabilities(&[0.05, 0.55, 0.3, 0.1]);
+        assert!(m.iter().sum::<u64>() < 1_000_000, "{m:?}");
+        let m = micro_probabilities(&[1.0]);
+        assert_eq!(m, vec![1_000_000]);
+        let m = micro_probabilities(&[0.7, 0.1, 0.2]);
+        let sum: f64 = m.iter().map(|&n| decimal(n).parse::<f64>().unwrap()).sum();
+        assert!(sum <= 1.0, "{m:?}");
+        let m = micro_probabilities(&[0.99999]);
+        assert_eq!(m, vec![999_990]);
+    }
+
+    #[test]
+    fn names_start_with_a_letter() {
+        assert_eq!(clean("60", 'o'), "o60");
+        assert_eq!(clean("push_right", 'p'), "push_right");
+        assert_eq!(clean("a.b", 'p'), "a_b");
+    }
 }

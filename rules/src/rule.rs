@@ -135,12 +135,68 @@ pub struct RuleSet {
     pub action_defaults: BTreeMap<SymbolId, DefaultRule>,
     /// The non-default rules.
     pub rules: Vec<Rule>,
+    /// The rule numbers of the file the set was read from, when they differ
+    /// from the usual numbering (see [`RuleSet::number`]).
+    pub numbers: Option<RuleNumbers>,
+}
+
+/// The numbers a rules file gives its rules (libPRADA's `# Rule #N`
+/// headers, a container dump's `# N` lines, native `rule N …:`), kept when
+/// they differ from the usual numbering.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RuleNumbers {
+    /// The default rule's number.
+    pub default: u32,
+    /// The number of each non-default rule, in [`RuleSet::rules`] order.
+    pub rules: Vec<u32>,
+}
+
+impl RuleNumbers {
+    /// The numbers read from a file (`default`: the default rule's, if the
+    /// file has one; `rules`: one per rule, `None` where a rule had no
+    /// number), or `None` when they are the usual numbering or incomplete.
+    pub fn from_file(default: Option<u32>, rules: &[Option<u32>]) -> Option<RuleNumbers> {
+        let rules: Vec<u32> = rules.iter().copied().collect::<Option<_>>()?;
+        let n = RuleNumbers {
+            default: default.unwrap_or(0),
+            rules,
+        };
+        let usual = n.default == 0 && n.rules.iter().zip(1..).all(|(&a, b)| a == b);
+        (!usual).then_some(n)
+    }
 }
 
 impl RuleSet {
     /// The default rule that explains experiences of action `a`.
     pub fn default_for(&self, a: SymbolId) -> &DefaultRule {
         self.action_defaults.get(&a).unwrap_or(&self.default)
+    }
+    /// The number of rule `rule` (`None`: the default rule) as the rules
+    /// file shows it, the numbering every printer uses (`relkin cover`,
+    /// `predict`, the rule files we write, report tables): the default rule
+    /// is `# Rule #0` and the non-default rules are `# Rule #1`, `#2`, … in
+    /// [`RuleSet::rules`] order, unless the set was read from a file that
+    /// numbers them otherwise ([`RuleSet::numbers`]), whose numbers are kept.
+    ///
+    /// ```
+    /// use relkin_rules::{Rule, RuleSet};
+    /// # let a = Rule::empty(Rule::action_pattern(relkin_engine::SymbolId(0), 1));
+    /// let rs = RuleSet { rules: vec![a.clone(), a], ..RuleSet::default() };
+    /// assert_eq!(rs.number(None), 0);
+    /// assert_eq!(rs.number(Some(0)), 1);
+    /// assert_eq!(rs.number(Some(1)), 2);
+    /// ```
+    pub fn number(&self, rule: Option<usize>) -> u32 {
+        let numbers = self
+            .numbers
+            .as_ref()
+            .filter(|n| n.rules.len() == self.rules.len());
+        match (rule, numbers) {
+            (None, Some(n)) => n.default,
+            (None, None) => 0,
+            (Some(i), Some(n)) => n.rules[i],
+            (Some(i), None) => i as u32 + 1,
+        }
     }
     /// The non-default rules for action `a`, with their indices.
     pub fn rules_for(&self, a: SymbolId) -> impl Iterator<Item = (usize, &Rule)> {

@@ -8,8 +8,8 @@ use relkin::engine::io::{self, Syntax, write_atomic};
 use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
 use relkin::rules::io as rules_io;
 use relkin::rules::{
-    LearnConfig, Progress, ProgressEvent, RoundLog, RuleSet, ScoreParams, ScoreParts, cover, learn,
-    score_rules,
+    Effects, ExportOptions, LearnConfig, Numbers, Progress, ProgressEvent, RoundLog, RuleSet,
+    ScoreParams, ScoreParts, cover, learn, score_rules,
 };
 use serde_json::json;
 use std::io::IsTerminal;
@@ -314,6 +314,14 @@ pub struct CoverArgs {
     pub json: bool,
 }
 
+/// `rule #N`, and for the default rule `rule #0 (default)`.
+fn rule_name(r: &RuleSet, rule: Option<usize>) -> String {
+    match rule {
+        Some(_) => format!("rule #{}", r.number(rule)),
+        None => format!("rule #{} (default)", r.number(None)),
+    }
+}
+
 fn action_text(v: &Vocabulary, a: &GroundAtom) -> String {
     let args: Vec<&str> = a.args.iter().map(|&o| v.object_name(o)).collect();
     format!("{}({})", v.symbol(a.symbol).name, args.join(" "))
@@ -329,27 +337,31 @@ pub fn run_cover(a: &CoverArgs) -> CliResult {
         let c = cover(&v, &r, d.pre(i), &e.action);
         let act = action_text(&v, &e.action);
         if a.json {
-            let covering: Vec<serde_json::Value> =
-                c.covering.iter().map(|&(ri, n)| json!([ri, n])).collect();
-            let by = match c.explained_by {
-                Some(ri) => json!(ri),
-                None => json!("default"),
-            };
+            let covering: Vec<serde_json::Value> = c
+                .covering
+                .iter()
+                .map(|&(ri, n)| json!([r.number(Some(ri)), n]))
+                .collect();
             out.push_str(
-                &json!({"experience": i, "action": act, "covering": covering, "explained_by": by})
-                    .to_string(),
+                &json!({
+                    "experience": i,
+                    "action": act,
+                    "covering": covering,
+                    "explained_by": r.number(c.explained_by),
+                    "default": c.explained_by.is_none(),
+                })
+                .to_string(),
             );
         } else {
             let covering: Vec<String> = c
                 .covering
                 .iter()
-                .map(|(ri, n)| format!("rule {ri} ({n})"))
+                .map(|&(ri, n)| format!("rule #{} ({n})", r.number(Some(ri))))
                 .collect();
             out.push_str(&format!(
                 "{i}: {act}: covered by [{}]; explained by {}",
                 covering.join(", "),
-                c.explained_by
-                    .map_or("default".to_string(), |x| format!("rule {x}"))
+                rule_name(&r, c.explained_by)
             ));
         }
         out.push('\n');
@@ -440,14 +452,20 @@ pub fn run_predict(a: &PredictArgs) -> CliResult {
             .collect::<Result<_, _>>()?;
         println!(
             "{}",
-            json!({"action": a.action, "rule": p.rule.map_or(json!("default"), |i| json!(i)), "value": value, "outcomes": outs, "noise": p.noise})
+            json!({
+                "action": a.action,
+                "rule": r.number(p.rule),
+                "default": p.rule.is_none(),
+                "value": value,
+                "outcomes": outs,
+                "noise": p.noise,
+            })
         );
     } else {
         println!(
             "{}: explained by {}; value {value:.4}; noise {:.4}",
             a.action,
-            p.rule
-                .map_or("the default rule".to_string(), |i| format!("rule {i}")),
+            rule_name(&r, p.rule),
             p.noise
         );
         for (q, f) in &p.outcomes {
@@ -469,13 +487,32 @@ pub struct ExportArgs {
     /// Output file.
     #[arg(short = 'o', long)]
     pub output: PathBuf,
+    /// Write the all-outcomes FOND determinisation (`oneof` effects, no
+    /// probabilities) instead of PPDDL.
+    #[arg(long)]
+    pub fond: bool,
+    /// Write function literals as numeric fluents (default: as value
+    /// relations with numbers as constants, which every PDDL reader accepts).
+    #[arg(long)]
+    pub numeric_fluents: bool,
 }
 
 /// Run `relkin export`.
 pub fn run_export(a: &ExportArgs) -> CliResult {
     let mut v = vocab(&a.inputs)?;
     let r = rules(&a.inputs, &a.ppddl, &mut v)?;
-    let text = relkin::rules::to_ppddl(&v, &r);
+    let opts = ExportOptions::default()
+        .with_effects(if a.fond {
+            Effects::OneOf
+        } else {
+            Effects::Probabilistic
+        })
+        .with_numbers(if a.numeric_fluents {
+            Numbers::Fluents
+        } else {
+            Numbers::Relations
+        });
+    let text = relkin::rules::to_domain(&v, &r, opts);
     write_atomic(&a.output, text)
         .map_err(|e| CliError::other(format!("writing {}: {e}", a.output.display())))?;
     println!("wrote {} ({} rules)", a.output.display(), r.rules.len());

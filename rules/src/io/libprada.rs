@@ -13,7 +13,7 @@
 //! comments that the reference skips and this reader understands.
 
 use super::{bound_vars, check_context_literal, check_outcome_literal, check_probability};
-use crate::rule::{DefaultRule, Outcome, Rule, RuleSet};
+use crate::rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 use relkin_engine::io::error::{ParseError, Pos, WriteError};
 use relkin_engine::io::lexer::{
     LineCursor, fmt_f64, fmt_g, lines, parse_number, scan_number, token_at,
@@ -356,12 +356,17 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
     let mut rs = RuleSet::default();
     let mut have_default = false;
     let mut i = 0;
-    let skip = |i: &mut usize, rs: &mut RuleSet| -> Result<(), ParseError> {
+    // The last `# Rule #N` header seen, and the numbers of the rules read.
+    let mut header_no: Option<u32> = None;
+    let mut numbers = FileNumbers::default();
+    let skip = |i: &mut usize, rs: &mut RuleSet, no: &mut Option<u32>| -> Result<(), ParseError> {
         while *i < all.len() {
             let t = all[*i].trimmed();
             if t.starts_with(DEFAULT_MARK) {
                 let (a, d) = parse_default_comment(&all[*i], vocab)?;
                 rs.action_defaults.insert(a, d);
+            } else if let Some(n) = rule_header(t) {
+                *no = Some(n);
             } else if !(t.is_empty() || t.starts_with('#')) {
                 break;
             }
@@ -370,11 +375,13 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
         Ok(())
     };
     loop {
-        skip(&mut i, &mut rs)?;
+        skip(&mut i, &mut rs, &mut header_no)?;
         if i >= all.len() {
             break;
         }
         let header = &all[i];
+        // The header before `ACTION:` (later ones belong to the next rule).
+        let number = header_no.take();
         let t = header.trimmed();
         if !t.starts_with("ACTION:") {
             return Err(header.error(format!(
@@ -386,7 +393,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
         let after = header.text.find("ACTION:").expect("ACTION:") + "ACTION:".len();
         let action = if header.text[after..].trim().is_empty() {
             i += 1;
-            skip(&mut i, &mut rs)?;
+            skip(&mut i, &mut rs, &mut header_no)?;
             let Some(l) = all.get(i) else {
                 return Err(header.error("unexpected end of file: `ACTION:` without an action"));
             };
@@ -395,7 +402,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
             parse_action(header, after, vocab)?
         };
         i += 1;
-        skip(&mut i, &mut rs)?;
+        skip(&mut i, &mut rs, &mut header_no)?;
         let Some(cl) = all.get(i) else {
             return Err(header.error("unexpected end of file: a rule without `CONTEXT:`"));
         };
@@ -405,7 +412,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
         let after = cl.text.find("CONTEXT:").expect("CONTEXT:") + "CONTEXT:".len();
         let context = if cl.text[after..].trim().is_empty() {
             i += 1;
-            skip(&mut i, &mut rs)?;
+            skip(&mut i, &mut rs, &mut header_no)?;
             match all.get(i) {
                 Some(l) if l.trimmed().starts_with("OUTCOMES:") => {
                     i -= 1;
@@ -418,7 +425,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
             parse_context(cl, after, vocab)?
         };
         i += 1;
-        skip(&mut i, &mut rs)?;
+        skip(&mut i, &mut rs, &mut header_no)?;
         match all.get(i) {
             Some(l) if l.trimmed().starts_with("OUTCOMES:") => {}
             Some(l) => return Err(l.error("expected `OUTCOMES:`")),
@@ -427,7 +434,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
         i += 1;
         let mut outs: Vec<(Line<'_>, OutLine)> = Vec::new();
         loop {
-            skip(&mut i, &mut rs)?;
+            skip(&mut i, &mut rs, &mut header_no)?;
             let Some(l) = all.get(i) else { break };
             let t = l.trimmed();
             if is_outcome_line(t) {
@@ -459,17 +466,53 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
             i += 1;
         }
         match assemble(header, action, context, outs)? {
-            Ok(rule) => rs.rules.push(rule),
+            Ok(rule) => {
+                rs.rules.push(rule);
+                numbers.rules.push(number);
+            }
             Err(d) => {
                 if have_default {
                     return Err(header.error("a second default rule"));
                 }
                 have_default = true;
                 rs.default = d;
+                numbers.default = number;
             }
         }
     }
+    rs.numbers = numbers.finish();
     Ok(rs)
+}
+
+/// The rule numbers a file shows, as read.
+#[derive(Default)]
+struct FileNumbers {
+    default: Option<u32>,
+    rules: Vec<Option<u32>>,
+}
+
+impl FileNumbers {
+    fn finish(self) -> Option<RuleNumbers> {
+        RuleNumbers::from_file(self.default, &self.rules)
+    }
+}
+
+/// The number of a rules-file header `# Rule #N  (k out of n)`.
+fn rule_header(t: &str) -> Option<u32> {
+    let rest = t.strip_prefix('#')?.trim_start().strip_prefix("Rule #")?;
+    let digits = rest.split(|c: char| !c.is_ascii_digit()).next()?;
+    digits.parse().ok()
+}
+
+/// The number of a container dump's rule line `# N    (48%, 14/29)`.
+fn dump_header(t: &str) -> Option<u32> {
+    let rest = t.strip_prefix('#')?.trim_start();
+    let end = rest.find(|c: char| !c.is_ascii_digit())?;
+    let (digits, tail) = rest.split_at(end);
+    if digits.is_empty() || !tail.trim_start().starts_with('(') {
+        return None;
+    }
+    digits.parse().ok()
 }
 
 /// Read a rule-set container dump (`# *** RULES ***`, `##### action`,
@@ -482,6 +525,8 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
     let mut action: Option<Option<Atom>> = None;
     let mut i = 0;
     let mut expect_section_name = false;
+    let mut dump_no: Option<u32> = None;
+    let mut numbers = FileNumbers::default();
     while i < all.len() {
         let l = &all[i];
         let t = l.trimmed();
@@ -497,6 +542,9 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
             continue;
         }
         if t.is_empty() || t.starts_with('#') || t.starts_with("ACHTUNG") {
+            if let Some(n) = dump_header(t) {
+                dump_no = Some(n);
+            }
             i += 1;
             continue;
         }
@@ -526,6 +574,7 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
         let Some(act) = action.clone() else {
             return Err(l.error("a rule before any `##### <action>` line"));
         };
+        let number = dump_no.take();
         let off = l.text.find("CONTEXT:").expect("CONTEXT:") + "CONTEXT:".len();
         let context = parse_context(l, off, vocab)?;
         let header = Line {
@@ -566,15 +615,22 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
             )));
         }
         match assemble(&header, act, context, outs)? {
-            Ok(rule) => rs.rules.push(rule),
+            Ok(rule) => {
+                rs.rules.push(rule);
+                numbers.rules.push(number);
+            }
             Err(d) => match section {
                 Some(s) => {
                     rs.action_defaults.insert(s, d);
                 }
-                None => rs.default = d,
+                None => {
+                    rs.default = d;
+                    numbers.default = number;
+                }
             },
         }
     }
+    rs.numbers = numbers.finish();
     Ok(rs)
 }
 
@@ -637,13 +693,19 @@ pub fn write_rules(vocab: &Vocabulary, rs: &RuleSet) -> Result<String, WriteErro
     let d = &rs.default;
     let _ = writeln!(
         out,
-        "# Rule #0  (1 out of {n})\nACTION:\n  default()\nCONTEXT:\n  --\nOUTCOMES:"
+        "# Rule #{}  (1 out of {n})\nACTION:\n  default()\nCONTEXT:\n  --\nOUTCOMES:",
+        rs.number(None)
     );
     write_outcome(vocab, d.no_change, Some(&[]), d.rewards.0, &mut out)?;
     write_outcome(vocab, d.noise, None, d.rewards.1, &mut out)?;
     out.push('\n');
     for (k, r) in rs.rules.iter().enumerate() {
-        let _ = writeln!(out, "# Rule #{}  ({} out of {n})", k + 1, k + 2);
+        let _ = writeln!(
+            out,
+            "# Rule #{}  ({} out of {n})",
+            rs.number(Some(k)),
+            k + 2
+        );
         out.push_str("ACTION:\n  ");
         write_literal(vocab, &Literal::pos(r.action.clone()), &mut out)?;
         out.push_str("\nCONTEXT:\n  ");

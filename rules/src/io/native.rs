@@ -11,10 +11,15 @@
 //!     noise 0.01.
 //! ```
 //!
+//! Rules are numbered as in libPRADA files: the default rules are rule 0,
+//! the `rule` blocks 1, 2, … in file order. A block may state its number
+//! (`rule 3 grab(X):`), as the writer does for rule sets read from files that
+//! numbered them otherwise ([`RuleSet::number`]).
+//!
 //! Printing is exact: `parse(print(rules)) == rules`.
 
 use super::{bound_vars, check_context_literal, check_outcome_literal, check_probability};
-use crate::rule::{DefaultRule, Outcome, Rule, RuleSet};
+use crate::rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 use relkin_engine::io::error::ParseError;
 use relkin_engine::io::lexer::{TokKind, fmt_f64};
 use relkin_engine::io::native::{
@@ -32,6 +37,8 @@ pub struct RulesHook {
     /// Whether a `rules:` section was seen.
     pub seen: bool,
     have_default: bool,
+    /// The number each `rule` block states, if any.
+    numbers: Vec<Option<u32>>,
 }
 
 fn prob(p: &mut Parser<'_>) -> Result<f64, ParseError> {
@@ -102,6 +109,17 @@ impl RulesHook {
 
     fn rule(&mut self, p: &mut Parser<'_>) -> Result<(), ParseError> {
         let kw = p.bump();
+        let number = if p.peek().kind == TokKind::Number {
+            let at = p.peek().clone();
+            let v = p.number()?;
+            if !(v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64) {
+                return Err(p.error_at(&at, "a rule number must be a whole number ≥ 0"));
+            }
+            Some(v as u32)
+        } else {
+            None
+        };
+        self.numbers.push(number);
         let mut scope = VarScope::new();
         let at = p.peek().clone();
         let action = p.atom(TermMode::Abstract, &mut scope)?;
@@ -242,6 +260,11 @@ pub fn read_rules(
     if !hook.seen {
         return Err(ParseError::at_end(text, "no `rules:` section"));
     }
+    // Blocks without a number keep their position's.
+    let numbers: Vec<Option<u32>> = (hook.numbers.iter().zip(1..))
+        .map(|(n, k)| Some(n.unwrap_or(k)))
+        .collect();
+    hook.rules.numbers = RuleNumbers::from_file(None, &numbers);
     Ok((doc.vocab, hook.rules))
 }
 
@@ -279,8 +302,11 @@ pub fn write_rules_section(vocab: &Vocabulary, rs: &RuleSet, out: &mut String) {
     for (a, d) in &rs.action_defaults {
         write_default(vocab, Some(&vocab.symbol(*a).name), d, out);
     }
-    for r in &rs.rules {
+    for (k, r) in rs.rules.iter().enumerate() {
         out.push_str("  rule ");
+        if rs.numbers.is_some() {
+            let _ = write!(out, "{} ", rs.number(Some(k)));
+        }
         write_literal(vocab, &Literal::pos(r.action.clone()), out);
         out.push_str(":\n");
         if !r.context.is_empty() {
