@@ -226,9 +226,10 @@ pub mod learn {
         ]
     }
 
-    /// The learner configuration: `score`, one thread, seed 1.
+    /// The learner configuration: `score`, one thread, one run with seed 1
+    /// ([`LearnConfig::classic`]).
     pub fn config(score: &ScoreParams) -> LearnConfig {
-        let mut cfg = LearnConfig::with_score(score.clone());
+        let mut cfg = LearnConfig::classic(score.clone());
         cfg.threads = Some(1);
         cfg.seed = 1;
         cfg

@@ -202,3 +202,47 @@ fn bad_parameters_and_files_exit_2_with_one_line() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Issue 12 §1: at its defaults `relkin learn` reaches the reference's
+/// Pasula score on its demo (−1.38643), also with the seeds whose single
+/// runs stop at −12.95064 (1 and 13), and never scores below the best of the
+/// single runs with seeds 1 … 8 (`--restarts 1 --seed k`).
+#[test]
+fn default_learn_never_loses_to_single_runs() {
+    let (syms, data) = (demo("symbols.dat"), demo("data.dat"));
+    let run = |extra: &[&str]| -> f64 {
+        let out = tmp(&format!("budget-{}.rk", extra.join("-")));
+        let mut args = vec![
+            "learn",
+            "--symbols",
+            &syms,
+            "--data",
+            &data,
+            "--score",
+            "pasula",
+            "--json",
+            "-o",
+        ];
+        let o = out.to_str().unwrap().to_string();
+        args.push(&o);
+        args.extend_from_slice(extra);
+        let v = json(&relkin(&args));
+        let _ = std::fs::remove_file(&out);
+        v["score"].as_f64().unwrap()
+    };
+    let default = run(&[]);
+    assert!(default >= -1.38644, "{default}");
+    for seed in ["1", "13"] {
+        let s = run(&["--seed", seed]);
+        assert!(s >= -1.38644, "--seed {seed}: {s}");
+    }
+    let single_1 = run(&["--restarts", "1", "--seed", "1"]);
+    assert!((single_1 - -12.95064).abs() < 1e-4, "{single_1}");
+    for k in 1..=8 {
+        let s = run(&["--restarts", "1", "--seed", &k.to_string()]);
+        assert!(
+            default >= s - 1e-6 * s.abs(),
+            "seed {k}: {s} > default {default}"
+        );
+    }
+}

@@ -24,7 +24,7 @@ fn main() {
     } else {
         ScoreParams::paper_pasula()
     };
-    let mut cfg = LearnConfig::with_score(score);
+    let mut cfg = LearnConfig::classic(score);
     cfg.threads = Some(1);
     cfg.seed = 1;
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));

@@ -3,7 +3,8 @@
 //!
 //! Determinism: every (action, restart) run draws from its own ChaCha8
 //! stream seeded from the user seed, the action's name and the restart
-//! number; candidate evaluation is a pure function of the rule and consumes
+//! number (with [`LearnConfig::seed_streams`], run `r` of seed `s` draws the
+//! stream of run 0 of seed `s + r`); candidate evaluation is a pure function of the rule and consumes
 //! no randomness; the best restart is chosen by score with ties to the lowest
 //! restart index. The result is therefore identical for identical input and
 //! seed whatever the number of threads (round-log timings aside).
@@ -89,8 +90,12 @@ impl RoundLog {
 }
 
 /// Learner configuration. [`LearnConfig::default`] is the paper's
-/// task-sensitive setting with our default search; change it with the
-/// `with_*` methods:
+/// task-sensitive setting with our default search budget: per action the
+/// 8 searches that single runs with seeds 1 … 8 would do, the best kept
+/// (see [`LearnConfig::seed_streams`]), so that the result never scores
+/// below the best of those single runs. [`LearnConfig::classic`] is the
+/// single run of earlier versions. Change either with the `with_*`
+/// methods:
 ///
 /// ```
 /// use relkin_rules::{LearnConfig, ScoreParams};
@@ -107,8 +112,14 @@ pub struct LearnConfig {
     pub score: ScoreParams,
     /// Seed of every random choice.
     pub seed: u64,
-    /// Independent runs per action (run in parallel); the best is kept.
+    /// Independent runs per action; the best is kept.
     pub restarts: usize,
+    /// How the runs of an action draw their random numbers: with `true`,
+    /// run `r` uses the stream of the single run with seed `seed + r` (so the
+    /// result is at least as good as each of the single runs with seeds
+    /// `seed` … `seed + restarts − 1`, action by action); with `false`, runs
+    /// `0 … restarts − 1` of seed `seed` (the classic streams).
+    pub seed_streams: bool,
     /// Wall-time limit for the whole call.
     pub time_limit: Option<Duration>,
     /// Round limit per (action, restart) run (default 100 000, REF's cap).
@@ -132,14 +143,18 @@ pub struct LearnConfig {
     pub compat_history: bool,
     /// Cap on ExplainExperiences candidates per application (0 = all).
     pub explain_limit: usize,
+    /// Perturbations of a local optimum without improvement before a run
+    /// ends ([`SearchSettings::kicks`]; 0: none).
+    pub kicks: usize,
 }
 
 impl Default for LearnConfig {
     fn default() -> Self {
         LearnConfig {
             score: ScoreParams::paper_ts(),
-            seed: 0,
-            restarts: 1,
+            seed: 1,
+            restarts: 8,
+            seed_streams: true,
             time_limit: None,
             max_rounds: None,
             strategy: Strategy::Libprada,
@@ -151,6 +166,7 @@ impl Default for LearnConfig {
             function_gate: false,
             compat_history: false,
             explain_limit: 0,
+            kicks: 0,
         }
     }
 }
@@ -163,12 +179,25 @@ impl LearnConfig {
             ..LearnConfig::default()
         }
     }
-    /// REF's search: mbrrl2's operator weights (no MergeRules), one run.
-    pub fn reference(score: ScoreParams) -> LearnConfig {
+    /// One search run per action with seed 0 and the classic streams: the
+    /// default of earlier versions (what `relkin learn --restarts 1 --seed
+    /// 0` does), about 5–8 times cheaper than the default and often stuck
+    /// in a worse local optimum.
+    pub fn classic(score: ScoreParams) -> LearnConfig {
         LearnConfig {
             score,
-            weights: OperatorWeights::reference(),
+            seed: 0,
+            restarts: 1,
+            seed_streams: false,
             ..LearnConfig::default()
+        }
+    }
+    /// REF's search: mbrrl2's operator weights (no MergeRules), one run
+    /// ([`LearnConfig::classic`] otherwise).
+    pub fn reference(score: ScoreParams) -> LearnConfig {
+        LearnConfig {
+            weights: OperatorWeights::reference(),
+            ..LearnConfig::classic(score)
         }
     }
 }
@@ -180,6 +209,8 @@ with_setters!(LearnConfig {
     with_seed => seed: u64,
     /// Set the independent runs per action (at least 1 is run).
     with_restarts => restarts: usize,
+    /// Set how the runs draw their random numbers.
+    with_seed_streams => seed_streams: bool,
     /// Set the wall-time limit of the whole call.
     with_time_limit => time_limit: Option<Duration>,
     /// Set the round limit per (action, restart) run (`None`: 100 000).
@@ -200,6 +231,8 @@ with_setters!(LearnConfig {
     with_compat_history => compat_history: bool,
     /// Set the cap on ExplainExperiences candidates (0 = all).
     with_explain_limit => explain_limit: usize,
+    /// Set the perturbations of a local optimum per run (0: none).
+    with_kicks => kicks: usize,
 });
 
 impl LearnConfig {
@@ -366,11 +399,35 @@ pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, 
     (out, orphan)
 }
 
-pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>) -> JobResult {
+/// Run the jobs of one action one after the other, sharing the evaluator
+/// and the cache of evaluated rules (both pure functions of the rule and the
+/// data, so the results are those of independent runs; restarts re-meet
+/// most of their candidates, so sharing saves most of their cost).
+pub(crate) fn run_action(
+    jobs: &[Job],
+    cfg: &LearnConfig,
+    deadline: Option<Instant>,
+) -> Vec<JobResult> {
+    let Some(first) = jobs.first() else {
+        return Vec::new();
+    };
+    let ev = Evaluator::new(first.data, &cfg.score, cfg.function_gate);
+    let mut cache = search::Cache::default();
+    jobs.iter()
+        .map(|j| run_job(j, &ev, &mut cache, cfg, deadline))
+        .collect()
+}
+
+fn run_job(
+    job: &Job,
+    ev: &Evaluator,
+    cache: &mut search::Cache,
+    cfg: &LearnConfig,
+    deadline: Option<Instant>,
+) -> JobResult {
     let incremental = job.incremental;
     let data = job.data;
-    let ev = Evaluator::new(data, &cfg.score, cfg.function_gate);
-    let (init, orphan) = warm_start(&ev, job.init);
+    let (init, orphan) = warm_start(ev, job.init);
     let state = SearchState::new(data, &ev.params, ev.scorer.as_ref(), init);
     let mask: Option<Vec<bool>> = incremental.then(|| {
         data.exps
@@ -386,18 +443,24 @@ pub(crate) fn run_job(job: &Job, cfg: &LearnConfig, deadline: Option<Instant>) -
         .with_deadline(deadline)
         .with_compat_history(cfg.compat_history)
         .with_explain_limit(cfg.explain_limit)
-        .with_log(cfg.log.is_some());
+        .with_log(cfg.log.is_some())
+        .with_kicks(cfg.kicks);
     let name = &data.vocab.symbol(data.action).name;
-    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(cfg.seed, name, job.restart));
+    let (seed, stream) = if cfg.seed_streams {
+        (cfg.seed.wrapping_add(job.restart as u64), 0)
+    } else {
+        (cfg.seed, job.restart)
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(seed, name, stream));
     let cx = search::SearchContext {
         data,
-        ev: &ev,
+        ev,
         settings: &settings,
         explain_only: mask.as_deref(),
         restart: job.label,
         progress: cfg.progress.as_ref(),
     };
-    let r = search::run(&cx, state, &mut rng);
+    let r = search::run_with_cache(&cx, state, &mut rng, cache);
     if let Some(p) = &cfg.progress {
         p.report(&ProgressEvent::RunFinished {
             action: name,
@@ -538,8 +601,13 @@ pub(crate) fn learn_from(
     if let Some(p) = &cfg.progress {
         p.report(&ProgressEvent::Started { runs: jobs.len() });
     }
-    let exec =
-        || -> Vec<JobResult> { jobs.par_iter().map(|j| run_job(j, cfg, deadline)).collect() };
+    let exec = || -> Vec<JobResult> {
+        let per_action: Vec<Vec<JobResult>> = ranges
+            .par_iter()
+            .map(|r| run_action(&jobs[r.clone()], cfg, deadline))
+            .collect();
+        per_action.into_iter().flatten().collect()
+    };
     let results = match cfg.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)

@@ -112,6 +112,9 @@ pub struct SearchSettings {
     pub log: bool,
     /// Evaluate candidates in parallel.
     pub parallel: bool,
+    /// Perturbations of a local optimum without improvement before the run
+    /// ends (0: the run ends at the first local optimum, as REF's does).
+    pub kicks: usize,
 }
 
 impl Default for SearchSettings {
@@ -125,6 +128,7 @@ impl Default for SearchSettings {
             explain_limit: 0,
             log: false,
             parallel: true,
+            kicks: 0,
         }
     }
 }
@@ -146,6 +150,8 @@ with_setters!(SearchSettings {
     with_log => log: bool,
     /// Evaluate candidates in parallel.
     with_parallel => parallel: bool,
+    /// Set the perturbations of a local optimum (0: none).
+    with_kicks => kicks: usize,
 });
 
 /// The result of one run.
@@ -418,7 +424,6 @@ pub struct SearchContext<'a> {
 /// (which operators are applicable, the recent successes, the approximative
 /// dropper's re-application).
 struct Climb {
-    cache: Cache,
     memo: GenMemo,
     approx: ApproxState,
     /// The operators with positive weight.
@@ -442,7 +447,6 @@ impl Climb {
     fn new(settings: &SearchSettings) -> Climb {
         let ops = settings.weights.active();
         Climb {
-            cache: Cache::default(),
             memo: GenMemo::default(),
             approx: ApproxState::default(),
             applicable: vec![true; ops.len()],
@@ -577,32 +581,100 @@ impl Climb {
 }
 
 /// Run the search from `state`.
-pub fn run(cx: &SearchContext, mut state: SearchState, rng: &mut ChaCha8Rng) -> RunResult {
-    let t0 = Instant::now();
+pub fn run(cx: &SearchContext, state: SearchState, rng: &mut ChaCha8Rng) -> RunResult {
+    run_with_cache(cx, state, rng, &mut Cache::default())
+}
+
+/// [`run`] with a cache of evaluated rules that outlives the run (runs on
+/// the same data and evaluator may share it; the results do not depend on
+/// what it holds).
+///
+/// With [`SearchSettings::kicks`] > 0 (REF's strategy only), a local
+/// optimum is not the end: the best rule set found so far is perturbed (a
+/// random rule removed, its experiences left to the default rule) and
+/// climbed again, the better of the two kept; the run ends after `kicks`
+/// perturbations in a row that found nothing better (iterated local search).
+pub fn run_with_cache(
+    cx: &SearchContext,
+    state: SearchState,
+    rng: &mut ChaCha8Rng,
+    cache: &mut Cache,
+) -> RunResult {
+    let mut log = RunLog {
+        t0: Instant::now(),
+        name: cx.data.vocab.symbol(cx.data.action).name.clone(),
+        rows: Vec::new(),
+        rounds: 0,
+    };
+    let (mut best, mut stop) = climb(cx, state, rng, cache, &mut log);
+    let kicks = if cx.settings.strategy == Strategy::Libprada {
+        cx.settings.kicks
+    } else {
+        0
+    };
+    let mut failed = 0;
+    while stop == StopReason::LocalOptimum && failed < kicks && !best.rules.is_empty() {
+        let start = kick(cx, &best, rng);
+        let (next, s) = climb(cx, start, rng, cache, &mut log);
+        stop = s;
+        if better(next.total.score, best.total.score) {
+            best = next;
+            failed = 0;
+        } else {
+            failed += 1;
+        }
+    }
+    RunResult {
+        state: best,
+        rounds: log.rounds,
+        stop,
+        rows: log.rows,
+    }
+}
+
+/// The rounds of one run, as counted and logged.
+struct RunLog {
+    t0: Instant,
+    name: String,
+    rows: Vec<RoundRow>,
+    rounds: usize,
+}
+
+/// `state` without one of its rules, drawn uniformly.
+fn kick(cx: &SearchContext, state: &SearchState, rng: &mut ChaCha8Rng) -> SearchState {
+    let mut next = state.clone();
+    let i = rng.random_range(0..state.rules.len());
+    let remove = [RuleIdx::from(i)];
+    if let Some(diff) = state.diff(&remove, &[]) {
+        let ev = cx.ev;
+        let plan = state.score_diff(cx.data, &ev.params, ev.scorer.as_ref(), &diff, &[]);
+        next.apply(cx.data, &ev.params, ev.scorer.as_ref(), plan);
+    }
+    next
+}
+
+/// Hill-climb from `state` until no operator improves it (or a limit).
+fn climb(
+    cx: &SearchContext,
+    mut state: SearchState,
+    rng: &mut ChaCha8Rng,
+    cache: &mut Cache,
+    log: &mut RunLog,
+) -> (SearchState, StopReason) {
     let (data, ev, settings) = (cx.data, cx.ev, cx.settings);
-    let name = data.vocab.symbol(data.action).name.clone();
     let mut climb = Climb::new(settings);
-    let mut rows = Vec::new();
-    let mut rounds = 0;
     let stop = loop {
         if settings.deadline.is_some_and(|d| Instant::now() >= d) {
             break StopReason::TimeLimit;
         }
-        if rounds >= settings.max_rounds {
+        if log.rounds >= settings.max_rounds {
             break StopReason::RoundLimit;
         }
         let Some(round) = climb.next_round(cx, &state, rng) else {
             break StopReason::LocalOptimum;
         };
-        rounds += 1;
-        let plans = score_candidates(
-            data,
-            ev,
-            &state,
-            &round.cands,
-            &mut climb.cache,
-            settings.parallel,
-        );
+        log.rounds += 1;
+        let plans = score_candidates(data, ev, &state, &round.cands, cache, settings.parallel);
         // The first of the best candidates.
         let mut best: Option<&Plan> = None;
         for p in &plans {
@@ -620,24 +692,24 @@ pub fn run(cx: &SearchContext, mut state: SearchState, rng: &mut ChaCha8Rng) -> 
             climb.after_round(i, improved, round.cands.is_empty());
         }
         if settings.log {
-            rows.push(RoundRow {
-                action: name.clone(),
+            log.rows.push(RoundRow {
+                action: log.name.clone(),
                 restart: cx.restart,
-                round: rounds,
+                round: log.rounds,
                 operator: round.operator,
                 candidates: plans.len(),
                 best_candidate: best_score,
                 score: state.total.score,
                 improved,
                 rules: state.rules.len(),
-                seconds: t0.elapsed().as_secs_f64(),
+                seconds: log.t0.elapsed().as_secs_f64(),
             });
         }
         if let Some(p) = cx.progress {
             p.report(&ProgressEvent::Round {
-                action: &name,
+                action: &log.name,
                 restart: cx.restart,
-                round: rounds,
+                round: log.rounds,
                 score: state.total.score,
             });
         }
@@ -645,10 +717,5 @@ pub fn run(cx: &SearchContext, mut state: SearchState, rng: &mut ChaCha8Rng) -> 
             break StopReason::LocalOptimum;
         }
     };
-    RunResult {
-        state,
-        rounds,
-        stop,
-        rows,
-    }
+    (state, stop)
 }

@@ -32,19 +32,14 @@ fn uses(vocab: &Vocabulary, rs: &RuleSet, action: &str, sym: &str, positive: boo
 #[test]
 fn tasksensitive_example_reproduces_the_reference() {
     let (v, d) = ts_demo();
-    let ts = learn(&v, &d, &LearnConfig::with_score(ScoreParams::paper_ts())).unwrap();
+    let ts = learn(&v, &d, &LearnConfig::classic(ScoreParams::paper_ts())).unwrap();
     println!("TS\n{}", show(&v, &ts.rules));
     let pf = v.lookup("push_forward").unwrap();
     assert_eq!(ts.rules.rules_for(pf).count(), 2);
     assert!(uses(&v, &ts.rules, "push_forward", "rev", true));
     assert!(uses(&v, &ts.rules, "push_forward", "rev", false));
     assert!(ts.parts.score >= -9.03720 - 5e-6, "{:?}", ts.parts);
-    let pas = learn(
-        &v,
-        &d,
-        &LearnConfig::with_score(ScoreParams::paper_pasula()),
-    )
-    .unwrap();
+    let pas = learn(&v, &d, &LearnConfig::classic(ScoreParams::paper_pasula())).unwrap();
     println!("Pasula\n{}", show(&v, &pas.rules));
     assert_eq!(pas.rules.rules_for(pf).count(), 1);
     assert!(
@@ -71,7 +66,7 @@ fn tasksensitive_example_reproduces_the_reference() {
 fn relational_learn_beats_the_reference() {
     let (mut v, d) = blocks_demo();
     let p = ScoreParams::libprada_demo();
-    let r = learn(&v, &d, &LearnConfig::with_score(p.clone())).unwrap();
+    let r = learn(&v, &d, &LearnConfig::classic(p.clone())).unwrap();
     println!("{}\n{:?}", show(&v, &r.rules), r.parts);
     assert!(r.parts.score > -108.317);
     assert!(uses(&v, &r.rules, "puton", "inhand", true));
@@ -111,7 +106,7 @@ fn chain_data(n: usize, seed: u64) -> (Chain, relkin_engine::ExperienceSet) {
 #[test]
 fn identical_output_for_identical_seed_whatever_the_thread_count() {
     let (c, d) = chain_data(200, 3);
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_ts());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_ts());
     cfg.seed = 42;
     cfg.restarts = 3;
     cfg.threads = Some(1);
@@ -135,7 +130,7 @@ fn identical_output_for_identical_seed_whatever_the_thread_count() {
 #[test]
 fn limits_stop_reasons_and_round_log() {
     let (c, d) = chain_data(150, 5);
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_pasula());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_pasula());
     cfg.max_rounds = Some(7);
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));
     cfg.log = Some(RoundLog::new(
@@ -175,7 +170,7 @@ fn limits_stop_reasons_and_round_log() {
 #[test]
 fn pzk_strategy_is_a_local_optimum_too() {
     let (v, d) = ts_demo();
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_ts());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_ts());
     cfg.strategy = Strategy::Pzk;
     let r = learn(&v, &d, &cfg).unwrap();
     assert_eq!(r.stop_reason, StopReason::LocalOptimum);
@@ -198,12 +193,12 @@ fn improved_search_beats_the_reference_search() {
             let ours = learn_from_rules(
                 &c.vocab,
                 &d,
-                &LearnConfig::with_score(score.clone()),
+                &LearnConfig::classic(score.clone()),
                 &reference.rules,
             )
             .unwrap();
             assert!(ours.parts.score >= reference.parts.score - 1e-9);
-            let mut cfg = LearnConfig::with_score(score.clone());
+            let mut cfg = LearnConfig::classic(score.clone());
             cfg.restarts = 4;
             let restarts = learn(&c.vocab, &d, &cfg).unwrap();
             println!(
@@ -238,7 +233,7 @@ fn incremental_versus_batch() {
         (15, ScoreParams::paper_pasula()),
     ] {
         let (c, d) = chain_data(300, seed);
-        let cfg = LearnConfig::with_score(score.clone());
+        let cfg = LearnConfig::classic(score.clone());
         let mut model = Model::new(cfg.clone());
         let cuts = [0, 100, 200, 290, 300];
         for w in cuts.windows(2) {
@@ -292,7 +287,7 @@ fn incremental_versus_batch() {
 #[test]
 fn model_explains_predicts_and_values() {
     let (v, d) = ts_demo();
-    let mut m = Model::new(LearnConfig::with_score(ScoreParams::paper_ts()));
+    let mut m = Model::new(LearnConfig::classic(ScoreParams::paper_ts()));
     m.update(&v, &d, 0..d.len()).unwrap();
     for i in 0..d.len() {
         let ex = m.explain(&v, &d, i);
@@ -391,12 +386,7 @@ fn list(s: &Sx) -> &[Sx] {
 #[test]
 fn ppddl_export_parses_back() {
     let (v, d) = blocks_demo();
-    let r = learn(
-        &v,
-        &d,
-        &LearnConfig::with_score(ScoreParams::libprada_demo()),
-    )
-    .unwrap();
+    let r = learn(&v, &d, &LearnConfig::classic(ScoreParams::libprada_demo())).unwrap();
     let text = to_ppddl(&v, &r.rules);
     let top = parse_sx(&text);
     assert_eq!(top.len(), 1);
@@ -488,7 +478,7 @@ fn ppddl_export_parses_back() {
 #[test]
 fn bad_input_gives_typed_errors_not_panics() {
     let (v, mut d) = ts_demo();
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_ts());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_ts());
     cfg.score.p_min = 2.0;
     assert!(matches!(learn(&v, &d, &cfg), Err(LearnError::Params(_))));
     cfg.score.p_min = 1e-7;

@@ -9,7 +9,7 @@ use relkin_rules::{LearnConfig, ScoreParams};
 fn learned(n: usize, seed: u64) -> (Chain, relkin_engine::ExperienceSet, Model) {
     let world = Chain::new(true);
     let data = world.generate(n, seed);
-    let mut model = Model::new(LearnConfig::with_score(ScoreParams::paper_ts()));
+    let mut model = Model::new(LearnConfig::classic(ScoreParams::paper_ts()));
     model.update(&world.vocab, &data, 0..data.len()).unwrap();
     (world, data, model)
 }

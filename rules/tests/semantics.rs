@@ -336,7 +336,7 @@ fn compression_invariance() {
         }
     }
     for score in [ScoreParams::paper_pasula(), ScoreParams::paper_ts()] {
-        let mut cfg = relkin_rules::LearnConfig::with_score(score.clone());
+        let mut cfg = relkin_rules::LearnConfig::classic(score.clone());
         cfg.restarts = 2;
         let r = relkin_rules::learn(&v, &big, &cfg).unwrap();
         let full = score_rules(&v, &big, &r.rules, &score);

@@ -127,12 +127,23 @@ pub struct LearnArgs {
     /// Score options.
     #[command(flatten)]
     pub score: ScoreOpts,
-    /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Independent restarts per action (in parallel; the best is kept).
+    /// Seed of every random choice: search run r of an action uses the
+    /// random stream of the single run with seed SEED + r.
     #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Search runs per action, the best kept per action. The default 8 runs
+    /// the searches of the single runs with seeds SEED … SEED+7, so the
+    /// result never scores below the best of them; it costs about 5× (TS) to
+    /// 8× (Pasula) CPU of one run, shared by the threads (measured on chain
+    /// data, 800 experiences: TS ≈ 0.3 s, Pasula ≈ 1.1 s of CPU). The single
+    /// run of earlier versions is `--restarts 1 --seed 0`.
+    #[arg(long, default_value_t = 8)]
     pub restarts: usize,
+    /// Perturbations of a local optimum per search run (a random rule
+    /// dropped, the search resumed, the better kept) before the run ends;
+    /// 0 (the default) ends at the first local optimum.
+    #[arg(long, default_value_t = 0)]
+    pub kicks: usize,
     /// Wall-time limit in seconds.
     #[arg(long)]
     pub time_limit: Option<f64>,
@@ -224,6 +235,7 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     let mut cfg = LearnConfig::with_score(a.score.params()?)
         .with_seed(a.seed)
         .with_restarts(a.restarts.max(1))
+        .with_kicks(a.kicks)
         .with_time_limit(time_limit)
         .with_max_rounds(a.max_rounds)
         .with_threads(a.threads)

@@ -154,13 +154,13 @@ impl RuleAgent {
 
     /// The default (Pasula-score) learner with the paper's α and p_min.
     pub fn pasula(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig::with_score(ScoreParams::paper_pasula()).with_seed(seed);
+        let cfg = LearnConfig::classic(ScoreParams::paper_pasula()).with_seed(seed);
         RuleAgent::new("default", cfg, deriver, trigger)
     }
 
     /// The task-sensitive learner with the paper's α, p_min and β.
     pub fn task_sensitive(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig::with_score(ScoreParams::paper_ts()).with_seed(seed);
+        let cfg = LearnConfig::classic(ScoreParams::paper_ts()).with_seed(seed);
         RuleAgent::new("ts", cfg, deriver, trigger)
     }
 

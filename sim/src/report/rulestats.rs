@@ -122,8 +122,7 @@ mod tests {
         // end at the split `rigid(X,Y) → revolute` / `isRevolute(X) → ∅`,
         // which Pasula's score rates about the same (the likelihood is 1
         // either way), and there is nothing to count.
-        let mut cfg =
-            LearnConfig::with_score(relkin_rules::ScoreParams::paper_pasula()).with_seed(1);
+        let mut cfg = LearnConfig::classic(relkin_rules::ScoreParams::paper_pasula()).with_seed(1);
         cfg.weights.set(
             relkin_rules::operators::OperatorKind::SplitOnLiteralPartitions,
             0.0,
