@@ -137,6 +137,15 @@ fn atom(vocab: &Vocabulary, a: &Atom) -> String {
     s
 }
 
+/// A predicate literal: `(p …)` or `(not (p …))`.
+fn pred(vocab: &Vocabulary, a: &Atom, positive: bool) -> String {
+    if positive {
+        atom(vocab, a)
+    } else {
+        format!("(not {})", atom(vocab, a))
+    }
+}
+
 fn num(x: f64) -> String {
     if x.fract() == 0.0 && x.abs() < 1e15 {
         format!("{}", x as i64)
@@ -207,14 +216,7 @@ impl Writer<'_> {
     fn condition(&self, l: &Literal, needs: &mut Needs) -> Option<String> {
         let vocab = self.vocab;
         Some(match l {
-            Literal::Pred {
-                atom: a,
-                positive: true,
-            } => atom(vocab, a),
-            Literal::Pred {
-                atom: a,
-                positive: false,
-            } => format!("(not {})", atom(vocab, a)),
+            Literal::Pred { atom: a, positive } => pred(vocab, a, *positive),
             Literal::Cmp {
                 atom: a,
                 cmp,
@@ -286,14 +288,7 @@ impl Writer<'_> {
         let vocab = self.vocab;
         let relations = self.opts.numbers == Numbers::Relations;
         Some(match l {
-            Literal::Pred {
-                atom: a,
-                positive: true,
-            } => atom(vocab, a),
-            Literal::Pred {
-                atom: a,
-                positive: false,
-            } => format!("(not {})", atom(vocab, a)),
+            Literal::Pred { atom: a, positive } => pred(vocab, a, *positive),
             Literal::Cmp { atom: a, value, .. } if relations => {
                 let c = num_const(value.get());
                 needs.constants.insert(c.clone());
