@@ -14,7 +14,7 @@ use relkin_sim::world::{ChainSpec, Size, WorldKind, WorldOptions};
 #[test]
 fn learning_errors_are_counted_in_the_records_and_the_summary() {
     let rel = Relational::new(WorldKind::Chain).unwrap();
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_ts());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_ts());
     cfg.score.p_min = 2.0; // out of [0, 1]: every re-learning fails
     let mut agent = RuleAgent::new("ts", cfg, rel.deriver().clone(), Relearn::Strict);
     let spec = ChainSpec::with_default_colours(vec![Size::Small; 4], 1).unwrap();
@@ -71,7 +71,7 @@ fn rule_agents_return_their_errors() {
         })
     };
     let atom = rel.action(&push).unwrap();
-    let mut cfg = LearnConfig::with_score(ScoreParams::paper_ts());
+    let mut cfg = LearnConfig::classic(ScoreParams::paper_ts());
     cfg.score.alpha = -1.0;
     let mut bad = RuleAgent::new("ts", cfg, rel.deriver().clone(), Relearn::Strict);
     match learn(&mut bad, &atom) {

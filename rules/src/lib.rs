@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod bits;
+mod builder;
 pub mod canon;
 pub mod coverage;
 pub mod data;
@@ -25,6 +26,7 @@ pub mod model;
 pub mod operators;
 pub mod outcomes;
 pub mod ppddl;
+pub mod progress;
 pub mod rule;
 pub mod score;
 pub mod search;
@@ -38,8 +40,9 @@ pub use learner::{
 };
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
-pub use ppddl::to_ppddl;
-pub use rule::{DefaultRule, Outcome, Rule, RuleSet};
+pub use ppddl::{Effects, ExportOptions, Numbers, to_domain, to_ppddl};
+pub use progress::{Progress, ProgressEvent};
+pub use rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 pub use score::{
     Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,
     score_rules,
