@@ -1,10 +1,9 @@
-//! # relkin
+#![doc = include_str!("../README.md")]
 //!
-//! Learning kinematic background knowledge from interactions: relational
-//! states, NID rules learned with Pasula's and the task-sensitive score,
-//! agents, simulated worlds on rapier3d and the experiments of the paper.
-//! This facade re-exports the workspace's crates; the `relkin` binary is
-//! its command-line interface.
+//! ## This crate
+//!
+//! The facade re-exports the workspace's crates; the `relkin` binary is its
+//! command-line interface.
 #![warn(missing_docs)]
 
 pub use relkin_agents as agents;
