@@ -123,6 +123,19 @@ impl Tx<'_> {
                 }));
             }
             Cond::Not(x) => return self.as_literal(x, !neg, s),
+            // A quantifier is the auxiliary predicate of an `exists`, or its
+            // negation: ¬∃v.φ, ∀v.φ = ¬∃v.¬φ, ¬∀v.φ = ∃v.¬φ.
+            Cond::Exists(vs, x) if neg => {
+                return self.negated(&Cond::Exists(vs.clone(), x.clone()), s);
+            }
+            Cond::Forall(vs, x) => {
+                let counter = Cond::Exists(vs.clone(), Box::new(Cond::Not(x.clone())));
+                return if neg {
+                    self.as_literal(&counter, false, s)
+                } else {
+                    self.negated(&counter, s)
+                };
+            }
             _ => {}
         }
         if let Some(b) = c.constant() {
@@ -169,6 +182,14 @@ impl Tx<'_> {
             sym,
             head.iter().map(|&v| Term::var(VarId(v))),
         ))))
+    }
+
+    /// The negation of `c`'s positive literal.
+    fn negated(&mut self, c: &Cond, s: &Scope) -> Result<AsLiteral, PddlError> {
+        Ok(match self.as_literal(c, false, s)? {
+            AsLiteral::Static(b) => AsLiteral::Static(!b),
+            AsLiteral::Lit(l) => AsLiteral::Lit(l.negation().expect("predicate literal")),
+        })
     }
 
     /// The clauses of a derived predicate's body; the head variables are

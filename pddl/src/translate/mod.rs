@@ -253,6 +253,18 @@ fn has_forall(e: &Eff) -> bool {
     }
 }
 
+/// Where the first `forall` of an effect is.
+fn first_forall(e: &crate::ast::Effect) -> Option<relkin_engine::io::Pos> {
+    use crate::ast::Effect as E;
+    match e {
+        E::Forall(_, _, at) => Some(at.0),
+        E::Add(_) | E::Del(..) => None,
+        E::And(es, _) => es.iter().find_map(first_forall),
+        E::Prob(bs, _) => bs.iter().find_map(|(_, x)| first_forall(x)),
+        E::When(_, x, _) => first_forall(x),
+    }
+}
+
 /// Equalities `(= ?u ?v)` anywhere in a formula.
 fn equalities(c: &Cond, out: &mut Vec<(u32, u32)>) {
     match c {
@@ -334,8 +346,16 @@ impl Tx<'_> {
 
     fn operator(&mut self, dom: &Domain, op: &Operator) -> Result<Vec<Rule>, PddlError> {
         if has_forall(&op.eff) {
+            let at = dom
+                .ast
+                .actions
+                .iter()
+                .find(|a| a.name == op.name)
+                .and_then(|a| a.effect.as_ref())
+                .and_then(first_forall)
+                .unwrap_or(op.pos);
             return Err(PddlError::unsupported(
-                op.pos,
+                at,
                 &op.name,
                 "forall in an effect",
                 &format!(
