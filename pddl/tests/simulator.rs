@@ -143,10 +143,7 @@ fn when_inside_probabilistic_is_read_in_the_state_before() {
         "(and)",
         "(probabilistic 0.8 (and (x) (when (p) (and (y) (not (p))))))",
     );
-    let go = {
-        let inst = instance(&mut d, "");
-        action(&d, "go", &[])
-    };
+    let go = action(&d, "go", &[]);
     for (init, want) in [
         ("(p)", vec![(0.2, "p"), (0.8, "x y")]),
         ("", vec![(0.2, ""), (0.8, "x")]),
