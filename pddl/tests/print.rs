@@ -25,18 +25,23 @@ fn term() -> impl Strategy<Value = Term> {
 }
 
 fn atom() -> impl Strategy<Value = AtomF> {
-    (prop::sample::select(vec!["p", "q", "on-top"]), prop::collection::vec(term(), 0..3)).prop_map(
-        |(p, args)| AtomF {
+    (
+        prop::sample::select(vec!["p", "q", "on-top"]),
+        prop::collection::vec(term(), 0..3),
+    )
+        .prop_map(|(p, args)| AtomF {
             pred: p.into(),
             args,
             at: At::default(),
-        },
-    )
+        })
 }
 
 fn vars() -> impl Strategy<Value = Vec<TypedName>> {
     prop::collection::vec(
-        (prop::sample::select(vec!["?u", "?v"]), prop::sample::select(vec!["object", "block"]))
+        (
+            prop::sample::select(vec!["?u", "?v"]),
+            prop::sample::select(vec!["object", "block"]),
+        )
             .prop_map(|(n, t)| typed(n, t)),
         1..3,
     )
@@ -49,24 +54,39 @@ fn formula() -> impl Strategy<Value = Formula> {
     ];
     leaf.prop_recursive(4, 24, 3, |inner| {
         prop_oneof![
-            inner.clone().prop_map(|x| Formula::Not(Box::new(x), At::default())),
-            prop::collection::vec(inner.clone(), 0..3).prop_map(|xs| Formula::And(xs, At::default())),
-            prop::collection::vec(inner.clone(), 0..3).prop_map(|xs| Formula::Or(xs, At::default())),
-            (inner.clone(), inner.clone())
-                .prop_map(|(a, b)| Formula::Imply(Box::new(a), Box::new(b), At::default())),
-            (vars(), inner.clone())
-                .prop_map(|(v, x)| Formula::Exists(v, Box::new(x), At::default())),
+            inner
+                .clone()
+                .prop_map(|x| Formula::Not(Box::new(x), At::default())),
+            prop::collection::vec(inner.clone(), 0..3)
+                .prop_map(|xs| Formula::And(xs, At::default())),
+            prop::collection::vec(inner.clone(), 0..3)
+                .prop_map(|xs| Formula::Or(xs, At::default())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Imply(
+                Box::new(a),
+                Box::new(b),
+                At::default()
+            )),
+            (vars(), inner.clone()).prop_map(|(v, x)| Formula::Exists(
+                v,
+                Box::new(x),
+                At::default()
+            )),
             (vars(), inner).prop_map(|(v, x)| Formula::Forall(v, Box::new(x), At::default())),
         ]
     })
 }
 
 fn probability() -> impl Strategy<Value = Probability> {
-    prop::sample::select(vec![("0.1", 0.1), ("1/3", 1.0 / 3.0), (".25", 0.25), ("0", 0.0)])
-        .prop_map(|(t, v)| Probability {
-            value: v,
-            text: t.into(),
-        })
+    prop::sample::select(vec![
+        ("0.1", 0.1),
+        ("1/3", 1.0 / 3.0),
+        (".25", 0.25),
+        ("0", 0.0),
+    ])
+    .prop_map(|(t, v)| Probability {
+        value: v,
+        text: t.into(),
+    })
 }
 
 fn effect() -> impl Strategy<Value = Effect> {
@@ -76,11 +96,15 @@ fn effect() -> impl Strategy<Value = Effect> {
     ];
     leaf.prop_recursive(4, 24, 3, |inner| {
         prop_oneof![
-            prop::collection::vec(inner.clone(), 0..3).prop_map(|xs| Effect::And(xs, At::default())),
+            prop::collection::vec(inner.clone(), 0..3)
+                .prop_map(|xs| Effect::And(xs, At::default())),
             prop::collection::vec((probability(), inner.clone()), 1..3)
                 .prop_map(|bs| Effect::Prob(bs, At::default())),
-            (formula(), inner.clone())
-                .prop_map(|(c, x)| Effect::When(c, Box::new(x), At::default())),
+            (formula(), inner.clone()).prop_map(|(c, x)| Effect::When(
+                c,
+                Box::new(x),
+                At::default()
+            )),
             (vars(), inner).prop_map(|(v, x)| Effect::Forall(v, Box::new(x), At::default())),
         ]
     })
@@ -164,7 +188,12 @@ fn every_pddlgym_file_prints_back_to_itself() {
         for p in common::problem_files(&path).into_iter().take(5) {
             let t = std::fs::read_to_string(&p).unwrap();
             let x = parse::parse_problem(&t).unwrap();
-            assert_eq!(parse::parse_problem(&print::problem(&x)).unwrap(), x, "{}", p.display());
+            assert_eq!(
+                parse::parse_problem(&print::problem(&x)).unwrap(),
+                x,
+                "{}",
+                p.display()
+            );
             n += 1;
         }
     }

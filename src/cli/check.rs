@@ -93,6 +93,9 @@ pub struct CheckArgs {
     /// Layout of libPRADA transition files (default: detected).
     #[arg(long, value_enum)]
     pub layout: Option<LayoutArg>,
+    /// A PDDL domain: check the files as problems of it.
+    #[arg(long, value_name = "D.pddl")]
+    pub domain: Option<PathBuf>,
     /// Files to check.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
@@ -358,6 +361,9 @@ pub fn summary(l: &Loaded) -> String {
 
 /// Run `relkin check`.
 pub fn run(args: &CheckArgs) -> CliResult {
+    if args.domain.is_some() || args.files.iter().all(|f| super::pddl::is_pddl(f)) {
+        return super::pddl::check(args.domain.as_deref(), &args.files);
+    }
     let opts = LoadOptions {
         syntax: args.format.map(Syntax::from),
         kind: args.kind.map(FileKind::from),

@@ -14,9 +14,15 @@ pub struct ConvertArgs {
     /// Output file (written atomically).
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
-    /// Syntax to write.
+    /// Syntax to write (default: native for `.rk` outputs, else libPRADA).
     #[arg(long, value_enum)]
-    pub to: FormatArg,
+    pub to: Option<FormatArg>,
+    /// For a PDDL domain: also write the vocabulary here.
+    #[arg(long, value_name = "FILE")]
+    pub symbols_out: Option<PathBuf>,
+    /// The input is a PDDL problem of this domain: write its initial state.
+    #[arg(long, value_name = "D.pddl")]
+    pub domain: Option<PathBuf>,
     /// Symbols file for data, state, rules and goal files (default: the
     /// input's own `symbols:` section, else `symbols.dat` beside it).
     #[arg(long, value_name = "FILE")]
@@ -39,12 +45,37 @@ fn write_error(args: &ConvertArgs, e: WriteError) -> CliError {
     CliError::input(format!(
         "{}: cannot write as {}: {e}",
         args.input.display(),
-        Syntax::from(args.to)
+        target(args)
     ))
+}
+
+fn target(args: &ConvertArgs) -> Syntax {
+    match args.to {
+        Some(f) => f.into(),
+        None if args.output.extension().is_some_and(|e| e == "rk") => Syntax::Native,
+        None => Syntax::LibPrada,
+    }
 }
 
 /// Run `relkin convert`.
 pub fn run(args: &ConvertArgs) -> CliResult {
+    if let Some(d) = &args.domain {
+        return super::pddl::convert_problem(
+            d,
+            &args.input,
+            &args.output,
+            target(args),
+            args.symbols_out.as_deref(),
+        );
+    }
+    if super::pddl::is_pddl(&args.input) {
+        return super::pddl::convert(
+            &args.input,
+            &args.output,
+            target(args),
+            args.symbols_out.as_deref(),
+        );
+    }
     let opts = LoadOptions {
         syntax: args.from.map(Syntax::from),
         kind: args.kind.map(FileKind::from),
@@ -52,7 +83,7 @@ pub fn run(args: &ConvertArgs) -> CliResult {
         layout: args.layout.map(DataLayout::from),
     };
     let loaded = load(&args.input, &opts)?;
-    let to = Syntax::from(args.to);
+    let to = target(args);
     let v = &loaded.vocab;
     let text = match &loaded.model {
         Model::Log => {

@@ -391,8 +391,15 @@ pub fn run_predict(a: &PredictArgs) -> CliResult {
             d.no_change * d.rewards.0.unwrap_or(0.0) + d.noise * d.rewards.1.unwrap_or(0.0)
         }
     };
+    // libPRADA's objects are numbers; other names (PDDL's) print natively.
     let write_facts = |f: &[relkin::engine::Fact]| {
-        io::write_state(&v, f, Syntax::LibPrada).map(|s| s.trim().to_string())
+        io::write_state(&v, f, Syntax::LibPrada)
+            .map(|s| s.trim().to_string())
+            .or_else(|_| {
+                let mut out = String::new();
+                io::native::write_facts(&v, f.iter().cloned(), &mut out);
+                Ok::<_, io::WriteError>(out)
+            })
     };
     if a.json {
         let outs: Vec<serde_json::Value> = p

@@ -220,18 +220,50 @@ pub fn run_sim(a: &SimArgs) -> CliResult {
     Ok(())
 }
 
+/// How `relkin gen` picks actions in a PDDL problem.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolicyArg {
+    /// Any ground action (invalid ones are no-ops), as GLIB explores.
+    Random,
+    /// Only applicable ground actions.
+    Applicable,
+}
+
 /// Arguments of `relkin gen`.
 #[derive(clap::Args, Debug)]
 pub struct GenArgs {
     /// The world.
-    #[arg(long, value_enum)]
-    pub world: WorldArg,
+    #[arg(long, value_enum, required_unless_present = "domain")]
+    pub world: Option<WorldArg>,
+    /// A PDDL domain (instead of a world); needs --problem.
+    #[arg(
+        long,
+        value_name = "D.pddl",
+        requires = "problem",
+        conflicts_with = "world"
+    )]
+    pub domain: Option<PathBuf>,
+    /// The PDDL problem to explore.
+    #[arg(long, value_name = "P.pddl", requires = "domain")]
+    pub problem: Option<PathBuf>,
+    /// PDDL: number of transitions.
+    #[arg(long, default_value_t = 100)]
+    pub n: usize,
+    /// PDDL: how actions are picked.
+    #[arg(long, value_enum, default_value_t = PolicyArg::Random)]
+    pub policy: PolicyArg,
+    /// PDDL: reward 1 for reaching the problem's goal (episodes end there).
+    #[arg(long)]
+    pub goal_reward: bool,
+    /// PDDL: steps per episode before the problem restarts (0: no limit).
+    #[arg(long, default_value_t = 25)]
+    pub horizon: usize,
     /// Chain length.
     #[arg(long, default_value_t = 4)]
     pub length: usize,
     /// Episodes of random exploration (each a new object, until all joints are found).
-    #[arg(long)]
-    pub episodes: usize,
+    #[arg(long, required_unless_present = "domain")]
+    pub episodes: Option<usize>,
     /// Seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -254,7 +286,37 @@ pub struct GenArgs {
 
 /// Run `relkin gen`.
 pub fn run_gen(a: &GenArgs) -> CliResult {
-    let world: WorldKind = a.world.into();
+    let syntax = match a.to {
+        Some(f) => f.into(),
+        None if a.output.extension().is_some_and(|e| e == "rk") => Syntax::Native,
+        None => Syntax::LibPrada,
+    };
+    if let (Some(domain), Some(problem)) = (&a.domain, &a.problem) {
+        use relkin::pddl::explore::{GenConfig, Policy};
+        return super::pddl::gen_transitions(&super::pddl::GenOptions {
+            domain,
+            problem,
+            config: GenConfig {
+                n: a.n,
+                policy: match a.policy {
+                    PolicyArg::Random => Policy::Random,
+                    PolicyArg::Applicable => Policy::Applicable,
+                },
+                goal_reward: a.goal_reward,
+                horizon: (a.horizon > 0).then_some(a.horizon),
+                seed: a.seed,
+            },
+            output: &a.output,
+            syntax,
+            symbols: a.symbols_out.as_deref(),
+        });
+    }
+    let (Some(world), Some(episodes)) = (a.world, a.episodes) else {
+        return Err(CliError::input(
+            "gen needs --world and --episodes, or --domain and --problem",
+        ));
+    };
+    let world: WorldKind = world.into();
     let rel = Relational::new(world).map_err(CliError::other)?;
     let mut vocab = rel.vocab().clone();
     let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
@@ -264,7 +326,7 @@ pub fn run_gen(a: &GenArgs) -> CliResult {
     } else {
         Backend::Symbolic
     };
-    for e in 0..a.episodes {
+    for e in 0..episodes {
         let obj = object(world, a.length, &mut rng)?;
         let mut sim = make_sim(
             backend,
@@ -288,11 +350,6 @@ pub fn run_gen(a: &GenArgs) -> CliResult {
             steps += 1;
         }
     }
-    let syntax = match a.to {
-        Some(f) => f.into(),
-        None if a.output.extension().is_some_and(|e| e == "rk") => Syntax::Native,
-        None => Syntax::LibPrada,
-    };
     let text =
         io::write_experiences(&vocab, &set, syntax, DataLayout::SasSas).map_err(CliError::other)?;
     write_atomic(&a.output, text)
@@ -306,7 +363,7 @@ pub fn run_gen(a: &GenArgs) -> CliResult {
     println!(
         "{} experiences from {} episodes written to {}",
         set.len(),
-        a.episodes,
+        episodes,
         a.output.display()
     );
     Ok(())
