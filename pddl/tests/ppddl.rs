@@ -13,7 +13,9 @@ use relkin_rules::{LearnConfig, RuleSet, ScoreParams, learn, to_ppddl};
 use std::path::PathBuf;
 
 fn repo(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(rel)
 }
 
 /// Facts of `from` as facts of `to` (by symbol and object names; symbols
@@ -51,9 +53,22 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
     // Every learned rule comes back (a rule whose outcomes add and delete
     // atoms of two action arguments comes back split by their equality).
     assert!(read.rules.len() >= learned.rules.len(), "{text}");
-    eprintln!("learned {} rules, read back {}; {} with deictic references", learned.rules.len(), read.rules.len(), learned.rules.iter().filter(|r| !r.deictic_vars().is_empty()).count());
+    eprintln!(
+        "learned {} rules, read back {}; {} with deictic references",
+        learned.rules.len(),
+        read.rules.len(),
+        learned
+            .rules
+            .iter()
+            .filter(|r| !r.deictic_vars().is_empty())
+            .count()
+    );
     let objects: Vec<String> = (0..vocab.num_objects())
-        .map(|i| vocab.object_name(relkin_engine::ObjectId::from(i)).to_string())
+        .map(|i| {
+            vocab
+                .object_name(relkin_engine::ObjectId::from(i))
+                .to_string()
+        })
         .collect();
     for o in &objects {
         back.vocab.intern_object(o);
@@ -126,7 +141,10 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
                     got.noise,
                 );
                 let tv = total_variation(&want, &got);
-                assert!(tv < 1e-9, "{action:?} in state {i}: tv {tv}\n{want:?}\n{got:?}\n{text}");
+                assert!(
+                    tv < 1e-9,
+                    "{action:?} in state {i}: tv {tv}\n{want:?}\n{got:?}\n{text}"
+                );
                 compared += 1;
             }
         }
@@ -172,7 +190,11 @@ fn rules_learned_from_the_blocks_fixture_read_back_from_their_export() {
     let symbols: String = std::fs::read_to_string(dir.join("symbols.dat"))
         .unwrap()
         .lines()
-        .filter(|l| !["size ", "height ", "sum_height "].iter().any(|p| l.starts_with(p)))
+        .filter(|l| {
+            !["size ", "height ", "sum_height "]
+                .iter()
+                .any(|p| l.starts_with(p))
+        })
         .map(|l| format!("{l}\n"))
         .collect();
     let data_text: String = std::fs::read_to_string(dir.join("data.dat"))
