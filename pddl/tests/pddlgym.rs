@@ -44,6 +44,9 @@ fn every_pddlgym_file_loads_or_is_refused_as_unsupported() {
             }
         };
         loaded += 1;
+        for w in &d.warnings {
+            eprintln!("  {stem}: note: {w}");
+        }
         match &d.rules {
             Ok(_) => with_rules += 1,
             Err(e) => {
