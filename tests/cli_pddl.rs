@@ -105,42 +105,30 @@ fn convert_writes_the_true_rules_and_gen_writes_transitions_they_explain() {
     let text = std::fs::read_to_string(&rules).unwrap();
     assert!(text.contains("rule stack(X, Y):"), "{text}");
     assert!(text.contains("outcome 0.1:"), "{text}");
+    let gen_to = |out: &Path| {
+        relkin(&[
+            "gen",
+            "--domain",
+            s(&d),
+            "--problem",
+            s(&p),
+            "--n",
+            "60",
+            "--policy",
+            "applicable",
+            "--goal-reward",
+            "--seed",
+            "5",
+            "-o",
+            s(out),
+        ])
+    };
     let data = dir.join("data.rk");
-    let out = ok(&relkin(&[
-        "gen",
-        "--domain",
-        s(&d),
-        "--problem",
-        s(&p),
-        "--n",
-        "60",
-        "--policy",
-        "applicable",
-        "--goal-reward",
-        "--seed",
-        "5",
-        "-o",
-        s(&data),
-    ]));
+    let out = ok(&gen_to(&data));
     assert!(out.starts_with("60 transitions"), "{out}");
     // The same seed gives the same file.
     let again = dir.join("again.rk");
-    ok(&relkin(&[
-        "gen",
-        "--domain",
-        s(&d),
-        "--problem",
-        s(&p),
-        "--n",
-        "60",
-        "--policy",
-        "applicable",
-        "--goal-reward",
-        "--seed",
-        "5",
-        "-o",
-        s(&again),
-    ]));
+    ok(&gen_to(&again));
     assert_eq!(
         std::fs::read(&data).unwrap(),
         std::fs::read(&again).unwrap()

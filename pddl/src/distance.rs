@@ -12,7 +12,6 @@ use crate::instance::State;
 use relkin_engine::{Deriver, GroundAtom, StatePool, StateView, Vocabulary};
 use relkin_rules::RuleSet;
 use relkin_rules::model::predict;
-use std::collections::BTreeMap;
 
 /// A distribution over successor states, sorted by state, equal states
 /// merged, plus the probability of "some other state" (the noise outcome).
@@ -27,12 +26,8 @@ pub struct Distribution {
 impl Distribution {
     /// From successors (merged and sorted here) and a noise mass.
     pub fn new(outcomes: impl IntoIterator<Item = (f64, State)>, noise: f64) -> Distribution {
-        let mut m: BTreeMap<State, f64> = BTreeMap::new();
-        for (p, s) in outcomes {
-            *m.entry(s).or_insert(0.0) += p;
-        }
         Distribution {
-            outcomes: m.into_iter().map(|(s, p)| (p, s)).collect(),
+            outcomes: crate::changes::merge(outcomes),
             noise,
         }
     }

@@ -202,6 +202,18 @@ fn build_types(d: &ast::Domain) -> Result<Types, PddlError> {
     Ok(types)
 }
 
+/// The types of typed names.
+fn type_ids(types: &Types, names: &[TypedName]) -> Result<Vec<TypeId>, PddlError> {
+    names
+        .iter()
+        .map(|t| {
+            types
+                .lookup(&t.ty)
+                .ok_or_else(|| invalid(t.at, &t.ty, format!("unknown type `{}`", t.ty)))
+        })
+        .collect()
+}
+
 /// Resolves names of formulas and effects against the vocabulary.
 pub(crate) struct Resolver<'a> {
     pub vocab: &'a mut Vocabulary,
@@ -215,7 +227,24 @@ pub(crate) struct Resolver<'a> {
     pub scope: Vec<(String, u32)>,
 }
 
-impl Resolver<'_> {
+impl<'a> Resolver<'a> {
+    /// A resolver with an empty variable table.
+    pub fn new(
+        vocab: &'a mut Vocabulary,
+        types: &'a Types,
+        preds: &'a BTreeMap<String, PredKind>,
+        objects: &'a BTreeMap<String, ObjectId>,
+    ) -> Resolver<'a> {
+        Resolver {
+            vocab,
+            types,
+            preds,
+            objects,
+            vars: Vec::new(),
+            scope: Vec::new(),
+        }
+    }
+
     pub fn ty(&self, t: &TypedName) -> Result<TypeId, PddlError> {
         self.types
             .lookup(&t.ty)
@@ -451,17 +480,9 @@ impl Domain {
                 .map_err(|e| invalid(p.at, &p.name, e.to_string()))?;
             preds.insert(p.name.clone(), pk);
             if pk == PredKind::Action {
-                let mut tys = Vec::new();
-                for t in &p.params {
-                    tys.push(
-                        types.lookup(&t.ty).ok_or_else(|| {
-                            invalid(t.at, &t.ty, format!("unknown type `{}`", t.ty))
-                        })?,
-                    );
-                }
                 action_sigs.push(ActionSig {
                     symbol: sym,
-                    types: tys,
+                    types: type_ids(&types, &p.params)?,
                 });
             }
         }
@@ -545,31 +566,16 @@ impl Domain {
                     .declare(&name, arity as u32, SymbolKind::Action, Range::Binary)
                     .map_err(|e| invalid(a.at, &a.name, e.to_string()))?;
                 preds.insert(name.clone(), PredKind::Action);
-                let mut tys = Vec::new();
-                for t in a.params.iter().take(arity) {
-                    tys.push(
-                        types.lookup(&t.ty).ok_or_else(|| {
-                            invalid(t.at, &t.ty, format!("unknown type `{}`", t.ty))
-                        })?,
-                    );
-                }
                 action_sigs.push(ActionSig {
                     symbol: sym,
-                    types: tys,
+                    types: type_ids(&types, &a.params[..arity])?,
                 });
                 export_arity.insert(name, arity);
             }
         }
         let mut operators = Vec::new();
         for a in &d.actions {
-            let mut r = Resolver {
-                vocab: &mut vocab,
-                types: &types,
-                preds: &preds,
-                objects: &objects,
-                vars: Vec::new(),
-                scope: Vec::new(),
-            };
+            let mut r = Resolver::new(&mut vocab, &types, &preds, &objects);
             let params = r.bind(&a.params)?;
             let mut pre_parts: Vec<&Formula> =
                 a.precondition.as_ref().map(conjuncts).unwrap_or_default();
@@ -694,14 +700,7 @@ impl Domain {
                     at: x.at,
                 })
                 .collect();
-            let mut r = Resolver {
-                vocab: &mut vocab,
-                types: &types,
-                preds: &preds,
-                objects: &objects,
-                vars: Vec::new(),
-                scope: Vec::new(),
-            };
+            let mut r = Resolver::new(&mut vocab, &types, &preds, &objects);
             r.bind(&head)?;
             let body = r.cond(&x.body)?;
             derived.push(DerivedDef {

@@ -216,14 +216,7 @@ impl Instance {
                 (s.name.clone(), k)
             })
             .collect();
-        let mut r = Resolver {
-            vocab: &mut domain.vocab,
-            types,
-            preds: &preds,
-            objects: &names,
-            vars: Vec::new(),
-            scope: Vec::new(),
-        };
+        let mut r = Resolver::new(&mut domain.vocab, types, &preds, &names);
         for a in &p.init {
             if let Some(t) = a.args.iter().find(|t| matches!(t, Term::Var(_))) {
                 return Err(invalid(

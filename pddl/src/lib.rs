@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod ast;
+pub mod changes;
 pub mod distance;
 pub mod domain;
 pub mod error;

@@ -27,7 +27,6 @@
 use crate::domain::Domain;
 use crate::instance::{Instance, State};
 use crate::ir::{Cond, Eff, Operator, RAtom, RTerm, VarDecl};
-use crate::parse::PROBABILITY_TOLERANCE;
 use rand::{Rng, RngExt};
 use relkin_engine::{GroundAtom, ObjectId};
 use std::collections::{BTreeMap, BTreeSet};
@@ -79,39 +78,8 @@ pub enum Applicability {
     },
 }
 
-/// The atoms an outcome adds and deletes (sorted, without duplicates).
-#[derive(Clone, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
-struct Change {
-    adds: Vec<GroundAtom>,
-    dels: Vec<GroundAtom>,
-}
-
-impl Change {
-    fn union(&self, other: &Change) -> Change {
-        let mut c = Change {
-            adds: self.adds.iter().chain(&other.adds).cloned().collect(),
-            dels: self.dels.iter().chain(&other.dels).cloned().collect(),
-        };
-        c.normalize();
-        c
-    }
-    fn normalize(&mut self) {
-        self.adds.sort();
-        self.adds.dedup();
-        self.dels.sort();
-        self.dels.dedup();
-    }
-}
-
-type Dist = Vec<(f64, Change)>;
-
-fn merge(d: Dist) -> Dist {
-    let mut m: BTreeMap<Change, f64> = BTreeMap::new();
-    for (p, c) in d {
-        *m.entry(c).or_insert(0.0) += p;
-    }
-    m.into_iter().map(|(c, p)| (p, c)).collect()
-}
+type Change = crate::changes::Change<GroundAtom>;
+type Dist = crate::changes::Dist<GroundAtom>;
 
 /// One state evaluated: its atoms and its derived atoms.
 struct Ctx<'a> {
@@ -542,8 +510,9 @@ impl<'a> Simulator<'a> {
             .collect()
     }
 
-    /// Number of ground actions (as `f64`: it can be astronomically large).
-    pub fn num_ground_actions(&self) -> f64 {
+    /// Number of ground actions of each action symbol (as `f64`: it can be
+    /// astronomically large).
+    fn action_counts(&self) -> Vec<f64> {
         self.domain
             .actions
             .iter()
@@ -553,23 +522,18 @@ impl<'a> Simulator<'a> {
                     .map(|&t| self.instance.of_type(t).len() as f64)
                     .product::<f64>()
             })
-            .sum()
+            .collect()
+    }
+
+    /// Number of ground actions (as `f64`: it can be astronomically large).
+    pub fn num_ground_actions(&self) -> f64 {
+        self.action_counts().iter().sum()
     }
 
     /// A ground action drawn uniformly from all of them (without listing
     /// them), or `None` if there are none.
     pub fn random_action<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<GroundAtom> {
-        let sizes: Vec<f64> = self
-            .domain
-            .actions
-            .iter()
-            .map(|sig| {
-                sig.types
-                    .iter()
-                    .map(|&t| self.instance.of_type(t).len() as f64)
-                    .product::<f64>()
-            })
-            .collect();
+        let sizes = self.action_counts();
         let total: f64 = sizes.iter().sum();
         if total < 1.0 {
             return None;
@@ -640,56 +604,33 @@ impl<'a> Simulator<'a> {
         let dist = self
             .dist(&c, &op.eff, &op.vars, &mut env)
             .ok_or_else(too_many)?;
-        let mut m: BTreeMap<State, f64> = BTreeMap::new();
-        for (p, ch) in dist {
-            if p > 0.0 {
-                *m.entry(state.apply(&ch.adds, &ch.dels)).or_insert(0.0) += p;
-            }
-        }
-        Ok(m.into_iter().map(|(s, p)| (p, s)).collect())
+        Ok(crate::changes::merge(
+            dist.into_iter()
+                .filter(|(p, _)| *p > 0.0)
+                .map(|(p, ch)| (p, state.apply(&ch.adds, &ch.dels))),
+        ))
     }
 
     /// The distribution of the changes of `e` (`None`: too many outcomes).
     fn dist(&self, c: &Ctx, e: &Eff, vars: &[VarDecl], env: &mut Vec<ObjectId>) -> Option<Dist> {
+        use crate::changes::{combine, mix};
         Some(match e {
-            Eff::Add(a) => vec![(
-                1.0,
-                Change {
-                    adds: vec![ground(a, env)],
-                    dels: Vec::new(),
-                },
-            )],
-            Eff::Del(a) => vec![(
-                1.0,
-                Change {
-                    adds: Vec::new(),
-                    dels: vec![ground(a, env)],
-                },
-            )],
+            Eff::Add(a) => vec![(1.0, Change::add(ground(a, env)))],
+            Eff::Del(a) => vec![(1.0, Change::del(ground(a, env)))],
             Eff::And(es) => {
                 let mut acc: Dist = vec![(1.0, Change::default())];
                 for x in es {
                     let d = self.dist(c, x, vars, env)?;
-                    acc = combine(&acc, &d)?;
+                    acc = combine(&acc, &d, MAX_OUTCOMES)?;
                 }
                 acc
             }
             Eff::Prob(bs) => {
-                let mut out = Vec::new();
-                let mut sum = 0.0;
+                let mut parts = Vec::new();
                 for (p, x) in bs {
-                    sum += p;
-                    for (q, ch) in self.dist(c, x, vars, env)? {
-                        out.push((p * q, ch));
-                    }
+                    parts.push((*p, self.dist(c, x, vars, env)?));
                 }
-                if 1.0 - sum > PROBABILITY_TOLERANCE {
-                    out.push((1.0 - sum, Change::default()));
-                }
-                if out.len() > MAX_OUTCOMES {
-                    return None;
-                }
-                merge(out)
+                mix(parts, MAX_OUTCOMES)?
             }
             Eff::When(cond, x) => {
                 if self.holds(c, cond, vars, env) {
@@ -709,7 +650,7 @@ impl<'a> Simulator<'a> {
                         env[v as usize] = o;
                     }
                     let d = self.dist(c, x, vars, env)?;
-                    acc = combine(&acc, &d)?;
+                    acc = combine(&acc, &d, MAX_OUTCOMES)?;
                 }
                 for &v in vs {
                     env[v as usize] = ObjectId::NONE;
@@ -804,19 +745,6 @@ impl<'a> Simulator<'a> {
         let mut env = vec![ObjectId::NONE; vars.len()];
         self.holds(&c, f, vars, &mut env)
     }
-}
-
-fn combine(a: &Dist, b: &Dist) -> Option<Dist> {
-    if a.len().saturating_mul(b.len()) > MAX_OUTCOMES {
-        return None;
-    }
-    let mut out = Vec::with_capacity(a.len() * b.len());
-    for (p, x) in a {
-        for (q, y) in b {
-            out.push((p * q, x.union(y)));
-        }
-    }
-    Some(merge(out))
 }
 
 /// The cartesian product of the domains, in lexicographic order.

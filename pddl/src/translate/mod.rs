@@ -32,7 +32,6 @@ pub mod clauses;
 use crate::domain::Domain;
 use crate::error::PddlError;
 use crate::ir::{Cond, Eff, Operator, RTerm, TypeId, Types, VarDecl};
-use crate::parse::PROBABILITY_TOLERANCE;
 use cases::{Case, Role, RuleVar};
 use clauses::{AsLiteral, Guard, Scope};
 use relkin_engine::{
@@ -108,68 +107,28 @@ fn teff(e: &Eff, conds: &mut Vec<Cond>) -> TEff {
     }
 }
 
-/// A change: added and deleted atoms, sorted.
-type LChange = (Vec<Atom>, Vec<Atom>);
-
-fn union(a: &LChange, b: &LChange) -> LChange {
-    let mut x = (
-        a.0.iter().chain(&b.0).cloned().collect::<Vec<_>>(),
-        a.1.iter().chain(&b.1).cloned().collect::<Vec<_>>(),
-    );
-    x.0.sort();
-    x.0.dedup();
-    x.1.sort();
-    x.1.dedup();
-    x
-}
-
-fn merge(d: Vec<(f64, LChange)>) -> Vec<(f64, LChange)> {
-    let mut m: BTreeMap<LChange, f64> = BTreeMap::new();
-    for (p, c) in d {
-        *m.entry(c).or_insert(0.0) += p;
-    }
-    m.into_iter().map(|(c, p)| (p, c)).collect()
-}
+type LChange = crate::changes::Change<Atom>;
 
 /// The distribution of the changes of `t` when the `when` conditions have
 /// the values `when` (`None`: too many outcomes).
 fn dist(t: &TEff, when: &[bool]) -> Option<Vec<(f64, LChange)>> {
+    use crate::changes::{combine, mix};
     Some(match t {
-        TEff::Add(a) => vec![(1.0, (vec![a.clone()], Vec::new()))],
-        TEff::Del(a) => vec![(1.0, (Vec::new(), vec![a.clone()]))],
+        TEff::Add(a) => vec![(1.0, LChange::add(a.clone()))],
+        TEff::Del(a) => vec![(1.0, LChange::del(a.clone()))],
         TEff::And(es) => {
             let mut acc = vec![(1.0, LChange::default())];
             for x in es {
-                let d = dist(x, when)?;
-                if acc.len().saturating_mul(d.len()) > MAX_RULE_OUTCOMES {
-                    return None;
-                }
-                let mut next = Vec::new();
-                for (p, a) in &acc {
-                    for (q, b) in &d {
-                        next.push((p * q, union(a, b)));
-                    }
-                }
-                acc = merge(next);
+                acc = combine(&acc, &dist(x, when)?, MAX_RULE_OUTCOMES)?;
             }
             acc
         }
         TEff::Prob(bs) => {
-            let mut out = Vec::new();
-            let mut sum = 0.0;
+            let mut parts = Vec::new();
             for (p, x) in bs {
-                sum += p;
-                for (q, c) in dist(x, when)? {
-                    out.push((p * q, c));
-                }
+                parts.push((*p, dist(x, when)?));
             }
-            if 1.0 - sum > PROBABILITY_TOLERANCE {
-                out.push((1.0 - sum, LChange::default()));
-            }
-            if out.len() > MAX_RULE_OUTCOMES {
-                return None;
-            }
-            merge(out)
+            mix(parts, MAX_RULE_OUTCOMES)?
         }
         TEff::When(i, x) => {
             if when[*i] {
@@ -667,7 +626,7 @@ impl Tx<'_> {
         ctx.sort();
         ctx.dedup();
         let mut outcomes: BTreeMap<Vec<Literal>, f64> = BTreeMap::new();
-        for (p, (adds, dels)) in d {
+        for (p, crate::changes::Change { adds, dels }) in d {
             if p <= 0.0 {
                 continue;
             }
