@@ -17,10 +17,11 @@
 //!   arguments are the first parameters (as many as `<a>__default` has); the
 //!   default operators change nothing and are the default rule.
 
-use crate::ast::{self, AtomF, Formula, OBJECT, Term, TypedName};
+use crate::ast::{self, Formula, OBJECT, TypedName};
 use crate::error::{LoadError, PddlError, read_file};
-use crate::ir::{Cond, DerivedDef, Eff, Operator, RAtom, RTerm, TypeId, Types, VarDecl};
+use crate::ir::{Cond, DerivedDef, Eff, Operator, RAtom, RTerm, TypeId, Types};
 use crate::parse::parse_domain;
+use crate::resolve::{Resolver, type_ids};
 use relkin_engine::{ObjectId, Range, SymbolId, SymbolKind, Vocabulary};
 use relkin_rules::RuleSet;
 use std::collections::BTreeMap;
@@ -200,198 +201,6 @@ fn build_types(d: &ast::Domain) -> Result<Types, PddlError> {
         }
     }
     Ok(types)
-}
-
-/// The types of typed names.
-fn type_ids(types: &Types, names: &[TypedName]) -> Result<Vec<TypeId>, PddlError> {
-    names
-        .iter()
-        .map(|t| {
-            types
-                .lookup(&t.ty)
-                .ok_or_else(|| invalid(t.at, &t.ty, format!("unknown type `{}`", t.ty)))
-        })
-        .collect()
-}
-
-/// Resolves names of formulas and effects against the vocabulary.
-pub(crate) struct Resolver<'a> {
-    pub vocab: &'a mut Vocabulary,
-    pub types: &'a Types,
-    pub preds: &'a BTreeMap<String, PredKind>,
-    /// Names of objects (constants, and a problem's objects) that terms may use.
-    pub objects: &'a BTreeMap<String, ObjectId>,
-    /// The variable table being filled.
-    pub vars: Vec<VarDecl>,
-    /// Variables in scope: (name, index).
-    pub scope: Vec<(String, u32)>,
-}
-
-impl<'a> Resolver<'a> {
-    /// A resolver with an empty variable table.
-    pub fn new(
-        vocab: &'a mut Vocabulary,
-        types: &'a Types,
-        preds: &'a BTreeMap<String, PredKind>,
-        objects: &'a BTreeMap<String, ObjectId>,
-    ) -> Resolver<'a> {
-        Resolver {
-            vocab,
-            types,
-            preds,
-            objects,
-            vars: Vec::new(),
-            scope: Vec::new(),
-        }
-    }
-
-    pub fn ty(&self, t: &TypedName) -> Result<TypeId, PddlError> {
-        self.types
-            .lookup(&t.ty)
-            .ok_or_else(|| invalid(t.at, &t.ty, format!("unknown type `{}`", t.ty)))
-    }
-
-    /// Declare variables and bring them into scope; returns their indices.
-    pub fn bind(&mut self, vs: &[TypedName]) -> Result<Vec<u32>, PddlError> {
-        let mut out = Vec::new();
-        for v in vs {
-            let ty = self.ty(v)?;
-            let i = self.vars.len() as u32;
-            self.vars.push(VarDecl {
-                name: v.name.clone(),
-                ty,
-            });
-            self.scope.push((v.name.clone(), i));
-            out.push(i);
-        }
-        Ok(out)
-    }
-
-    fn unbind(&mut self, n: usize) {
-        let k = self.scope.len() - n;
-        self.scope.truncate(k);
-    }
-
-    fn term(&self, t: &Term, at: ast::At) -> Result<RTerm, PddlError> {
-        match t {
-            Term::Var(v) => self
-                .scope
-                .iter()
-                .rev()
-                .find(|(n, _)| n == v)
-                .map(|&(_, i)| RTerm::Var(i))
-                .ok_or_else(|| invalid(at, v, format!("unknown variable `{v}`"))),
-            Term::Name(n) => self
-                .objects
-                .get(n)
-                .map(|&o| RTerm::Obj(o))
-                .ok_or_else(|| invalid(at, n, format!("unknown object or constant `{n}`"))),
-        }
-    }
-
-    pub fn atom(&self, a: &AtomF) -> Result<(RAtom, PredKind), PddlError> {
-        let kind = *self
-            .preds
-            .get(&a.pred)
-            .ok_or_else(|| invalid(a.at, &a.pred, format!("undeclared predicate `{}`", a.pred)))?;
-        let symbol = self.vocab.lookup(&a.pred).expect("declared predicate");
-        let arity = self.vocab.symbol(symbol).arity as usize;
-        if arity != a.args.len() {
-            return Err(invalid(
-                a.at,
-                &a.pred,
-                format!(
-                    "`{}` takes {arity} argument{}, got {}",
-                    a.pred,
-                    if arity == 1 { "" } else { "s" },
-                    a.args.len()
-                ),
-            ));
-        }
-        let args = a
-            .args
-            .iter()
-            .map(|t| self.term(t, a.at))
-            .collect::<Result<_, _>>()?;
-        Ok((RAtom { symbol, args }, kind))
-    }
-
-    pub fn cond(&mut self, f: &Formula) -> Result<Cond, PddlError> {
-        Ok(match f {
-            Formula::Atom(a) => {
-                let (r, kind) = self.atom(a)?;
-                if kind == PredKind::Action {
-                    return Err(PddlError::unsupported(
-                        a.at.0,
-                        &a.pred,
-                        "an action predicate inside a nested formula",
-                        "pddlgym's action literal must be a conjunct of the precondition",
-                    ));
-                }
-                Cond::Atom(r)
-            }
-            Formula::Eq(a, b, at) => Cond::Eq(self.term(a, *at)?, self.term(b, *at)?),
-            Formula::Not(x, _) => Cond::Not(Box::new(self.cond(x)?)),
-            Formula::And(xs, _) => {
-                Cond::And(xs.iter().map(|x| self.cond(x)).collect::<Result<_, _>>()?)
-            }
-            Formula::Or(xs, _) => {
-                Cond::Or(xs.iter().map(|x| self.cond(x)).collect::<Result<_, _>>()?)
-            }
-            Formula::Imply(a, b, _) => {
-                Cond::Or(vec![Cond::Not(Box::new(self.cond(a)?)), self.cond(b)?])
-            }
-            Formula::Exists(vs, body, _) | Formula::Forall(vs, body, _) => {
-                let idx = self.bind(vs)?;
-                let b = self.cond(body);
-                self.unbind(vs.len());
-                let b = Box::new(b?);
-                if matches!(f, Formula::Exists(..)) {
-                    Cond::Exists(idx, b)
-                } else {
-                    Cond::Forall(idx, b)
-                }
-            }
-        })
-    }
-
-    pub fn eff(&mut self, e: &ast::Effect) -> Result<Eff, PddlError> {
-        let lit = |r: &Self, a: &AtomF| -> Result<RAtom, PddlError> {
-            let (x, kind) = r.atom(a)?;
-            match kind {
-                PredKind::Primitive => Ok(x),
-                PredKind::Derived => Err(invalid(
-                    a.at,
-                    &a.pred,
-                    format!("derived predicate `{}` in an effect", a.pred),
-                )),
-                PredKind::Action => Err(invalid(
-                    a.at,
-                    &a.pred,
-                    format!("action predicate `{}` in an effect", a.pred),
-                )),
-            }
-        };
-        Ok(match e {
-            ast::Effect::Add(a) => Eff::Add(lit(self, a)?),
-            ast::Effect::Del(a, _) => Eff::Del(lit(self, a)?),
-            ast::Effect::And(xs, _) => {
-                Eff::And(xs.iter().map(|x| self.eff(x)).collect::<Result<_, _>>()?)
-            }
-            ast::Effect::Prob(bs, _) => Eff::Prob(
-                bs.iter()
-                    .map(|(p, x)| Ok((p.value, self.eff(x)?)))
-                    .collect::<Result<_, PddlError>>()?,
-            ),
-            ast::Effect::When(c, x, _) => Eff::When(self.cond(c)?, Box::new(self.eff(x)?)),
-            ast::Effect::Forall(vs, x, _) => {
-                let idx = self.bind(vs)?;
-                let b = self.eff(x);
-                self.unbind(vs.len());
-                Eff::Forall(idx, Box::new(b?))
-            }
-        })
-    }
 }
 
 /// The conjuncts of a precondition's top-level `and` (flattened).
@@ -832,40 +641,63 @@ fn stratify(derived: &[DerivedDef], vocab: &Vocabulary) -> Result<Vec<Vec<usize>
     Ok(out)
 }
 
-impl Cond {
-    /// Call `f` with every atom.
-    pub fn for_each_atom(&self, f: &mut impl FnMut(&RAtom)) {
-        match self {
-            Cond::Atom(a) => f(a),
-            Cond::Eq(a, b) => {
-                // Constants compared by `=` need guards too.
-                for t in [a, b] {
-                    if let RTerm::Obj(_) = t {
-                        f(&RAtom {
-                            symbol: SymbolId(u32::MAX),
-                            args: [*t].into_iter().collect(),
-                        });
-                    }
-                }
-            }
-            Cond::Not(c) | Cond::Exists(_, c) | Cond::Forall(_, c) => c.for_each_atom(f),
-            Cond::And(cs) | Cond::Or(cs) => cs.iter().for_each(|c| c.for_each_atom(f)),
-        }
-    }
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl Eff {
-    /// Call `f` with every atom (of conditions and effects).
-    pub fn for_each_atom(&self, f: &mut impl FnMut(&RAtom)) {
-        match self {
-            Eff::Add(a) | Eff::Del(a) => f(a),
-            Eff::And(es) => es.iter().for_each(|e| e.for_each_atom(f)),
-            Eff::Prob(bs) => bs.iter().for_each(|(_, e)| e.for_each_atom(f)),
-            Eff::When(c, e) => {
-                c.for_each_atom(f);
-                e.for_each_atom(f);
-            }
-            Eff::Forall(_, e) => e.for_each_atom(f),
-        }
+    fn err(text: &str) -> String {
+        Domain::from_text(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn names_are_checked_against_their_declarations_with_positions() {
+        let pre = |p: &str| {
+            format!(
+                "(define (domain d) (:requirements :typing) (:types b)\n (:predicates (p ?x - b) (q))\n (:action a :parameters (?x - b) :precondition {p} :effect (q)))"
+            )
+        };
+        assert_eq!(err(&pre("(r ?x)")), "3:48: undeclared predicate `r`");
+        assert_eq!(err(&pre("(p ?x ?x)")), "3:48: `p` takes 1 argument, got 2");
+        assert_eq!(err(&pre("(p ?y)")), "3:48: unknown variable `?y`");
+        assert_eq!(err(&pre("(p c)")), "3:48: unknown object or constant `c`");
+        assert!(err(&pre("(exists (?y - z) (p ?y))")).contains("unknown type `z`"));
+        let e = err("(define (domain d) (:types a - b b - a) (:predicates (p)))");
+        assert!(e.contains("cycle"), "{e}");
+        let e = err("(define (domain d) ; (:actions go)\n (:predicates (p)))");
+        assert_eq!(
+            e,
+            "1:32: action predicate `go` is not declared in `:predicates`"
+        );
+        let e = err(
+            "(define (domain d) (:predicates (p) (q))\n (:derived (q) (p))\n (:action a :parameters () :effect (q)))",
+        );
+        assert_eq!(e, "3:36: derived predicate `q` in an effect");
+    }
+
+    #[test]
+    fn types_become_predicates_and_the_action_modes_are_told_apart() {
+        let d = Domain::from_text(
+            "(define (domain d) (:types car truck - vehicle)
+               (:predicates (at ?v - vehicle) (vehicle))
+               (:action go :parameters (?v - car) :effect (at ?v)))",
+        )
+        .unwrap();
+        assert_eq!(d.mode, ActionMode::Operators);
+        // `vehicle` is also a predicate: the type's predicate is renamed.
+        let t = d.types.lookup("vehicle").unwrap();
+        let sym = d.types.predicate[t.index()].unwrap();
+        assert_eq!(d.vocab.symbol(sym).name, "vehicle-2");
+        assert!(d.types.is_subtype(d.types.lookup("car").unwrap(), t));
+        let go = d.vocab.lookup("go").unwrap();
+        assert_eq!(d.vocab.symbol(go).kind, SymbolKind::Action);
+        let e = Domain::from_text(
+            "(define (domain relkin) (:predicates (p ?a))
+               (:action grab__r0 :parameters (?x0 ?x1) :precondition (p ?x1) :effect (not (p ?x1)))
+               (:action grab__default :parameters (?x0) :effect (and)))",
+        )
+        .unwrap();
+        assert_eq!(e.mode, ActionMode::RelkinExport);
+        assert_eq!(e.operators.len(), 1);
+        assert_eq!(e.operators[0].action_args.len(), 1);
     }
 }

@@ -9,10 +9,11 @@
 //! test types and constants.
 
 use crate::ast::{self, Term};
-use crate::domain::{Domain, PredKind, Resolver};
+use crate::domain::{Domain, PredKind};
 use crate::error::{LoadError, PddlError, read_file};
 use crate::ir::{Cond, RTerm, TypeId};
 use crate::parse::parse_problem;
+use crate::resolve::Resolver;
 use relkin_engine::io::Goal as EngineGoal;
 use relkin_engine::{Atom, Fact, GroundAtom, Literal, ObjectId, SymbolKind, Term as ETerm};
 use std::collections::BTreeMap;

@@ -287,3 +287,41 @@ impl Eff {
         }
     }
 }
+
+impl Cond {
+    /// Call `f` with every atom.
+    pub fn for_each_atom(&self, f: &mut impl FnMut(&RAtom)) {
+        match self {
+            Cond::Atom(a) => f(a),
+            Cond::Eq(a, b) => {
+                // Constants compared by `=` need guards too.
+                for t in [a, b] {
+                    if let RTerm::Obj(_) = t {
+                        f(&RAtom {
+                            symbol: SymbolId(u32::MAX),
+                            args: [*t].into_iter().collect(),
+                        });
+                    }
+                }
+            }
+            Cond::Not(c) | Cond::Exists(_, c) | Cond::Forall(_, c) => c.for_each_atom(f),
+            Cond::And(cs) | Cond::Or(cs) => cs.iter().for_each(|c| c.for_each_atom(f)),
+        }
+    }
+}
+
+impl Eff {
+    /// Call `f` with every atom (of conditions and effects).
+    pub fn for_each_atom(&self, f: &mut impl FnMut(&RAtom)) {
+        match self {
+            Eff::Add(a) | Eff::Del(a) => f(a),
+            Eff::And(es) => es.iter().for_each(|e| e.for_each_atom(f)),
+            Eff::Prob(bs) => bs.iter().for_each(|(_, e)| e.for_each_atom(f)),
+            Eff::When(c, e) => {
+                c.for_each_atom(f);
+                e.for_each_atom(f);
+            }
+            Eff::Forall(_, e) => e.for_each_atom(f),
+        }
+    }
+}

@@ -29,6 +29,7 @@ pub mod instance;
 pub mod ir;
 pub mod parse;
 pub mod print;
+pub(crate) mod resolve;
 pub mod sexpr;
 pub mod sim;
 pub mod translate;
