@@ -3,9 +3,9 @@
 //!
 //! GLIB's protocol: episodes start in the problem's initial state; each step
 //! takes a random action and samples its successor. [`Policy::Random`] picks
-//! among *all* ground actions (an invalid one is a no-op transition, so up
-//! to about half of the data may be no-ops), [`Policy::Applicable`] among
-//! the applicable ones. An episode ends after `horizon` steps, when the goal
+//! among *all* ground actions (pddlgym's action space: pairwise distinct
+//! arguments; an invalid action is a no-op transition), [`Policy::Applicable`]
+//! among the applicable ones. An episode ends after `horizon` steps, when the goal
 //! is reached, or (for `Applicable`) in a state where nothing applies.
 
 use crate::domain::Domain;
@@ -18,7 +18,8 @@ use relkin_engine::{Deriver, ExperienceError, ExperienceSet, GroundAtom};
 /// How actions are chosen.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Policy {
-    /// Uniformly among all ground actions (invalid ones are no-ops).
+    /// Uniformly among all ground actions (pairwise distinct arguments;
+    /// invalid ones are no-ops).
     Random,
     /// Uniformly among the applicable ground actions.
     Applicable,

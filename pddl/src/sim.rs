@@ -4,8 +4,10 @@
 //!
 //! # Semantics
 //!
-//! * **Ground actions** are the action symbols applied to objects of the
-//!   argument types ([`Simulator::ground_actions`]).
+//! * **Ground actions** are the action symbols applied to pairwise distinct
+//!   objects of the argument types, as in pddlgym's action space
+//!   ([`Simulator::ground_actions`], [`Simulator::random_action`]); an
+//!   action with a repeated object can still be simulated.
 //! * **Firing**: an operator *fires* for a ground action if its action
 //!   literal matches it and some binding of its other parameters that occur
 //!   in its precondition or effect (to objects of their types) satisfies the
@@ -129,8 +131,9 @@ impl<'a> Simulator<'a> {
         Simulator { domain, instance }
     }
 
-    /// Every ground action: each action symbol applied to objects of its
-    /// argument types, sorted.
+    /// Every ground action: each action symbol applied to pairwise
+    /// distinct objects of its argument types (pddlgym's action space),
+    /// sorted. Can be huge: see [`Simulator::random_action`].
     pub fn ground_actions(&self) -> Vec<GroundAtom> {
         let mut out = Vec::new();
         for sig in &self.domain.actions {
@@ -140,7 +143,9 @@ impl<'a> Simulator<'a> {
                 .map(|&t| self.instance.of_type(t))
                 .collect();
             for args in product(&doms) {
-                out.push(GroundAtom::new(sig.symbol, args));
+                if distinct(&args) {
+                    out.push(GroundAtom::new(sig.symbol, args));
+                }
             }
         }
         out.sort();
@@ -498,7 +503,7 @@ impl<'a> Simulator<'a> {
                     .iter()
                     .zip(&sig.types)
                     .all(|(&o, &t)| self.has_type(o, t));
-                if typed {
+                if typed && distinct(&args) {
                     *count.entry(GroundAtom::new(op.action, args)).or_insert(0) += 1;
                 }
             });
@@ -510,8 +515,8 @@ impl<'a> Simulator<'a> {
             .collect()
     }
 
-    /// Number of ground actions of each action symbol (as `f64`: it can be
-    /// astronomically large).
+    /// Number of argument tuples of each action symbol, repetitions
+    /// included (as `f64`: it can be astronomically large).
     fn action_counts(&self) -> Vec<f64> {
         self.domain
             .actions
@@ -525,14 +530,31 @@ impl<'a> Simulator<'a> {
             .collect()
     }
 
-    /// Number of ground actions (as `f64`: it can be astronomically large).
+    /// Number of argument tuples of the action symbols, repetitions
+    /// included: an upper bound of the number of ground actions (as `f64`:
+    /// it can be astronomically large).
     pub fn num_ground_actions(&self) -> f64 {
         self.action_counts().iter().sum()
     }
 
-    /// A ground action drawn uniformly from all of them (without listing
-    /// them), or `None` if there are none.
+    /// A ground action drawn uniformly from all of them (argument tuples
+    /// drawn uniformly, those with a repeated object rejected), without
+    /// listing them; `None` if there are none.
     pub fn random_action<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<GroundAtom> {
+        for _ in 0..1000 {
+            let a = self.random_tuple(rng)?;
+            if distinct(&a.args) {
+                return Some(a);
+            }
+        }
+        // Almost every tuple repeats an object: draw from the list.
+        let all = self.ground_actions();
+        (!all.is_empty()).then(|| all[rng.random_range(0..all.len())].clone())
+    }
+
+    /// An action symbol and argument tuple drawn uniformly, repetitions
+    /// allowed.
+    fn random_tuple<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<GroundAtom> {
         let sizes = self.action_counts();
         let total: f64 = sizes.iter().sum();
         if total < 1.0 {
@@ -745,6 +767,11 @@ impl<'a> Simulator<'a> {
         let mut env = vec![ObjectId::NONE; vars.len()];
         self.holds(&c, f, vars, &mut env)
     }
+}
+
+/// Are the objects pairwise distinct?
+fn distinct(args: &[ObjectId]) -> bool {
+    args.iter().enumerate().all(|(i, a)| !args[..i].contains(a))
 }
 
 /// The cartesian product of the domains, in lexicographic order.

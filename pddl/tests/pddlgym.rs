@@ -122,9 +122,7 @@ fn the_rules_of_every_pddlgym_domain_match_the_simulator_on_random_walks() {
             let mut state = inst.init.clone();
             for _step in 0..15 {
                 let applicable = sim.applicable(&state);
-                let mut acts: Vec<_> = (0..3)
-                    .map(|_| sim.random_action(&mut rng).unwrap())
-                    .collect();
+                let mut acts: Vec<_> = (0..3).filter_map(|_| sim.random_action(&mut rng)).collect();
                 if !applicable.is_empty() {
                     acts.push(applicable[rng.random_range(0..applicable.len())].clone());
                 }
@@ -143,7 +141,9 @@ fn the_rules_of_every_pddlgym_domain_match_the_simulator_on_random_walks() {
                         failures.push(format!("{stem} {}: {a:?}: tv {tv}", inst.name));
                     }
                 }
-                let next = acts.last().unwrap().clone();
+                let Some(next) = acts.last().cloned() else {
+                    break;
+                };
                 state = match sim.sample(&state, &next, &mut rng) {
                     Ok(s) => s,
                     Err(_) => inst.init.clone(),

@@ -79,8 +79,18 @@ fn candidates(d: &Domain, inst: &Instance) -> Vec<GroundAtom> {
     out
 }
 
+/// Every ground action, repeated objects included (`swap(a, a)`: the
+/// aliasing cases).
 fn ground_actions(sim: &Simulator) -> Vec<GroundAtom> {
-    sim.ground_actions()
+    let mut out = Vec::new();
+    for sig in &sim.domain.actions {
+        let doms: Vec<&[relkin_engine::ObjectId]> =
+            sig.types.iter().map(|&t| sim.instance.of_type(t)).collect();
+        for args in relkin_pddl::sim::product(&doms) {
+            out.push(GroundAtom::new(sig.symbol, args));
+        }
+    }
+    out
 }
 
 proptest! {
