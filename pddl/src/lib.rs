@@ -16,7 +16,7 @@
 //!   explicit seed; and transition generation for the learner ([`explore`]).
 //! * **Distances** between the simulator's and a rule set's successor
 //!   distributions ([`distance`]).
-//! * **A printer** ([`print`]) that writes the syntax tree back as PDDL.
+//! * **A printer** ([`mod@print`]) that writes the syntax tree back as PDDL.
 #![warn(missing_docs)]
 
 pub mod ast;

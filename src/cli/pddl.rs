@@ -59,13 +59,14 @@ fn domain_summary(d: &Domain) -> String {
         .filter(|(_, s)| s.kind == SymbolKind::Derived)
         .count();
     format!(
-        "domain {}: {}, {}, {} ({}), {} ({derived} derived), ok",
+        "domain {}: {}, {}, {} ({}), {}, {}, ok",
         d.name(),
         plural(d.types.names.len() - 1, "type", "types"),
         plural(d.ast.predicates.len(), "predicate", "predicates"),
         plural(d.actions.len(), "action", "actions"),
         plural(d.operators.len(), "operator", "operators"),
         plural(rules, "exact rule", "exact rules"),
+        plural(derived, "derived predicate", "derived predicates"),
     )
 }
 
