@@ -32,6 +32,24 @@ impl Distribution {
         }
     }
 
+    /// Draw a successor (`None`: the noise outcome) with one uniform number.
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> Option<&State> {
+        let u: f64 = rand::RngExt::random(rng);
+        let mut acc = 0.0;
+        for (p, s) in &self.outcomes {
+            acc += p;
+            if u < acc {
+                return Some(s);
+            }
+        }
+        // Rounding: the last successor, unless noise is what is left.
+        if self.noise > 0.0 {
+            None
+        } else {
+            self.outcomes.last().map(|(_, s)| s)
+        }
+    }
+
     /// The probability of `s`.
     pub fn prob(&self, s: &State) -> f64 {
         self.outcomes

@@ -16,6 +16,8 @@
 //!   explicit seed; and transition generation for the learner ([`explore`]).
 //! * **Distances** between the simulator's and a rule set's successor
 //!   distributions ([`distance`]).
+//! * **pddlgym's folder layout** ([`layout`]): a folder of domains with
+//!   their training and test problems.
 //! * **A printer** ([`mod@print`]) that writes the syntax tree back as PDDL.
 #![warn(missing_docs)]
 
@@ -27,6 +29,7 @@ pub mod error;
 pub mod explore;
 pub mod instance;
 pub mod ir;
+pub mod layout;
 pub mod parse;
 pub mod print;
 pub(crate) mod resolve;

@@ -320,3 +320,48 @@ fn the_goal_is_a_conjunction_of_ground_literals() {
     assert!(sim.goal_reached(&inst.init));
     assert!(inst.goal.to_engine().is_some());
 }
+
+#[test]
+fn a_distribution_samples_its_successors_and_its_noise() {
+    let (d, inst) = blocks("(holding a) (clear b) (ontable b)", "r - robot");
+    let sim = Simulator::new(&d, &inst);
+    let stack = action(&d, "stack", &["a", "b"]);
+    let mut dist = Distribution::new(sim.outcomes(&inst.init, &stack).unwrap(), 0.0);
+    // Move 0.5 of the 0.9 outcome to noise.
+    dist.outcomes.iter_mut().for_each(|(p, _)| {
+        if *p > 0.5 {
+            *p -= 0.5
+        }
+    });
+    dist.noise = 0.5;
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let n = 10_000;
+    let noise = (0..n).filter(|_| dist.sample(&mut rng).is_none()).count() as f64;
+    assert!((noise / n as f64 - 0.5).abs() < 0.03, "{noise}");
+}
+
+#[test]
+fn the_layout_lists_a_domains_problems_sorted() {
+    let dir = std::env::temp_dir().join(format!("relkin-layout-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("d_test")).unwrap();
+    std::fs::create_dir_all(dir.join("d")).unwrap();
+    for f in [
+        "d.pddl",
+        "d/problem2.pddl",
+        "d/problem10.pddl",
+        "d_test/p.pddl",
+        "d/notes.txt",
+    ] {
+        std::fs::write(dir.join(f), "").unwrap();
+    }
+    let ds = relkin_pddl::layout::domains_in(&dir).unwrap();
+    assert_eq!(ds.len(), 1);
+    assert_eq!(ds[0].name, "d");
+    let names: Vec<_> = ds[0]
+        .train
+        .iter()
+        .map(|p| p.file_name().unwrap().to_str().unwrap())
+        .collect();
+    assert_eq!(names, ["problem10.pddl", "problem2.pddl"]);
+    assert_eq!(ds[0].test.len(), 1);
+}

@@ -31,35 +31,11 @@ pub fn pddlgym_dir() -> Option<PathBuf> {
 
 /// The domain files of a folder, sorted by name.
 pub fn domain_files(dir: &std::path::Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .expect("read dir")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
-        .collect();
-    v.sort();
-    v
+    relkin_pddl::layout::pddl_files(dir).expect("read dir")
 }
 
 /// The problem files of a domain (its `<name>/` and `<name>_test/` folders).
 pub fn problem_files(domain: &std::path::Path) -> Vec<PathBuf> {
-    let stem = domain
-        .file_stem()
-        .expect("stem")
-        .to_string_lossy()
-        .to_string();
-    let parent = domain.parent().expect("parent");
-    let mut v = Vec::new();
-    for d in [stem.clone(), format!("{stem}_test")] {
-        let dir = parent.join(d);
-        if dir.is_dir() {
-            for e in std::fs::read_dir(&dir).expect("read dir") {
-                let p = e.expect("entry").path();
-                if p.extension().is_some_and(|e| e == "pddl") {
-                    v.push(p);
-                }
-            }
-        }
-    }
-    v.sort();
-    v
+    let f = relkin_pddl::layout::domain_files(domain).expect("read dir");
+    f.train.into_iter().chain(f.test).collect()
 }
