@@ -9,5 +9,6 @@
 pub use relkin_agents as agents;
 pub use relkin_engine as engine;
 pub use relkin_lab as lab;
+pub use relkin_pddl as pddl;
 pub use relkin_rules as rules;
 pub use relkin_sim as sim;

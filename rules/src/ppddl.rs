@@ -15,9 +15,9 @@
 //!   no-change outcome (as libPRADA's successor sampler treats noise). A
 //!   comment on each action gives the noise probability.
 //!   A rule with only the noise outcome gets the empty effect `(and)`.
-//! * **Probabilities** are written with a decimal point and 6 decimals,
-//!   rounded down so that their sum never exceeds 1 (pddlgym asserts that
-//!   in floating point).
+//! * **Probabilities** are written exactly, with a decimal point and no
+//!   exponent; the largest is lowered by an ulp at a time until their sum
+//!   does not exceed 1 in floating point (pddlgym asserts that it does not).
 //! * **Default rule**: one action `<symbol>__default` per action symbol,
 //!   with the action's parameters, the empty precondition `(and)` and the
 //!   empty effect: its no-change outcome and its noise (rendered as above)
@@ -327,37 +327,27 @@ impl Writer<'_> {
     }
 }
 
-/// Branch probabilities in millionths, rounded down, and lowered further
-/// (one millionth at a time, from the largest) until their sum, read back and
-/// added up left to right in floating point as a reader does, is at most 1.
-fn micro_probabilities(ps: &[f64]) -> Vec<u64> {
-    let mut out: Vec<u64> = ps
-        .iter()
-        .map(|&p| (p.clamp(0.0, 1.0) * 1e6).floor() as u64)
-        .collect();
-    let read_sum = |m: &[u64]| -> f64 {
-        m.iter()
-            .map(|&n| decimal(n).parse::<f64>().unwrap_or(0.0))
-            .sum()
-    };
-    while read_sum(&out) > 1.0 {
-        match out.iter_mut().max() {
-            Some(m) if *m > 0 => *m -= 1,
-            _ => break,
-        }
+/// Branch probabilities as written: each exactly (the shortest decimal
+/// that reads back to the same `f64`), and the largest lowered one ulp at a
+/// time while their sum, added up left to right in floating point as a
+/// reader does, is above 1 (pddlgym asserts that it is not). A reader gets
+/// the learned probabilities back to within a few ulps.
+fn branch_probabilities(ps: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = ps.iter().map(|&p| p.clamp(0.0, 1.0)).collect();
+    while out.iter().sum::<f64>() > 1.0 {
+        let Some(m) = out.iter_mut().max_by(|a, b| a.total_cmp(b)) else {
+            break;
+        };
+        *m = m.next_down();
     }
     out
 }
 
-/// `n` millionths as a decimal with a decimal point (`0.5`, `1.0`).
-fn decimal(n: u64) -> String {
-    let s = format!("{}.{:06}", n / 1_000_000, n % 1_000_000);
-    let t = s.trim_end_matches('0');
-    if t.ends_with('.') {
-        format!("{t}0")
-    } else {
-        t.to_string()
-    }
+/// A probability as a decimal with a decimal point and no exponent (`0.5`,
+/// `1.0`, `0.00001`), exact: it reads back to the same `f64`.
+fn decimal(p: f64) -> String {
+    let s = format!("{p}");
+    if s.contains('.') { s } else { format!("{s}.0") }
 }
 
 /// The rule set as a PPDDL domain named `relkin` (default
@@ -545,7 +535,7 @@ fn write_rule(w: &Writer, rules: &RuleSet, i: usize, needs: &mut Needs, out: &mu
         Effects::Probabilistic => {
             let ps: Vec<f64> = r.outcomes.iter().map(|o| o.probability).collect();
             let mut e = String::from("(probabilistic");
-            for (p, b) in micro_probabilities(&ps).into_iter().zip(&branches) {
+            for (p, b) in branch_probabilities(&ps).into_iter().zip(&branches) {
                 let _ = write!(e, " {} {b}", decimal(p));
             }
             e.push(')');
@@ -562,20 +552,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn probabilities_have_a_point_and_never_sum_above_one() {
-        assert_eq!(decimal(1_000_000), "1.0");
-        assert_eq!(decimal(500_000), "0.5");
-        assert_eq!(decimal(10), "0.00001");
+    fn probabilities_have_a_point_read_back_exactly_and_never_sum_above_one() {
+        assert_eq!(decimal(1.0), "1.0");
+        assert_eq!(decimal(0.5), "0.5");
+        assert_eq!(decimal(1e-5), "0.00001");
+        assert_eq!(decimal(0.0), "0.0");
+        for p in [0.07143857142857142, 1.0999999999983245e-5, 1.0 / 3.0] {
+            assert_eq!(decimal(p).parse::<f64>().unwrap(), p, "{}", decimal(p));
+        }
+        let read =
+            |m: &[f64]| -> f64 { m.iter().map(|&p| decimal(p).parse::<f64>().unwrap()).sum() };
         // 0.05 + 0.55 + 0.3 + 0.1 is above 1 in floating point.
-        let m = micro_probabilities(&[0.05, 0.55, 0.3, 0.1]);
-        assert!(m.iter().sum::<u64>() < 1_000_000, "{m:?}");
-        let m = micro_probabilities(&[1.0]);
-        assert_eq!(m, vec![1_000_000]);
-        let m = micro_probabilities(&[0.7, 0.1, 0.2]);
-        let sum: f64 = m.iter().map(|&n| decimal(n).parse::<f64>().unwrap()).sum();
-        assert!(sum <= 1.0, "{m:?}");
-        let m = micro_probabilities(&[0.99999]);
-        assert_eq!(m, vec![999_990]);
+        let ps = [0.05, 0.55, 0.3, 0.1];
+        assert!(ps.iter().sum::<f64>() > 1.0);
+        let m = branch_probabilities(&ps);
+        assert!(read(&m) <= 1.0, "{m:?}");
+        for (a, b) in m.iter().zip(ps) {
+            assert!((a - b).abs() < 1e-15, "{m:?}");
+        }
+        assert_eq!(branch_probabilities(&[1.0]), vec![1.0]);
+        assert_eq!(branch_probabilities(&[0.99999]), vec![0.99999]);
+        let m = branch_probabilities(&[0.7, 0.1, 0.2]);
+        assert!(read(&m) <= 1.0, "{m:?}");
     }
 
     #[test]
