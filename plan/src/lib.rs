@@ -1,0 +1,45 @@
+//! # relkin-plan
+//!
+//! Planning with NID rules: reach a goal (or collect rewards) several steps
+//! away when actions have uncertain outcomes, with the rules a learner
+//! produced (or hand-written ones), without external planners.
+//!
+//! * [`Domain`] reads a [`relkin_rules::RuleSet`] as a stochastic model: the
+//!   ground actions of a state, the unique covering rule of each, its outcome
+//!   distribution under the [`Semantics`] (what noise means, the discount,
+//!   absorbing or cumulative rewards), successors with derived predicates
+//!   recomputed.
+//! * Planners implement [`Planner`]: [`Prada`] and [`APrada`] (sampled action
+//!   sequences scored by a factored frontier), [`Uct`] (Monte-Carlo tree
+//!   search keyed by state and depth), [`Replan`] (determinised replanning
+//!   with a relaxed-plan heuristic) and [`Expectimax`] (the exact optimum).
+//!   Each takes a budget and an explicit seed, is deterministic for a seed,
+//!   and reports a typed [`StopReason`] and, beside its own estimate, the
+//!   exact value of what it returns ([`evaluate`]).
+//! * [`online::simulate`] runs a planner online (plan, act, observe, replan)
+//!   in a simulator of (possibly different) true rules.
+//!
+//! See `docs/planning.md` for the semantics, the planners and how they
+//! differ from the reference libPRADA.
+#![warn(missing_docs)]
+
+pub mod domain;
+pub mod error;
+pub mod reward;
+pub mod semantics;
+pub mod space;
+
+pub use domain::{Domain, Step, parse_step, show_step};
+pub use error::PlanError;
+pub use reward::Reward;
+pub use semantics::{NoiseModel, Objective, Semantics};
+pub use space::{Branch, NodeId, Space};
+pub mod evaluate;
+pub mod expectimax;
+pub mod policy;
+pub mod report;
+
+pub use evaluate::{EvalConfig, Evaluation, Method, evaluate};
+pub use expectimax::Expectimax;
+pub use policy::{Policy, Sequence, Table};
+pub use report::{Estimate, PlanReport, Planner, Request, StopReason};

@@ -1,0 +1,219 @@
+//! The explored part of a domain's state space: states interned by their
+//! primitive facts ([`NodeId`]s), with their rewards, applicable actions and
+//! outcome distributions computed once and cached.
+//!
+//! A [`Space`] lives for one planning call (or one simulation); everything
+//! in it is a function of the domain, so caching never changes a result.
+
+use crate::domain::{Domain, Step};
+use crate::error::PlanError;
+use hashbrown::HashMap;
+use rand::RngExt;
+use relkin_engine::{Fact, GroundAtom, State, StateView};
+use std::rc::Rc;
+
+/// A state of a [`Space`] (an index into its states).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(pub u32);
+
+impl NodeId {
+    /// The id as an index.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// One outcome of a step, with its successor interned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Branch {
+    /// Its probability.
+    pub prob: f64,
+    /// The successor state.
+    pub next: NodeId,
+    /// The outcome reward.
+    pub reward: f64,
+    /// The factor on the value of what follows (κ below noise).
+    pub weight: f64,
+    /// Is this the noise outcome?
+    pub noise: bool,
+    /// Does the episode fail here?
+    pub fail: bool,
+}
+
+struct Node {
+    state: State,
+    primitives: Rc<[Fact]>,
+    goal: bool,
+    reward: f64,
+    actions: Option<Rc<[GroundAtom]>>,
+}
+
+/// Interned states and cached expansions of a [`Domain`].
+pub struct Space<'d, 'a> {
+    domain: &'d Domain<'a>,
+    nodes: Vec<Node>,
+    index: HashMap<Rc<[Fact]>, NodeId>,
+    steps: HashMap<(NodeId, Step), Rc<[Branch]>>,
+}
+
+impl<'d, 'a> Space<'d, 'a> {
+    /// An empty space.
+    pub fn new(domain: &'d Domain<'a>) -> Space<'d, 'a> {
+        Space {
+            domain,
+            nodes: Vec::new(),
+            index: HashMap::new(),
+            steps: HashMap::new(),
+        }
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &'d Domain<'a> {
+        self.domain
+    }
+
+    /// Number of states interned so far.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Is the space empty?
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Intern the state with these facts (only its primitive facts count;
+    /// derived facts are recomputed).
+    pub fn add(&mut self, facts: &[Fact]) -> Result<NodeId, PlanError> {
+        let v = self.domain.vocab();
+        let mut prims: Vec<Fact> = facts
+            .iter()
+            .filter(|f| f.atom.symbol.index() < v.num_symbols() && v.is_primitive(f.atom.symbol))
+            .cloned()
+            .collect();
+        relkin_engine::state::normalize_facts(&mut prims)?;
+        self.intern(prims)
+    }
+
+    /// Intern a state given its sorted, deduplicated primitive facts.
+    fn intern(&mut self, primitives: Vec<Fact>) -> Result<NodeId, PlanError> {
+        if let Some(&id) = self.index.get(primitives.as_slice()) {
+            return Ok(id);
+        }
+        let state = self.domain.state(primitives.clone())?;
+        let reward = self.domain.reward();
+        let node = Node {
+            goal: reward.goal_holds(state.view()),
+            reward: reward.value(state.view()),
+            state,
+            primitives: primitives.into(),
+            actions: None,
+        };
+        let id = NodeId(u32::try_from(self.nodes.len()).expect("fewer than 2^32 states"));
+        self.index.insert(node.primitives.clone(), id);
+        self.nodes.push(node);
+        Ok(id)
+    }
+
+    /// The indexed state.
+    pub fn view(&self, id: NodeId) -> StateView<'_> {
+        self.nodes[id.index()].state.view()
+    }
+
+    /// The primitive facts of a state, sorted.
+    pub fn primitives(&self, id: NodeId) -> &[Fact] {
+        &self.nodes[id.index()].primitives
+    }
+
+    /// Does the goal hold?
+    pub fn goal(&self, id: NodeId) -> bool {
+        self.nodes[id.index()].goal
+    }
+
+    /// The state reward R(s).
+    pub fn reward(&self, id: NodeId) -> f64 {
+        self.nodes[id.index()].reward
+    }
+
+    /// Does an episode stop in `id` at step `t` of `horizon` (the horizon is
+    /// reached, or a goal state under the absorbing objective)?
+    pub fn terminal(&self, id: NodeId, t: usize, horizon: usize) -> bool {
+        t >= horizon || (self.domain.absorbing() && self.goal(id))
+    }
+
+    /// The ground actions a non-default rule explains in `id`.
+    pub fn actions(&mut self, id: NodeId) -> Rc<[GroundAtom]> {
+        let node = &self.nodes[id.index()];
+        if let Some(a) = &node.actions {
+            return a.clone();
+        }
+        let a: Rc<[GroundAtom]> = self.domain.applicable(node.state.view()).into();
+        self.nodes[id.index()].actions = Some(a.clone());
+        a
+    }
+
+    /// The choices of a planner in `id`: [`Step::Noop`] followed by the
+    /// explained actions.
+    pub fn choices(&mut self, id: NodeId) -> Vec<Step> {
+        let acts = self.actions(id);
+        std::iter::once(Step::Noop)
+            .chain(acts.iter().cloned().map(Step::Act))
+            .collect()
+    }
+
+    /// The outcomes of `step` in `id`, successors interned.
+    pub fn step(&mut self, id: NodeId, step: &Step) -> Result<Rc<[Branch]>, PlanError> {
+        if let Some(b) = self.steps.get(&(id, step.clone())) {
+            return Ok(b.clone());
+        }
+        let branches: Rc<[Branch]> = match step {
+            Step::Noop => vec![Branch {
+                prob: 1.0,
+                next: id,
+                reward: 0.0,
+                weight: 1.0,
+                noise: false,
+                fail: false,
+            }]
+            .into(),
+            Step::Act(a) => {
+                let domain = self.domain;
+                let out = domain.outcomes(self.view(id), a);
+                let mut v = Vec::with_capacity(out.branches.len());
+                for b in &out.branches {
+                    let next = match &b.effect {
+                        crate::domain::Effect::None => id,
+                        e => {
+                            let facts = domain.successor(self.view(id), &out, e);
+                            self.intern(facts)?
+                        }
+                    };
+                    v.push(Branch {
+                        prob: b.prob,
+                        next,
+                        reward: b.reward,
+                        weight: b.weight,
+                        noise: b.noise,
+                        fail: b.fail,
+                    });
+                }
+                v.into()
+            }
+        };
+        self.steps.insert((id, step.clone()), branches.clone());
+        Ok(branches)
+    }
+
+    /// Draw one of `branches` by probability.
+    pub fn sample<R: rand::Rng + ?Sized>(branches: &[Branch], rng: &mut R) -> Branch {
+        let total: f64 = branches.iter().map(|b| b.prob).sum();
+        let mut x = rng.random::<f64>() * total;
+        for b in branches {
+            x -= b.prob;
+            if x < 0.0 {
+                return *b;
+            }
+        }
+        *branches.last().expect("at least one branch")
+    }
+}
