@@ -419,7 +419,7 @@ impl Generator {
                 .filter(|&k| b[self.action_vars[k].index()] == ObjectId::NONE)
                 .collect();
             let mut args: Vec<ObjectId> = self.action_vars.iter().map(|v| b[v.index()]).collect();
-            product(objects, &free, &mut args, &mut |a| {
+            crate::ground::product(objects, &free, &mut args, &mut |a| {
                 out.insert(GroundAtom::new(symbol, a.iter().copied()));
             });
         };
@@ -436,24 +436,6 @@ impl Generator {
     }
 }
 
-/// Every assignment of objects to the positions `free` of `args`.
-fn product(
-    objects: &[ObjectId],
-    free: &[usize],
-    args: &mut [ObjectId],
-    f: &mut dyn FnMut(&[ObjectId]),
-) {
-    match free.split_first() {
-        None => f(args),
-        Some((&k, rest)) => {
-            for &o in objects {
-                args[k] = o;
-                product(objects, rest, args, f);
-            }
-        }
-    }
-}
-
 fn all_tuples(
     symbol: SymbolId,
     arity: usize,
@@ -462,7 +444,7 @@ fn all_tuples(
 ) {
     let free: Vec<usize> = (0..arity).collect();
     let mut args = vec![ObjectId::NONE; arity];
-    product(objects, &free, &mut args, &mut |a| {
+    crate::ground::product(objects, &free, &mut args, &mut |a| {
         out.insert(GroundAtom::new(symbol, a.iter().copied()));
     });
 }

@@ -25,6 +25,7 @@
 
 pub mod domain;
 pub mod error;
+pub mod ground;
 pub mod reward;
 pub mod semantics;
 pub mod space;
@@ -37,9 +38,11 @@ pub use space::{Branch, NodeId, Space};
 pub mod evaluate;
 pub mod expectimax;
 pub mod policy;
+pub mod prada;
 pub mod report;
 
 pub use evaluate::{EvalConfig, Evaluation, Method, evaluate};
 pub use expectimax::Expectimax;
 pub use policy::{Policy, Sequence, Table};
+pub use prada::{APrada, Prada};
 pub use report::{Estimate, PlanReport, Planner, Request, StopReason};
