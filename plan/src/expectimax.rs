@@ -180,6 +180,7 @@ impl Planner for Expectimax {
                     estimate: Estimate {
                         value: v,
                         goal_probability: has_goal.then_some(g),
+                        std_error: None,
                     },
                     work: table.len(),
                     policy: table,
@@ -192,6 +193,7 @@ impl Planner for Expectimax {
                 estimate: Estimate {
                     value: f64::NAN,
                     goal_probability: None,
+                    std_error: None,
                 },
                 policy: Table::default(),
                 stop,

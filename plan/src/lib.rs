@@ -29,20 +29,24 @@ pub mod ground;
 pub mod reward;
 pub mod semantics;
 pub mod space;
+pub mod uct;
 
 pub use domain::{Domain, Step, parse_step, show_step};
 pub use error::PlanError;
 pub use reward::Reward;
 pub use semantics::{NoiseModel, Objective, Semantics};
 pub use space::{Branch, NodeId, Space};
+pub use uct::Uct;
 pub mod evaluate;
 pub mod expectimax;
 pub mod policy;
 pub mod prada;
+pub mod replan;
 pub mod report;
 
 pub use evaluate::{EvalConfig, Evaluation, Method, evaluate};
 pub use expectimax::Expectimax;
 pub use policy::{Policy, Sequence, Table};
 pub use prada::{APrada, Prada};
+pub use replan::{Replan, ReplanConfig};
 pub use report::{Estimate, PlanReport, Planner, Request, StopReason};

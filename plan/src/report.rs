@@ -85,6 +85,9 @@ pub struct Estimate {
     /// Probability of reaching the goal within the horizon (`None` without
     /// a goal, or when the planner has no estimate of it).
     pub goal_probability: Option<f64>,
+    /// The standard error of `value` when it is a sample mean (UCT, the
+    /// replanner).
+    pub std_error: Option<f64>,
 }
 
 /// The answer of a planning call.

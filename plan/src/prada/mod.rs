@@ -196,6 +196,7 @@ impl Prada {
             estimate: Estimate {
                 value: found.value.value,
                 goal_probability: has_goal.then_some(found.value.goal),
+                std_error: None,
             },
             stop: found.stop,
             work: found.samples,

@@ -1,0 +1,383 @@
+//! Determinised replanning (FF-Replan, Yoon, Fern & Givan 2007): plan in a
+//! deterministic version of the rules with a heuristic forward search,
+//! execute the plan's first action, and plan again only when the observed
+//! state is not the one the plan predicted.
+//!
+//! The search ([`search`]) runs over concrete states, with the
+//! [`heuristic`] computed on the rules grounded over the start state's
+//! objects. When the search finds no plan, the replanner can fall back to
+//! PRADA ([`ReplanConfig::fallback`]).
+//!
+//! The replanner's estimate of what it returns — the replanning policy, not
+//! just the current plan — is the mean of [`ReplanConfig::estimate_runs`] seeded
+//! simulations of that policy in the model; the exact evaluation enumerates
+//! the same policy's outcome tree.
+
+pub mod heuristic;
+pub mod search;
+
+pub use heuristic::Heuristic;
+pub use search::{Cost, Determinisation, Found, PlanStep, Search, SearchConfig};
+
+use crate::domain::{Domain, Step};
+use crate::error::PlanError;
+use crate::ground::Grounding;
+use crate::policy::Policy;
+use crate::prada::Prada;
+use crate::report::{Clock, Estimate, Outcome, PlanReport, Planner, Request, StopReason, finish};
+use crate::space::{NodeId, Space};
+use hashbrown::HashMap;
+use heuristic::Relaxed;
+use relkin_engine::{Fact, GroundAtom};
+use std::cell::RefCell;
+use std::rc::Rc;
+use std::time::Duration;
+
+/// The determinised replanner: its configuration and the plan it is
+/// executing.
+#[derive(Clone, Debug, Default)]
+pub struct Replan {
+    /// The configuration.
+    pub config: ReplanConfig,
+    /// The plan being executed: its remaining steps, each with the primitive
+    /// facts of the state it is expected to lead to, and the state expected
+    /// now.
+    memory: Option<Memory>,
+}
+
+/// The replanner's parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplanConfig {
+    /// How outcomes become operators.
+    pub determinisation: Determinisation,
+    /// The heuristic.
+    pub heuristic: Heuristic,
+    /// The search algorithm.
+    pub search: Search,
+    /// Step costs.
+    pub cost: Cost,
+    /// Expanded states per search.
+    pub max_nodes: usize,
+    /// Time limit per call (searches, fallback and estimate).
+    pub time_limit: Option<Duration>,
+    /// Simulated runs of the replanning policy for the estimate.
+    pub estimate_runs: usize,
+    /// Run PRADA (with these settings) when the search finds no plan.
+    pub fallback: Option<Prada>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Memory {
+    expected: Rc<[Fact]>,
+    rest: Vec<(GroundAtom, Rc<[Fact]>)>,
+}
+
+impl Default for ReplanConfig {
+    /// All-outcomes determinisation, `−ln p` costs (the most likely plan),
+    /// greedy best-first search with `h_FF`, 10,000 expansions, 200 estimate
+    /// runs, PRADA as the fallback.
+    fn default() -> Self {
+        ReplanConfig {
+            determinisation: Determinisation::AllOutcomes,
+            heuristic: Heuristic::FF,
+            search: Search::Greedy,
+            cost: Cost::NegLogProb,
+            max_nodes: 10_000,
+            time_limit: None,
+            estimate_runs: 200,
+            fallback: Some(Prada::default()),
+        }
+    }
+}
+
+/// The plans found so far in one call, by start state (searches are
+/// deterministic, so one per state suffices).
+type Plans = HashMap<NodeId, Rc<[PlanStep]>>;
+
+struct Shared<'g> {
+    relaxed: Relaxed<'g>,
+    plans: Plans,
+    fallback: HashMap<NodeId, Step>,
+    /// How the first search ended.
+    first: Option<(Found, usize)>,
+}
+
+/// The replanning policy: follow the current plan while the observed states
+/// are the predicted ones, replan otherwise.
+#[derive(Clone)]
+struct ReplanPolicy<'c, 'g> {
+    cfg: &'c ReplanConfig,
+    clock: &'c Clock,
+    seed: u64,
+    horizon: usize,
+    shared: Rc<RefCell<Shared<'g>>>,
+    plan: Rc<[PlanStep]>,
+    pos: usize,
+    expected: Option<NodeId>,
+}
+
+impl ReplanPolicy<'_, '_> {
+    fn config(&self) -> SearchConfig {
+        SearchConfig {
+            determinisation: self.cfg.determinisation,
+            cost: self.cfg.cost,
+            search: self.cfg.search,
+            max_nodes: self.cfg.max_nodes,
+        }
+    }
+
+    /// The plan from `node` (searched once per node).
+    fn plan_from(
+        &self,
+        space: &mut Space<'_, '_>,
+        node: NodeId,
+    ) -> Result<Rc<[PlanStep]>, PlanError> {
+        let mut sh = self.shared.borrow_mut();
+        if let Some(p) = sh.plans.get(&node) {
+            return Ok(p.clone());
+        }
+        let (found, n) = search::search(space, &mut sh.relaxed, node, &self.config(), self.clock)?;
+        let plan: Rc<[PlanStep]> = match &found {
+            Found::Plan(p) => p.clone().into(),
+            _ => Rc::from(Vec::new()),
+        };
+        if sh.first.is_none() {
+            sh.first = Some((found, n));
+        }
+        sh.plans.insert(node, plan.clone());
+        Ok(plan)
+    }
+
+    fn fallback(
+        &self,
+        space: &mut Space<'_, '_>,
+        node: NodeId,
+        t: usize,
+    ) -> Result<Step, PlanError> {
+        let Some(p) = &self.cfg.fallback else {
+            return Ok(Step::Noop);
+        };
+        if let Some(s) = self.shared.borrow().fallback.get(&node) {
+            return Ok(s.clone());
+        }
+        let facts = space.primitives(node).to_vec();
+        let req = Request {
+            start: &facts,
+            horizon: self.horizon.saturating_sub(t).max(1),
+            seed: self.seed,
+            evaluation: None,
+        };
+        let r = p.clone().plan(space.domain(), &req)?;
+        let s = r.first_action.map_or(Step::Noop, Step::Act);
+        self.shared.borrow_mut().fallback.insert(node, s.clone());
+        Ok(s)
+    }
+}
+
+impl Policy for ReplanPolicy<'_, '_> {
+    fn act(
+        &mut self,
+        space: &mut Space<'_, '_>,
+        node: NodeId,
+        t: usize,
+    ) -> Result<Step, PlanError> {
+        if self.expected != Some(node) || self.pos >= self.plan.len() {
+            self.plan = self.plan_from(space, node)?;
+            self.pos = 0;
+        }
+        match self.plan.get(self.pos) {
+            Some(s) => {
+                self.pos += 1;
+                self.expected = Some(s.next);
+                Ok(Step::Act(s.action.clone()))
+            }
+            None => {
+                self.expected = None;
+                if space.goal(node) {
+                    Ok(Step::Noop)
+                } else {
+                    self.fallback(space, node, t)
+                }
+            }
+        }
+    }
+}
+
+impl Replan {
+    /// A replanner with this configuration.
+    pub fn new(config: ReplanConfig) -> Replan {
+        Replan {
+            config,
+            memory: None,
+        }
+    }
+
+    /// Forget the plan being executed.
+    pub fn forget(&mut self) {
+        self.memory = None;
+    }
+}
+
+impl Planner for Replan {
+    fn name(&self) -> &'static str {
+        "replan"
+    }
+
+    fn reset(&mut self) {
+        self.forget();
+    }
+
+    fn plan(
+        &mut self,
+        domain: &Domain<'_>,
+        request: &Request<'_>,
+    ) -> Result<PlanReport, PlanError> {
+        if !domain.reward().has_goal() {
+            return Err(PlanError::unsupported(
+                "replan",
+                "determinised replanning needs a goal conjunction",
+            ));
+        }
+        let cfg = &self.config;
+        if let Search::AStar { weight } = cfg.search
+            && !(weight.is_finite() && weight >= 0.0)
+        {
+            return Err(PlanError::parameter("the A* weight must be >= 0"));
+        }
+        let clock = Clock::start(cfg.time_limit);
+        let mut space = Space::new(domain);
+        let start = space.add(request.start)?;
+        let grounding = Grounding::new(domain, space.view(start));
+        let all = cfg.determinisation == Determinisation::AllOutcomes;
+        let relaxed = Relaxed::new(&grounding, cfg.heuristic, all, cfg.cost == Cost::NegLogProb);
+        let shared = Rc::new(RefCell::new(Shared {
+            relaxed,
+            plans: HashMap::new(),
+            fallback: HashMap::new(),
+            first: None,
+        }));
+        // Continue the current plan if the last outcome was the predicted one.
+        let mut reused = false;
+        let mut initial: Rc<[PlanStep]> = Rc::from(Vec::new());
+        if let Some(m) = &self.memory
+            && *m.expected == *space.primitives(start)
+            && !m.rest.is_empty()
+        {
+            let mut steps = Vec::new();
+            let mut node = start;
+            for (a, facts) in &m.rest {
+                let next = space.add(facts)?;
+                let prob = space
+                    .step(node, &Step::Act(a.clone()))?
+                    .iter()
+                    .filter(|b| b.next == next && !b.noise)
+                    .map(|b| b.prob)
+                    .sum();
+                steps.push(PlanStep {
+                    action: a.clone(),
+                    prob,
+                    next,
+                });
+                node = next;
+            }
+            initial = steps.into();
+            shared.borrow_mut().plans.insert(start, initial.clone());
+            reused = true;
+        }
+        let policy = ReplanPolicy {
+            cfg,
+            clock: &clock,
+            seed: request.seed,
+            horizon: request.horizon,
+            shared: shared.clone(),
+            plan: initial,
+            pos: 0,
+            expected: None,
+        };
+        let goal_now = domain.absorbing() && space.goal(start);
+        let first = if goal_now {
+            Step::Noop
+        } else {
+            policy.clone().act(&mut space, start, 0)?
+        };
+        let plan_steps: Rc<[PlanStep]> = shared
+            .borrow()
+            .plans
+            .get(&start)
+            .cloned()
+            .unwrap_or_else(|| Rc::from(Vec::new()));
+        let (found, nodes) = shared
+            .borrow()
+            .first
+            .clone()
+            .unwrap_or((Found::Plan(plan_steps.to_vec()), 0));
+        let stop = if goal_now {
+            StopReason::GoalHolds
+        } else if reused {
+            StopReason::Reused
+        } else {
+            match found {
+                Found::Plan(_) if first != Step::Noop => StopReason::Solved,
+                Found::Plan(_) => StopReason::NoPlan,
+                Found::Exhausted if first != Step::Noop => StopReason::Solved,
+                Found::Exhausted => StopReason::Exhausted,
+                Found::Budget => StopReason::Budget,
+                Found::TimeLimit => StopReason::TimeLimit,
+            }
+        };
+        let runs = crate::evaluate::simulate(
+            &mut space,
+            start,
+            request.horizon,
+            &policy,
+            cfg.estimate_runs.max(1),
+            request.seed ^ 0x5851_f42d_4c95_7f2d,
+        )?;
+        let has_goal = domain.reward().has_goal();
+        let estimate = Estimate {
+            value: runs.value.mean(),
+            goal_probability: has_goal.then_some(runs.goal.mean()),
+            std_error: Some(runs.value.std_error()),
+        };
+        // Remember the plan for the next call.
+        let memory = remember(&space, &plan_steps, &first);
+        let plan: Vec<Step> = if plan_steps.is_empty() {
+            vec![first.clone()]
+                .into_iter()
+                .filter(|s| *s != Step::Noop)
+                .collect()
+        } else {
+            plan_steps
+                .iter()
+                .map(|s| Step::Act(s.action.clone()))
+                .collect()
+        };
+        let out = Outcome {
+            plan,
+            first,
+            policy: policy.clone(),
+            estimate,
+            stop,
+            work: nodes,
+        };
+        let report = finish("replan", &mut space, start, request, &clock, out);
+        drop(policy);
+        self.memory = memory;
+        report
+    }
+}
+
+/// What to remember of a plan whose first step is being executed.
+fn remember(space: &Space<'_, '_>, plan: &[PlanStep], first: &Step) -> Option<Memory> {
+    let (head, rest) = plan.split_first()?;
+    if Step::Act(head.action.clone()) != *first {
+        return None;
+    }
+    Some(Memory {
+        expected: space.primitives(head.next).into(),
+        rest: rest
+            .iter()
+            .map(|s| (s.action.clone(), space.primitives(s.next).into()))
+            .collect(),
+    })
+}

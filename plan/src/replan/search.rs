@@ -1,0 +1,227 @@
+//! Forward search in a determinisation of the rules, over concrete states
+//! (so an action's precondition is exactly "a non-default rule explains
+//! it", checked in each state): greedy best-first or weighted A*.
+
+use super::heuristic::Relaxed;
+use crate::domain::Step;
+use crate::error::PlanError;
+use crate::report::Clock;
+use crate::space::{NodeId, Space};
+use hashbrown::HashMap;
+use relkin_engine::GroundAtom;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// How outcomes become deterministic operators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Determinisation {
+    /// Each (state, action) keeps its most likely outcome that is not noise
+    /// and changes the state.
+    MostLikely,
+    /// Every non-noise outcome that changes the state is an operator.
+    #[default]
+    AllOutcomes,
+}
+
+/// What a plan step costs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Cost {
+    /// 1 per step: the shortest plan.
+    Unit,
+    /// `−ln p` of the outcome: the most likely plan.
+    #[default]
+    NegLogProb,
+}
+
+/// The search algorithm.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Search {
+    /// Greedy best-first: expand the state with the lowest heuristic value
+    /// (ties: lower cost so far, then first generated).
+    #[default]
+    Greedy,
+    /// Weighted A*: expand the lowest `g + w·h`.
+    AStar {
+        /// The weight `w` of the heuristic.
+        weight: f64,
+    },
+}
+
+/// One step of a determinised plan: the action, the outcome's probability,
+/// and the state it leads to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanStep {
+    /// The action.
+    pub action: GroundAtom,
+    /// The probability of the planned outcome.
+    pub prob: f64,
+    /// The predicted successor.
+    pub next: NodeId,
+}
+
+/// How a search ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Found {
+    /// A plan to a goal state (empty if the start is one).
+    Plan(Vec<PlanStep>),
+    /// No plan exists in the determinisation.
+    Exhausted,
+    /// The node budget ran out.
+    Budget,
+    /// The time limit ran out.
+    TimeLimit,
+}
+
+/// The search parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchConfig {
+    /// Determinisation.
+    pub determinisation: Determinisation,
+    /// Step costs.
+    pub cost: Cost,
+    /// Algorithm.
+    pub search: Search,
+    /// Largest number of expanded states.
+    pub max_nodes: usize,
+}
+
+#[derive(PartialEq)]
+struct Entry {
+    f: f64,
+    h: f64,
+    order: u64,
+    node: NodeId,
+    g: f64,
+}
+
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    /// Reversed, for a min-heap on `(f, h, order)`.
+    fn cmp(&self, o: &Self) -> Ordering {
+        (o.f, o.h)
+            .partial_cmp(&(self.f, self.h))
+            .unwrap_or(Ordering::Equal)
+            .then(o.order.cmp(&self.order))
+    }
+}
+
+/// The determinised successors of `node`: `(action, prob, next, cost)`.
+pub fn successors(
+    space: &mut Space<'_, '_>,
+    node: NodeId,
+    cfg: &SearchConfig,
+) -> Result<Vec<(GroundAtom, f64, NodeId, f64)>, PlanError> {
+    let mut out = Vec::new();
+    for a in space.actions(node).iter() {
+        let branches = space.step(node, &Step::Act(a.clone()))?;
+        let useful = branches
+            .iter()
+            .filter(|b| !b.noise && !b.fail && b.next != node);
+        let chosen: Vec<_> = match cfg.determinisation {
+            Determinisation::AllOutcomes => useful.collect(),
+            Determinisation::MostLikely => useful
+                .fold(None::<&crate::space::Branch>, |m, b| match m {
+                    Some(m) if m.prob >= b.prob => Some(m),
+                    _ => Some(b),
+                })
+                .into_iter()
+                .collect(),
+        };
+        for b in chosen {
+            let c = match cfg.cost {
+                Cost::Unit => 1.0,
+                Cost::NegLogProb => -b.prob.max(1e-300).ln(),
+            };
+            out.push((a.clone(), b.prob, b.next, c));
+        }
+    }
+    Ok(out)
+}
+
+/// Search from `start` to a goal state.
+pub fn search(
+    space: &mut Space<'_, '_>,
+    relaxed: &mut Relaxed<'_>,
+    start: NodeId,
+    cfg: &SearchConfig,
+    clock: &Clock,
+) -> Result<(Found, usize), PlanError> {
+    let mut best_g: HashMap<NodeId, f64> = HashMap::new();
+    let mut parent: HashMap<NodeId, (NodeId, GroundAtom, f64)> = HashMap::new();
+    let mut heap = BinaryHeap::new();
+    let mut order = 0u64;
+    let h0 = relaxed.value(space, start);
+    if !h0.is_finite() {
+        return Ok((Found::Exhausted, 0));
+    }
+    let f = |g: f64, h: f64| match cfg.search {
+        Search::Greedy => h,
+        Search::AStar { weight } => g + weight * h,
+    };
+    best_g.insert(start, 0.0);
+    heap.push(Entry {
+        f: f(0.0, h0),
+        h: h0,
+        order,
+        node: start,
+        g: 0.0,
+    });
+    let mut expanded = 0;
+    let mut closed: hashbrown::HashSet<NodeId> = hashbrown::HashSet::new();
+    while let Some(e) = heap.pop() {
+        if e.g > best_g.get(&e.node).copied().unwrap_or(f64::INFINITY) + 1e-12
+            || !closed.insert(e.node)
+        {
+            continue;
+        }
+        if space.goal(e.node) {
+            let mut steps = Vec::new();
+            let mut n = e.node;
+            while let Some((p, a, prob)) = parent.get(&n) {
+                steps.push(PlanStep {
+                    action: a.clone(),
+                    prob: *prob,
+                    next: n,
+                });
+                n = *p;
+            }
+            steps.reverse();
+            return Ok((Found::Plan(steps), expanded));
+        }
+        if expanded >= cfg.max_nodes {
+            return Ok((Found::Budget, expanded));
+        }
+        if expanded % 16 == 0 && clock.expired() {
+            return Ok((Found::TimeLimit, expanded));
+        }
+        expanded += 1;
+        for (a, prob, next, c) in successors(space, e.node, cfg)? {
+            let g = e.g + c;
+            if g + 1e-12 >= best_g.get(&next).copied().unwrap_or(f64::INFINITY)
+                || closed.contains(&next)
+            {
+                continue;
+            }
+            let h = relaxed.value(space, next);
+            if !h.is_finite() {
+                continue;
+            }
+            best_g.insert(next, g);
+            parent.insert(next, (e.node, a, prob));
+            order += 1;
+            heap.push(Entry {
+                f: f(g, h),
+                h,
+                order,
+                node: next,
+                g,
+            });
+        }
+    }
+    Ok((Found::Exhausted, expanded))
+}

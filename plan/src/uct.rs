@@ -1,0 +1,292 @@
+//! UCT (Kocsis & Szepesvári 2006): Monte-Carlo tree search over sampled
+//! outcomes, with the rules' outcome distributions, the tree keyed by
+//! `(state, depth)` as fits a finite horizon (the reference keys it by the
+//! state alone).
+//!
+//! An episode starts at the root; in a tree node it tries every choice once
+//! (in a seeded random order) and then picks the one maximising
+//! `Q + c √(ln N / n)`; it samples an outcome and continues until the horizon
+//! or a terminal state. The return `G = R(s) + ρ + γ w G'` is backed up as a
+//! running mean into every choice on the path. The root's answer is the
+//! choice with the highest mean (ties: more visits, then the first). The
+//! returned policy is the tree's greedy choice in every visited node,
+//! waiting elsewhere. UCT's estimate of it is the mean return of
+//! [`Uct::estimate_runs`] further episodes that follow it without
+//! exploring: the root's mean return mixes in every exploratory episode and
+//! underestimates (0.244 against an exact 0.273 on the planner fixture at
+//! 10,000 episodes and `c = 1`).
+
+use crate::domain::{Domain, Step};
+use crate::error::PlanError;
+use crate::policy::Table;
+use crate::report::{Clock, Estimate, Outcome, PlanReport, Planner, Request, StopReason, finish};
+use crate::space::{NodeId, Space};
+use hashbrown::HashMap;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Duration;
+
+/// UCT with an episode budget.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Uct {
+    /// Episodes per call.
+    pub episodes: usize,
+    /// The exploration constant `c`.
+    pub exploration: f64,
+    /// Time limit per call.
+    pub time_limit: Option<Duration>,
+    /// Episodes that estimate the returned policy's value.
+    pub estimate_runs: usize,
+}
+
+impl Default for Uct {
+    /// 10,000 episodes and `c = 0.5` (the reference demo: 2,000 and 1, with
+    /// which the demo goal is found for about 9 seeds in 10), no time limit,
+    /// 1,000 estimate runs.
+    fn default() -> Self {
+        Uct {
+            episodes: 10_000,
+            exploration: 0.5,
+            time_limit: None,
+            estimate_runs: 1000,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Arm {
+    step: Step,
+    n: u32,
+    /// Mean return.
+    q: f64,
+    /// Mean goal indicator.
+    g: f64,
+}
+
+#[derive(Clone, Debug)]
+struct TreeNode {
+    n: u32,
+    arms: Vec<Arm>,
+    untried: Vec<usize>,
+}
+
+impl TreeNode {
+    fn new(choices: Vec<Step>) -> TreeNode {
+        TreeNode {
+            n: 0,
+            untried: (0..choices.len()).collect(),
+            arms: choices
+                .into_iter()
+                .map(|step| Arm {
+                    step,
+                    n: 0,
+                    q: 0.0,
+                    g: 0.0,
+                })
+                .collect(),
+        }
+    }
+
+    /// The greedy arm: highest mean among visited arms, then more visits,
+    /// then the first.
+    fn greedy(&self) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        for (i, a) in self.arms.iter().enumerate() {
+            if a.n == 0 {
+                continue;
+            }
+            best = match best {
+                Some(b) => {
+                    let x = &self.arms[b];
+                    if a.q > x.q + 1e-12 || (a.q > x.q - 1e-12 && a.n > x.n) {
+                        Some(i)
+                    } else {
+                        Some(b)
+                    }
+                }
+                None => Some(i),
+            };
+        }
+        best
+    }
+
+    fn ucb(&self, c: f64) -> usize {
+        let ln = f64::from(self.n.max(1)).ln();
+        let mut best = 0;
+        let mut bv = f64::NEG_INFINITY;
+        for (i, a) in self.arms.iter().enumerate() {
+            let v = a.q + c * (ln / f64::from(a.n.max(1))).sqrt();
+            if v > bv {
+                bv = v;
+                best = i;
+            }
+        }
+        best
+    }
+}
+
+struct Visit {
+    key: (NodeId, u32),
+    arm: usize,
+    reward: f64,
+    goal: bool,
+    branch: crate::space::Branch,
+}
+
+impl Uct {
+    /// Run one episode; returns nothing (statistics are updated in `tree`).
+    #[allow(clippy::too_many_arguments)]
+    fn episode(
+        &self,
+        space: &mut Space<'_, '_>,
+        tree: &mut HashMap<(NodeId, u32), TreeNode>,
+        start: NodeId,
+        horizon: usize,
+        gamma: f64,
+        rng: &mut ChaCha8Rng,
+        path: &mut Vec<Visit>,
+    ) -> Result<(), PlanError> {
+        path.clear();
+        let (mut node, mut t) = (start, 0usize);
+        let (mut leaf, mut leaf_goal) = (0.0, false);
+        loop {
+            let r = space.reward(node);
+            if space.terminal(node, t, horizon) {
+                leaf = r;
+                leaf_goal = space.goal(node);
+                break;
+            }
+            let key = (node, t as u32);
+            if !tree.contains_key(&key) {
+                let choices = space.choices(node);
+                tree.insert(key, TreeNode::new(choices));
+            }
+            let tn = tree.get_mut(&key).expect("inserted");
+            let arm = if tn.untried.is_empty() {
+                tn.ucb(self.exploration)
+            } else {
+                let k = rng.random_range(0..tn.untried.len());
+                tn.untried.swap_remove(k)
+            };
+            let step = tn.arms[arm].step.clone();
+            let branches = space.step(node, &step)?;
+            let b = Space::sample(&branches, rng);
+            path.push(Visit {
+                key,
+                arm,
+                reward: r,
+                goal: space.goal(node),
+                branch: b,
+            });
+            if b.fail {
+                break;
+            }
+            node = b.next;
+            t += 1;
+        }
+        let (mut ret, mut reached) = (leaf, leaf_goal);
+        for v in path.iter().rev() {
+            let b = &v.branch;
+            if b.fail {
+                ret = 0.0;
+                reached = false;
+            }
+            ret = v.reward + b.reward + if b.fail { 0.0 } else { gamma * b.weight * ret };
+            reached = v.goal || reached;
+            let tn = tree.get_mut(&v.key).expect("visited");
+            tn.n += 1;
+            let a = &mut tn.arms[v.arm];
+            a.n += 1;
+            a.q += (ret - a.q) / f64::from(a.n);
+            a.g += (f64::from(u8::from(reached)) - a.g) / f64::from(a.n);
+        }
+        Ok(())
+    }
+}
+
+impl Planner for Uct {
+    fn name(&self) -> &'static str {
+        "uct"
+    }
+
+    fn plan(
+        &mut self,
+        domain: &Domain<'_>,
+        request: &Request<'_>,
+    ) -> Result<PlanReport, PlanError> {
+        if !(self.exploration.is_finite() && self.exploration >= 0.0) {
+            return Err(PlanError::parameter(
+                "the UCT exploration constant must be >= 0",
+            ));
+        }
+        let clock = Clock::start(self.time_limit);
+        let mut space = Space::new(domain);
+        let start = space.add(request.start)?;
+        let gamma = domain.semantics().discount;
+        let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
+        let mut tree: HashMap<(NodeId, u32), TreeNode> = HashMap::new();
+        let mut path = Vec::new();
+        let mut stop = StopReason::Budget;
+        let mut n = 0;
+        if space.terminal(start, 0, request.horizon) {
+            stop = if space.goal(start) {
+                StopReason::GoalHolds
+            } else {
+                StopReason::NoPlan
+            };
+        } else {
+            while n < self.episodes {
+                if n % 64 == 0 && clock.expired() {
+                    stop = StopReason::TimeLimit;
+                    break;
+                }
+                self.episode(
+                    &mut space,
+                    &mut tree,
+                    start,
+                    request.horizon,
+                    gamma,
+                    &mut rng,
+                    &mut path,
+                )?;
+                n += 1;
+            }
+        }
+        let has_goal = domain.reward().has_goal();
+        let first = tree
+            .get(&(start, 0))
+            .and_then(|r| r.greedy().map(|i| r.arms[i].step.clone()))
+            .unwrap_or(Step::Noop);
+        if first == Step::Noop && stop != StopReason::GoalHolds && stop != StopReason::TimeLimit {
+            stop = StopReason::NoPlan;
+        }
+        let table = Table::new(
+            tree.iter()
+                .filter_map(|(k, tn)| tn.greedy().map(|i| (*k, tn.arms[i].step.clone())))
+                .collect(),
+        );
+        let runs = crate::evaluate::simulate(
+            &mut space,
+            start,
+            request.horizon,
+            &table,
+            self.estimate_runs.max(1),
+            request.seed ^ 0x9e37_79b9_7f4a_7c15,
+        )?;
+        let estimate = Estimate {
+            value: runs.value.mean(),
+            goal_probability: has_goal.then_some(runs.goal.mean()),
+            std_error: Some(runs.value.std_error()),
+        };
+        let plan = table.principal(&mut space, start, 0, request.horizon)?;
+        let out = Outcome {
+            plan,
+            first,
+            policy: table,
+            estimate,
+            stop,
+            work: n,
+        };
+        finish(self.name(), &mut space, start, request, &clock, out)
+    }
+}
