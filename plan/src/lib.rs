@@ -39,6 +39,7 @@ pub use space::{Branch, NodeId, Space};
 pub use uct::Uct;
 pub mod evaluate;
 pub mod expectimax;
+pub mod online;
 pub mod policy;
 pub mod prada;
 pub mod replan;

@@ -22,7 +22,7 @@
 //! recomputed from their formulas after every step. With probability
 //! `1 − Σ_g ψ_g` the default rule applies, which changes nothing.
 
-use crate::domain::Step;
+use crate::domain::{Domain, Step};
 use crate::ground::{ActionRules, FnEffect, GoalForm, Grounding};
 use crate::semantics::{NoiseModel, Semantics};
 use relkin_engine::GroundAtom;
@@ -45,28 +45,50 @@ pub struct Frontier<'g> {
     g: &'g Grounding,
     rules: &'g RuleSet,
     semantics: Semantics,
+    absorbing: bool,
     /// Scratch: per atom, Σ ψ I(v, true) and Σ ψ I(v); atoms touched.
     acc: Vec<(f64, f64)>,
     touched: Vec<u32>,
 }
 
 /// The value of an action sequence under the factored frontier.
+///
+/// With `m_t` the expected value factor, `ρ̂_t` the expected outcome reward
+/// of step `t` and `M_t = max_{t' ≤ t} R̂(b_t')`:
+/// cumulative objective `Σ_{t=0}^{H} γ^t m_t R̂(b_t) + Σ_{t<H} γ^t m_t ρ̂_t`
+/// (the reference's); absorbing objective `Σ_t γ^t m_t (M_t − M_{t−1}) + …`,
+/// reading the probability of having reached the goal by `t` as `M_t` (exact
+/// when the goal, once reached, is not left).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrontierValue {
-    /// `Σ_{t=0}^{H} γ^t m_t R̂(b_t) + Σ_{t<H} γ^t m_t ρ̂_t`.
+    /// The score.
     pub value: f64,
-    /// `R̂(b_H)` times the probability of not having failed: the estimated
-    /// probability that the goal holds at the end.
+    /// The estimated probability of reaching the goal within the horizon:
+    /// `M_H` (absorbing) or `R̂(b_H)` (cumulative), times the probability of
+    /// not having failed.
     pub goal: f64,
 }
 
+/// A sequence's score so far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Score {
+    value: f64,
+    disc: f64,
+    /// `M_t`.
+    best: f64,
+    /// `max_t R̂(b_t) · alive_t` and its last term.
+    goal: f64,
+    last: f64,
+}
+
 impl<'g> Frontier<'g> {
-    /// A frontier over `g` (grounded from `rules`).
-    pub fn new(g: &'g Grounding, rules: &'g RuleSet, semantics: Semantics) -> Frontier<'g> {
+    /// A frontier over `g`, grounded from `domain`.
+    pub fn new(g: &'g Grounding, domain: &Domain<'g>) -> Frontier<'g> {
         Frontier {
             g,
-            rules,
-            semantics,
+            rules: domain.rules(),
+            semantics: *domain.semantics(),
+            absorbing: domain.absorbing(),
             acc: vec![(0.0, 0.0); g.atoms.len()],
             touched: Vec::new(),
         }
@@ -257,26 +279,60 @@ impl<'g> Frontier<'g> {
         }
     }
 
+    /// The score of the start belief (its state reward at `t = 0`).
+    pub fn start(&self, bel: &Belief) -> Score {
+        let mut s = Score {
+            value: 0.0,
+            disc: 1.0,
+            best: 0.0,
+            goal: 0.0,
+            last: 0.0,
+        };
+        self.state_reward(&mut s, bel);
+        s
+    }
+
+    fn state_reward(&self, s: &mut Score, bel: &Belief) {
+        let r = self.reward(&bel.b);
+        s.last = r * bel.alive;
+        s.goal = s.goal.max(s.last);
+        if self.absorbing {
+            s.value += s.disc * bel.mass * (r - s.best).max(0.0);
+            s.best = s.best.max(r);
+        } else {
+            s.value += s.disc * bel.mass * r;
+        }
+    }
+
+    /// Apply `step` (with its ψ) to `bel` and add the step's outcome reward
+    /// and the next state's reward to `s`.
+    pub fn advance(&mut self, s: &mut Score, bel: &mut Belief, step: &Step, psi: &[(u32, f64)]) {
+        let m = bel.mass;
+        let rho = self.apply(bel, step, psi);
+        s.value += s.disc * m * rho;
+        s.disc *= self.semantics.discount;
+        self.state_reward(s, bel);
+    }
+
+    /// The value of a finished score.
+    pub fn finish(&self, s: &Score) -> FrontierValue {
+        FrontierValue {
+            value: s.value,
+            goal: if self.absorbing { s.goal } else { s.last },
+        }
+    }
+
     /// The value of `steps` over `horizon` steps (waiting after the list).
     pub fn value(&mut self, steps: &[Step], horizon: usize) -> FrontierValue {
-        let gamma = self.semantics.discount;
         let mut bel = self.initial();
-        let mut value = self.reward(&bel.b);
-        let mut disc = 1.0;
+        let mut s = self.start(&bel);
         let mut psi = Vec::new();
         for t in 0..horizon {
             let step = steps.get(t).cloned().unwrap_or(Step::Noop);
             self.psi_of(&bel, &step, &mut psi);
-            let m = bel.mass;
-            let rho = self.apply(&mut bel, &step, &psi);
-            value += disc * m * rho;
-            disc *= gamma;
-            value += disc * bel.mass * self.reward(&bel.b);
+            self.advance(&mut s, &mut bel, &step, &psi);
         }
-        FrontierValue {
-            value,
-            goal: self.reward(&bel.b) * bel.alive,
-        }
+        self.finish(&s)
     }
 }
 

@@ -12,9 +12,9 @@
 //! sequences of different lengths compare fairly — the reference drops the
 //! final state of a shortened A-PRADA sequence.
 //!
-//! PRADA's score is the cumulative discounted expected reward of the
-//! factored frontier, whatever the [`crate::Objective`]; the report's exact
-//! value is under the configured objective.
+//! PRADA's score follows the [`crate::Objective`] as far as the factored
+//! frontier can ([`FrontierValue`]); the report's exact value is under the
+//! configured objective.
 
 pub mod frontier;
 mod sample;
@@ -97,7 +97,7 @@ pub fn frontier_value(
     let mut space = Space::new(domain);
     let s0 = space.add(start)?;
     let g = grounding(domain, &space, s0, "prada")?;
-    let mut f = Frontier::new(&g, domain.rules(), *domain.semantics());
+    let mut f = Frontier::new(&g, domain);
     Ok(f.value(steps, horizon))
 }
 
@@ -159,7 +159,7 @@ impl Prada {
         let start = space.add(request.start)?;
         let first: Vec<GroundAtom> = space.actions(start).to_vec();
         let g = grounding(domain, &space, start, name)?;
-        let mut f = Frontier::new(&g, domain.rules(), *domain.semantics());
+        let mut f = Frontier::new(&g, domain);
         let has_goal = domain.reward().has_goal();
         let mut found = if domain.absorbing() && space.goal(start) {
             Sampled {

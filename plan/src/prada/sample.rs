@@ -85,9 +85,7 @@ impl Sampler<'_> {
 
     /// Draw and score sequences.
     pub fn run<R: Rng>(&self, f: &mut Frontier<'_>, rng: &mut R, clock: &Clock) -> Found {
-        let gamma = f.semantics().discount;
         let bel0 = f.initial();
-        let r0 = f.reward(&bel0.b);
         let mut psi = Vec::new();
         let mut nodes = vec![self.node(f, &bel0, 0, &mut psi)];
         let mut best: Option<(Vec<Step>, FrontierValue)> = None;
@@ -106,7 +104,7 @@ impl Sampler<'_> {
             samples += 1;
             path.clear();
             let mut bel = bel0.clone();
-            let (mut value, mut disc) = (r0, 1.0);
+            let mut score = f.start(&bel);
             let mut steps = Vec::with_capacity(self.horizon);
             let mut node = Some(0u32);
             for t in 0..self.horizon {
@@ -119,9 +117,8 @@ impl Sampler<'_> {
                             Some(i) => Step::Act(f.grounding().actions[i as usize].action.clone()),
                             None => Step::Noop,
                         };
-                        let m = bel.mass;
                         f.psi_of(&bel, &step, &mut psi);
-                        value += disc * m * f.apply(&mut bel, &step, &psi);
+                        f.advance(&mut score, &mut bel, &step, &psi);
                         node = if t + 1 < self.horizon {
                             let next = match nodes[n as usize].children[c].node {
                                 Some(k) => k,
@@ -142,19 +139,15 @@ impl Sampler<'_> {
                     // Nothing has weight: wait to the end.
                     _ => {
                         node = None;
+                        f.advance(&mut score, &mut bel, &Step::Noop, &[]);
                         Step::Noop
                     }
                 };
-                disc *= gamma;
-                value += disc * bel.mass * f.reward(&bel.b);
                 steps.push(step);
             }
             exhaust(&mut nodes, &path);
-            if best.as_ref().is_none_or(|(_, b)| value > b.value + 1e-12) {
-                let v = FrontierValue {
-                    value,
-                    goal: f.reward(&bel.b) * bel.alive,
-                };
+            let v = f.finish(&score);
+            if best.as_ref().is_none_or(|(_, b)| v.value > b.value + 1e-12) {
                 best = Some((steps, v));
             }
         }

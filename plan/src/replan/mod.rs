@@ -58,6 +58,9 @@ pub struct ReplanConfig {
     pub cost: Cost,
     /// Expanded states per search.
     pub max_nodes: usize,
+    /// Search only for plans that fit in the steps left of the horizon
+    /// (otherwise for any plan; its exact value still counts the horizon).
+    pub within_horizon: bool,
     /// Time limit per call (searches, fallback and estimate).
     pub time_limit: Option<Duration>,
     /// Simulated runs of the replanning policy for the estimate.
@@ -73,16 +76,18 @@ struct Memory {
 }
 
 impl Default for ReplanConfig {
-    /// All-outcomes determinisation, `−ln p` costs (the most likely plan),
-    /// greedy best-first search with `h_FF`, 10,000 expansions, 200 estimate
-    /// runs, PRADA as the fallback.
+    /// All-outcomes determinisation, `−ln p` costs and A* (weight 1) with
+    /// `h_FF`: the most likely plan, if the heuristic does not mislead;
+    /// 10,000 expansions, plans within the horizon, 200 estimate runs, PRADA
+    /// as the fallback.
     fn default() -> Self {
         ReplanConfig {
             determinisation: Determinisation::AllOutcomes,
             heuristic: Heuristic::FF,
-            search: Search::Greedy,
+            search: Search::AStar { weight: 1.0 },
             cost: Cost::NegLogProb,
             max_nodes: 10_000,
+            within_horizon: true,
             time_limit: None,
             estimate_runs: 200,
             fallback: Some(Prada::default()),
@@ -90,14 +95,14 @@ impl Default for ReplanConfig {
     }
 }
 
-/// The plans found so far in one call, by start state (searches are
-/// deterministic, so one per state suffices).
-type Plans = HashMap<NodeId, Rc<[PlanStep]>>;
+/// The plans found so far in one call, by start state and depth bound
+/// (searches are deterministic, so one per pair suffices).
+type Plans = HashMap<(NodeId, usize), Rc<[PlanStep]>>;
 
 struct Shared<'g> {
     relaxed: Relaxed<'g>,
     plans: Plans,
-    fallback: HashMap<NodeId, Step>,
+    fallback: HashMap<(NodeId, usize), Step>,
     /// How the first search ended.
     first: Option<(Found, usize)>,
 }
@@ -117,26 +122,34 @@ struct ReplanPolicy<'c, 'g> {
 }
 
 impl ReplanPolicy<'_, '_> {
-    fn config(&self) -> SearchConfig {
+    fn config(&self, t: usize) -> SearchConfig {
         SearchConfig {
             determinisation: self.cfg.determinisation,
             cost: self.cfg.cost,
             search: self.cfg.search,
             max_nodes: self.cfg.max_nodes,
+            max_depth: if self.cfg.within_horizon {
+                self.horizon.saturating_sub(t)
+            } else {
+                usize::MAX
+            },
         }
     }
 
-    /// The plan from `node` (searched once per node).
+    /// The plan from `node` at step `t` (searched once per node and steps
+    /// left).
     fn plan_from(
         &self,
         space: &mut Space<'_, '_>,
         node: NodeId,
+        t: usize,
     ) -> Result<Rc<[PlanStep]>, PlanError> {
+        let cfg = self.config(t);
         let mut sh = self.shared.borrow_mut();
-        if let Some(p) = sh.plans.get(&node) {
+        if let Some(p) = sh.plans.get(&(node, cfg.max_depth)) {
             return Ok(p.clone());
         }
-        let (found, n) = search::search(space, &mut sh.relaxed, node, &self.config(), self.clock)?;
+        let (found, n) = search::search(space, &mut sh.relaxed, node, &cfg, self.clock)?;
         let plan: Rc<[PlanStep]> = match &found {
             Found::Plan(p) => p.clone().into(),
             _ => Rc::from(Vec::new()),
@@ -144,7 +157,7 @@ impl ReplanPolicy<'_, '_> {
         if sh.first.is_none() {
             sh.first = Some((found, n));
         }
-        sh.plans.insert(node, plan.clone());
+        sh.plans.insert((node, cfg.max_depth), plan.clone());
         Ok(plan)
     }
 
@@ -157,7 +170,7 @@ impl ReplanPolicy<'_, '_> {
         let Some(p) = &self.cfg.fallback else {
             return Ok(Step::Noop);
         };
-        if let Some(s) = self.shared.borrow().fallback.get(&node) {
+        if let Some(s) = self.shared.borrow().fallback.get(&(node, t)) {
             return Ok(s.clone());
         }
         let facts = space.primitives(node).to_vec();
@@ -169,7 +182,10 @@ impl ReplanPolicy<'_, '_> {
         };
         let r = p.clone().plan(space.domain(), &req)?;
         let s = r.first_action.map_or(Step::Noop, Step::Act);
-        self.shared.borrow_mut().fallback.insert(node, s.clone());
+        self.shared
+            .borrow_mut()
+            .fallback
+            .insert((node, t), s.clone());
         Ok(s)
     }
 }
@@ -182,7 +198,7 @@ impl Policy for ReplanPolicy<'_, '_> {
         t: usize,
     ) -> Result<Step, PlanError> {
         if self.expected != Some(node) || self.pos >= self.plan.len() {
-            self.plan = self.plan_from(space, node)?;
+            self.plan = self.plan_from(space, node, t)?;
             self.pos = 0;
         }
         match self.plan.get(self.pos) {
@@ -256,12 +272,18 @@ impl Planner for Replan {
             fallback: HashMap::new(),
             first: None,
         }));
+        let depth0 = if cfg.within_horizon {
+            request.horizon
+        } else {
+            usize::MAX
+        };
         // Continue the current plan if the last outcome was the predicted one.
         let mut reused = false;
         let mut initial: Rc<[PlanStep]> = Rc::from(Vec::new());
         if let Some(m) = &self.memory
             && *m.expected == *space.primitives(start)
             && !m.rest.is_empty()
+            && (!cfg.within_horizon || m.rest.len() <= request.horizon)
         {
             let mut steps = Vec::new();
             let mut node = start;
@@ -281,7 +303,10 @@ impl Planner for Replan {
                 node = next;
             }
             initial = steps.into();
-            shared.borrow_mut().plans.insert(start, initial.clone());
+            shared
+                .borrow_mut()
+                .plans
+                .insert((start, depth0), initial.clone());
             reused = true;
         }
         let policy = ReplanPolicy {
@@ -303,7 +328,7 @@ impl Planner for Replan {
         let plan_steps: Rc<[PlanStep]> = shared
             .borrow()
             .plans
-            .get(&start)
+            .get(&(start, depth0))
             .cloned()
             .unwrap_or_else(|| Rc::from(Vec::new()));
         let (found, nodes) = shared

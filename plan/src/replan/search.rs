@@ -83,6 +83,8 @@ pub struct SearchConfig {
     pub search: Search,
     /// Largest number of expanded states.
     pub max_nodes: usize,
+    /// Longest plan searched for (`usize::MAX`: no bound).
+    pub max_depth: usize,
 }
 
 #[derive(PartialEq)]
@@ -91,6 +93,7 @@ struct Entry {
     h: f64,
     order: u64,
     node: NodeId,
+    depth: u32,
     g: f64,
 }
 
@@ -143,7 +146,9 @@ pub fn successors(
     Ok(out)
 }
 
-/// Search from `start` to a goal state.
+/// Search from `start` to a goal state in at most `cfg.max_depth` steps.
+/// States are told apart by their depth when the depth is bounded (a state
+/// reached late may be useless where the same state reached early is not).
 pub fn search(
     space: &mut Space<'_, '_>,
     relaxed: &mut Relaxed<'_>,
@@ -151,8 +156,12 @@ pub fn search(
     cfg: &SearchConfig,
     clock: &Clock,
 ) -> Result<(Found, usize), PlanError> {
-    let mut best_g: HashMap<NodeId, f64> = HashMap::new();
-    let mut parent: HashMap<NodeId, (NodeId, GroundAtom, f64)> = HashMap::new();
+    type Key = (NodeId, u32);
+    let bounded = cfg.max_depth != usize::MAX;
+    let key = |n: NodeId, d: u32| -> Key { (n, if bounded { d } else { 0 }) };
+    let mut best_g: HashMap<Key, f64> = HashMap::new();
+    let mut parent: HashMap<Key, (Key, GroundAtom, f64)> = HashMap::new();
+    let mut closed: hashbrown::HashSet<Key> = hashbrown::HashSet::new();
     let mut heap = BinaryHeap::new();
     let mut order = 0u64;
     let h0 = relaxed.value(space, start);
@@ -163,35 +172,37 @@ pub fn search(
         Search::Greedy => h,
         Search::AStar { weight } => g + weight * h,
     };
-    best_g.insert(start, 0.0);
+    best_g.insert(key(start, 0), 0.0);
     heap.push(Entry {
         f: f(0.0, h0),
         h: h0,
         order,
         node: start,
+        depth: 0,
         g: 0.0,
     });
     let mut expanded = 0;
-    let mut closed: hashbrown::HashSet<NodeId> = hashbrown::HashSet::new();
     while let Some(e) = heap.pop() {
-        if e.g > best_g.get(&e.node).copied().unwrap_or(f64::INFINITY) + 1e-12
-            || !closed.insert(e.node)
-        {
+        let k = key(e.node, e.depth);
+        if e.g > best_g.get(&k).copied().unwrap_or(f64::INFINITY) + 1e-12 || !closed.insert(k) {
             continue;
         }
         if space.goal(e.node) {
             let mut steps = Vec::new();
-            let mut n = e.node;
-            while let Some((p, a, prob)) = parent.get(&n) {
+            let mut at = k;
+            while let Some((p, a, prob)) = parent.get(&at) {
                 steps.push(PlanStep {
                     action: a.clone(),
                     prob: *prob,
-                    next: n,
+                    next: at.0,
                 });
-                n = *p;
+                at = *p;
             }
             steps.reverse();
             return Ok((Found::Plan(steps), expanded));
+        }
+        if e.depth as usize >= cfg.max_depth {
+            continue;
         }
         if expanded >= cfg.max_nodes {
             return Ok((Found::Budget, expanded));
@@ -202,8 +213,9 @@ pub fn search(
         expanded += 1;
         for (a, prob, next, c) in successors(space, e.node, cfg)? {
             let g = e.g + c;
-            if g + 1e-12 >= best_g.get(&next).copied().unwrap_or(f64::INFINITY)
-                || closed.contains(&next)
+            let nk = key(next, e.depth + 1);
+            if g + 1e-12 >= best_g.get(&nk).copied().unwrap_or(f64::INFINITY)
+                || closed.contains(&nk)
             {
                 continue;
             }
@@ -211,14 +223,15 @@ pub fn search(
             if !h.is_finite() {
                 continue;
             }
-            best_g.insert(next, g);
-            parent.insert(next, (e.node, a, prob));
+            best_g.insert(nk, g);
+            parent.insert(nk, (k, a, prob));
             order += 1;
             heap.push(Entry {
                 f: f(g, h),
                 h,
                 order,
                 node: next,
+                depth: e.depth + 1,
                 g,
             });
         }
