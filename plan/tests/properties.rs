@@ -1,0 +1,216 @@
+//! Properties every planner must have: invariance under object renaming,
+//! and no returned action without a unique covering rule.
+
+mod common;
+use common::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relkin_engine::io::{self, Goal, Syntax};
+use relkin_engine::{Atom, Literal, Term};
+use relkin_plan::{
+    APrada, Domain, Expectimax, Planner, Prada, Replan, Request, Semantics, Space, Step, Uct,
+    show_step,
+};
+use relkin_rules::coverage::explaining_rule;
+
+fn planners(light: bool) -> Vec<Box<dyn Planner>> {
+    let (samples, episodes) = if light { (300, 1000) } else { (2000, 10_000) };
+    vec![
+        Box::new(Prada {
+            samples,
+            ..Prada::default()
+        }),
+        Box::new(APrada {
+            prada: Prada {
+                samples,
+                ..Prada::default()
+            },
+        }),
+        Box::new(Uct {
+            episodes,
+            ..Uct::default()
+        }),
+        Box::new(Replan::default()),
+        Box::new(Expectimax::default()),
+    ]
+}
+
+/// The fixture with every object renamed (`o` ↦ `200 − o`) and the state's
+/// facts listed in reverse, so objects are interned in another order.
+fn renamed(demo: &Demo) -> (Demo, impl Fn(&str) -> String) {
+    let rename = |text: &str| -> String {
+        let mut out = String::new();
+        let mut num = String::new();
+        let flush = |num: &mut String, out: &mut String, in_args: bool| {
+            if !num.is_empty() {
+                if in_args {
+                    let n: u32 = num.parse().unwrap();
+                    out.push_str(&(200 - n).to_string());
+                } else {
+                    out.push_str(num);
+                }
+                num.clear();
+            }
+        };
+        let mut depth = 0;
+        for c in text.chars() {
+            if c.is_ascii_digit() {
+                num.push(c);
+                continue;
+            }
+            flush(&mut num, &mut out, depth > 0);
+            match c {
+                '(' => depth += 1,
+                ')' => depth -= 1,
+                _ => {}
+            }
+            out.push(c);
+        }
+        flush(&mut num, &mut out, depth > 0);
+        out
+    };
+    let state_text = std::fs::read_to_string(fixture("state.dat")).unwrap();
+    let mut facts: Vec<&str> = state_text.split_whitespace().collect();
+    facts.reverse();
+    let state_text = rename(&facts.join(" "));
+    let goal_text = rename(&std::fs::read_to_string(fixture("reward.dat")).unwrap());
+    let mut vocab = io::load_symbols(&fixture("symbols.dat"), None).unwrap();
+    let rules = relkin_rules::io::load_rules(&fixture("rules.dat"), None, &mut vocab).unwrap();
+    let start = io::read_state(&state_text, Syntax::LibPrada, &mut vocab, None).unwrap();
+    let goal = io::read_goal(&goal_text, Syntax::LibPrada, &mut vocab, None).unwrap();
+    assert_ne!(
+        vocab.object_name(relkin_engine::ObjectId(0)),
+        demo.vocab.object_name(relkin_engine::ObjectId(0))
+    );
+    (
+        Demo {
+            vocab,
+            rules,
+            start,
+            goal,
+        },
+        move |s: &str| rename(s),
+    )
+}
+
+#[test]
+fn plans_and_values_are_invariant_under_object_renaming() {
+    let demo = Demo::load();
+    let (other, rename) = renamed(&demo);
+    let (d1, d2) = (
+        demo.domain(Semantics::default()),
+        other.domain(Semantics::default()),
+    );
+    // The demo's optimum is unique at horizon 4 (at 5, plans that differ
+    // after the goal tie).
+    for (mut p, mut q) in planners(false).into_iter().zip(planners(false)) {
+        for h in [4] {
+            let a = p.plan(&d1, &Request::new(&demo.start, h, 21)).unwrap();
+            let b = q.plan(&d2, &Request::new(&other.start, h, 21)).unwrap();
+            let pa: Vec<String> = a
+                .plan
+                .iter()
+                .map(|s| rename(&show_step(&demo.vocab, s)))
+                .collect();
+            let pb: Vec<String> = b.plan.iter().map(|s| show_step(&other.vocab, s)).collect();
+            assert_eq!(pa, pb, "{} h={h}", a.planner);
+            let (ea, eb) = (a.exact.unwrap(), b.exact.unwrap());
+            assert!((ea.value - eb.value).abs() < 1e-12, "{}", a.planner);
+            assert!((ea.goal_probability.unwrap() - eb.goal_probability.unwrap()).abs() < 1e-12);
+            if matches!(a.planner, "prada" | "aprada" | "expectimax") {
+                assert!(
+                    (a.estimate.value - b.estimate.value).abs() < 1e-12,
+                    "{}",
+                    a.planner
+                );
+            }
+        }
+    }
+}
+
+/// A goal of one or two `on` facts of a state a random walk of 1–3 steps
+/// from `node` reaches (false in `node` if possible).
+fn random_goal(
+    demo: &Demo,
+    space: &mut Space<'_, '_>,
+    node: relkin_plan::NodeId,
+    rng: &mut ChaCha8Rng,
+) -> Goal {
+    let on = demo.vocab.lookup("on").unwrap();
+    let mut s = node;
+    for _ in 0..rng.random_range(1..=3) {
+        let acts = space.actions(s);
+        if acts.is_empty() {
+            break;
+        }
+        let a = acts[rng.random_range(0..acts.len())].clone();
+        let b = space.step(s, &Step::Act(a)).unwrap();
+        s = b
+            .iter()
+            .max_by(|x, y| x.prob.total_cmp(&y.prob))
+            .unwrap()
+            .next;
+    }
+    let now = space.primitives(node).to_vec();
+    let mut cands: Vec<_> = space
+        .primitives(s)
+        .iter()
+        .filter(|f| f.atom.symbol == on)
+        .cloned()
+        .collect();
+    cands.sort_by_key(|f| now.contains(f));
+    let n = rng.random_range(1..=2).min(cands.len());
+    let lits = cands[..n]
+        .iter()
+        .map(|f| Literal::pos(Atom::new(on, f.atom.args.iter().map(|&o| Term::obj(o)))))
+        .collect();
+    Goal::All(lits)
+}
+
+#[test]
+fn no_planner_returns_an_action_without_a_unique_covering_rule() {
+    let demo = Demo::load();
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let plain = Domain::new(&demo.vocab, &demo.rules, None, Semantics::default()).unwrap();
+    let mut space = Space::new(&plain);
+    let s0 = space.add(&demo.start).unwrap();
+    let mut node = s0;
+    let mut returned = 0;
+    for case in 0..20 {
+        // Dead ends (nothing explained) restart the walk.
+        if space.actions(node).is_empty() {
+            node = s0;
+        }
+        // Wander: random explained actions (and sometimes unexplained ones).
+        for _ in 0..rng.random_range(1..4) {
+            let acts = space.actions(node);
+            if acts.is_empty() {
+                break;
+            }
+            let a = acts[rng.random_range(0..acts.len())].clone();
+            let b = space.step(node, &Step::Act(a)).unwrap();
+            node = Space::sample(&b, &mut rng).next;
+        }
+        let facts = space.primitives(node).to_vec();
+        let goal = random_goal(&demo, &mut space, node, &mut rng);
+        let domain =
+            Domain::new(&demo.vocab, &demo.rules, Some(&goal), Semantics::default()).unwrap();
+        let state = domain.state(facts.clone()).unwrap();
+        for mut p in planners(true) {
+            let r = p
+                .plan(&domain, &Request::new(&facts, 3, case).without_evaluation())
+                .unwrap();
+            if let Some(a) = &r.first_action {
+                returned += 1;
+                assert!(
+                    explaining_rule(&demo.rules, state.view(), a).is_some(),
+                    "{} returned {} in case {case}",
+                    r.planner,
+                    show_step(&demo.vocab, &Step::Act(a.clone()))
+                );
+            }
+        }
+    }
+    // Most calls return an action (the goals are reachable).
+    assert!(returned > 30, "{returned}");
+}
