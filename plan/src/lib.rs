@@ -23,6 +23,8 @@
 //! differ from the reference libPRADA.
 #![warn(missing_docs)]
 
+#[cfg(feature = "fixtures")]
+pub mod blocks;
 pub mod domain;
 pub mod error;
 pub mod ground;

@@ -14,7 +14,8 @@
 //! [`Uct::estimate_runs`] further episodes that follow it without
 //! exploring: the root's mean return mixes in every exploratory episode and
 //! underestimates (0.244 against an exact 0.273 on the planner fixture at
-//! 10,000 episodes and `c = 1`).
+//! 10,000 episodes and `c = 1`). Calls that skip the exact evaluation
+//! (online use) report the root's mean instead.
 
 use crate::domain::{Domain, Step};
 use crate::error::PlanError;
@@ -37,18 +38,21 @@ pub struct Uct {
     pub time_limit: Option<Duration>,
     /// Episodes that estimate the returned policy's value.
     pub estimate_runs: usize,
+    /// Stop when this many states have been generated (memory bound).
+    pub max_states: usize,
 }
 
 impl Default for Uct {
     /// 10,000 episodes and `c = 0.5` (the reference demo: 2,000 and 1, with
     /// which the demo goal is found for about 9 seeds in 10), no time limit,
-    /// 1,000 estimate runs.
+    /// 1,000 estimate runs, at most 20,000 states.
     fn default() -> Self {
         Uct {
             episodes: 10_000,
             exploration: 0.5,
             time_limit: None,
             estimate_runs: 1000,
+            max_states: 20_000,
         }
     }
 }
@@ -240,6 +244,10 @@ impl Planner for Uct {
                     stop = StopReason::TimeLimit;
                     break;
                 }
+                if space.len() >= self.max_states {
+                    stop = StopReason::Budget;
+                    break;
+                }
                 self.episode(
                     &mut space,
                     &mut tree,
@@ -265,18 +273,29 @@ impl Planner for Uct {
                 .filter_map(|(k, tn)| tn.greedy().map(|i| (*k, tn.arms[i].step.clone())))
                 .collect(),
         );
-        let runs = crate::evaluate::simulate(
-            &mut space,
-            start,
-            request.horizon,
-            &table,
-            self.estimate_runs.max(1),
-            request.seed ^ 0x9e37_79b9_7f4a_7c15,
-        )?;
-        let estimate = Estimate {
-            value: runs.value.mean(),
-            goal_probability: has_goal.then_some(runs.goal.mean()),
-            std_error: Some(runs.value.std_error()),
+        let estimate = if request.evaluation.is_some() && self.estimate_runs > 0 {
+            let runs = crate::evaluate::simulate(
+                &mut space,
+                start,
+                request.horizon,
+                &table,
+                self.estimate_runs,
+                request.seed ^ 0x9e37_79b9_7f4a_7c15,
+            )?;
+            Estimate {
+                value: runs.value.mean(),
+                goal_probability: has_goal.then_some(runs.goal.mean()),
+                std_error: Some(runs.value.std_error()),
+            }
+        } else {
+            // Online calls: the root's mean return.
+            let root = tree.get(&(start, 0));
+            let arm = root.and_then(|r| r.greedy().map(|i| &r.arms[i]));
+            Estimate {
+                value: arm.map_or(space.reward(start), |a| a.q),
+                goal_probability: has_goal.then_some(arm.map_or(0.0, |a| a.g)),
+                std_error: None,
+            }
         };
         let plan = table.principal(&mut space, start, 0, request.horizon)?;
         let out = Outcome {

@@ -9,9 +9,11 @@
 //! PRADA ([`ReplanConfig::fallback`]).
 //!
 //! The replanner's estimate of what it returns — the replanning policy, not
-//! just the current plan — is the mean of [`ReplanConfig::estimate_runs`] seeded
-//! simulations of that policy in the model; the exact evaluation enumerates
-//! the same policy's outcome tree.
+//! just the current plan — is the mean of [`ReplanConfig::estimate_runs`]
+//! seeded simulations of that policy in the model; the exact evaluation
+//! enumerates the same policy's outcome tree. Calls that skip the exact
+//! evaluation (online use) skip the simulations too and estimate the
+//! determinised plan's own value (its outcomes' probability, discounted).
 
 pub mod heuristic;
 pub mod search;
@@ -350,19 +352,32 @@ impl Planner for Replan {
                 Found::TimeLimit => StopReason::TimeLimit,
             }
         };
-        let runs = crate::evaluate::simulate(
-            &mut space,
-            start,
-            request.horizon,
-            &policy,
-            cfg.estimate_runs.max(1),
-            request.seed ^ 0x5851_f42d_4c95_7f2d,
-        )?;
         let has_goal = domain.reward().has_goal();
-        let estimate = Estimate {
-            value: runs.value.mean(),
-            goal_probability: has_goal.then_some(runs.goal.mean()),
-            std_error: Some(runs.value.std_error()),
+        let estimate = if request.evaluation.is_some() && cfg.estimate_runs > 0 {
+            let runs = crate::evaluate::simulate(
+                &mut space,
+                start,
+                request.horizon,
+                &policy,
+                cfg.estimate_runs,
+                request.seed ^ 0x5851_f42d_4c95_7f2d,
+            )?;
+            Estimate {
+                value: runs.value.mean(),
+                goal_probability: has_goal.then_some(runs.goal.mean()),
+                std_error: Some(runs.value.std_error()),
+            }
+        } else {
+            // Online calls: the determinised plan's own value.
+            let p: f64 = plan_steps.iter().map(|s| s.prob).product();
+            let reached = !plan_steps.is_empty() || space.goal(start);
+            let g = if reached { p } else { 0.0 };
+            let gamma = domain.semantics().discount;
+            Estimate {
+                value: g * gamma.powi(plan_steps.len() as i32),
+                goal_probability: has_goal.then_some(g),
+                std_error: None,
+            }
         };
         // Remember the plan for the next call.
         let memory = remember(&space, &plan_steps, &first);

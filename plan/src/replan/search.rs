@@ -146,9 +146,27 @@ pub fn successors(
     Ok(out)
 }
 
-/// Search from `start` to a goal state in at most `cfg.max_depth` steps.
-/// States are told apart by their depth when the depth is bounded (a state
-/// reached late may be useless where the same state reached early is not).
+/// The `(depth, cost)` pairs a state was reached with that no other pair
+/// beats in both.
+#[derive(Default)]
+struct Front(Vec<(u32, f64)>);
+
+impl Front {
+    /// Is `(d, g)` beaten (or matched) by a pair already kept?
+    fn dominated(&self, d: u32, g: f64) -> bool {
+        self.0.iter().any(|&(d2, g2)| d2 <= d && g2 <= g + 1e-12)
+    }
+    /// Keep `(d, g)`, dropping the pairs it beats.
+    fn insert(&mut self, d: u32, g: f64) {
+        self.0.retain(|&(d2, g2)| !(d <= d2 && g <= g2 + 1e-12));
+        self.0.push((d, g));
+    }
+}
+
+/// Search from `start` to a goal state in at most `cfg.max_depth` steps. A
+/// state is searched again only when reached with fewer steps or at a
+/// lower cost than every time before (with a bounded depth, a state reached
+/// late may be useless where the same state reached early is not).
 pub fn search(
     space: &mut Space<'_, '_>,
     relaxed: &mut Relaxed<'_>,
@@ -158,21 +176,22 @@ pub fn search(
 ) -> Result<(Found, usize), PlanError> {
     type Key = (NodeId, u32);
     let bounded = cfg.max_depth != usize::MAX;
-    let key = |n: NodeId, d: u32| -> Key { (n, if bounded { d } else { 0 }) };
-    let mut best_g: HashMap<Key, f64> = HashMap::new();
+    let depth_of = |d: u32| if bounded { d } else { 0 };
+    let mut seen: HashMap<NodeId, Front> = HashMap::new();
     let mut parent: HashMap<Key, (Key, GroundAtom, f64)> = HashMap::new();
-    let mut closed: hashbrown::HashSet<Key> = hashbrown::HashSet::new();
+    let mut h_cache: HashMap<NodeId, f64> = HashMap::new();
     let mut heap = BinaryHeap::new();
     let mut order = 0u64;
     let h0 = relaxed.value(space, start);
     if !h0.is_finite() {
         return Ok((Found::Exhausted, 0));
     }
+    h_cache.insert(start, h0);
     let f = |g: f64, h: f64| match cfg.search {
         Search::Greedy => h,
         Search::AStar { weight } => g + weight * h,
     };
-    best_g.insert(key(start, 0), 0.0);
+    seen.entry(start).or_default().insert(0, 0.0);
     heap.push(Entry {
         f: f(0.0, h0),
         h: h0,
@@ -182,11 +201,14 @@ pub fn search(
         g: 0.0,
     });
     let mut expanded = 0;
+    let mut closed: HashMap<NodeId, Front> = HashMap::new();
     while let Some(e) = heap.pop() {
-        let k = key(e.node, e.depth);
-        if e.g > best_g.get(&k).copied().unwrap_or(f64::INFINITY) + 1e-12 || !closed.insert(k) {
+        let k = (e.node, depth_of(e.depth));
+        let c = closed.entry(e.node).or_default();
+        if c.dominated(depth_of(e.depth), e.g) {
             continue;
         }
+        c.insert(depth_of(e.depth), e.g);
         if space.goal(e.node) {
             let mut steps = Vec::new();
             let mut at = k;
@@ -212,19 +234,23 @@ pub fn search(
         }
         expanded += 1;
         for (a, prob, next, c) in successors(space, e.node, cfg)? {
-            let g = e.g + c;
-            let nk = key(next, e.depth + 1);
-            if g + 1e-12 >= best_g.get(&nk).copied().unwrap_or(f64::INFINITY)
-                || closed.contains(&nk)
-            {
+            let (g, d) = (e.g + c, depth_of(e.depth + 1));
+            if seen.get(&next).is_some_and(|fr| fr.dominated(d, g)) {
                 continue;
             }
-            let h = relaxed.value(space, next);
+            let h = match h_cache.get(&next) {
+                Some(&h) => h,
+                None => {
+                    let h = relaxed.value(space, next);
+                    h_cache.insert(next, h);
+                    h
+                }
+            };
             if !h.is_finite() {
                 continue;
             }
-            best_g.insert(nk, g);
-            parent.insert(nk, (k, a, prob));
+            seen.entry(next).or_default().insert(d, g);
+            parent.insert((next, d), (k, a, prob));
             order += 1;
             heap.push(Entry {
                 f: f(g, h),
