@@ -27,6 +27,8 @@ enum Command {
     Cover(cli::learn::CoverArgs),
     /// Predict the outcomes of an action in a state.
     Predict(cli::learn::PredictArgs),
+    /// Plan with a rule set: PRADA, A-PRADA, UCT, determinised replanning or expectimax.
+    Plan(cli::plan::PlanArgs),
     /// Export a rule set (PPDDL).
     Export(cli::learn::ExportArgs),
     /// Run actions in a world and print what is perceived.
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Score(a) => cli::learn::run_score(a),
         Command::Cover(a) => cli::learn::run_cover(a),
         Command::Predict(a) => cli::learn::run_predict(a),
+        Command::Plan(a) => cli::plan::run(a),
         Command::Export(a) => cli::learn::run_export(a),
         Command::Sim(a) => cli::sim::run_sim(a),
         Command::Gen(a) => cli::sim::run_gen(a),

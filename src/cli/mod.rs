@@ -6,6 +6,7 @@ pub mod check;
 pub mod convert;
 pub mod experiment;
 pub mod learn;
+pub mod plan;
 pub mod sim;
 
 use std::fmt;

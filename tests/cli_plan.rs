@@ -1,0 +1,167 @@
+//! `relkin plan`: the plan on the reference's planner demo, the JSON keys of
+//! a planning call and of online simulation, and one-line errors (exit 2).
+
+mod common;
+use common::fixture;
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn plan(args: &[&str]) -> Output {
+    let f = |n: &str| fixture(&format!("planner/{n}")).display().to_string();
+    let goal = if args.contains(&"--goal") {
+        vec![]
+    } else {
+        vec!["--goal".to_string(), f("reward.dat")]
+    };
+    Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args([
+            "plan",
+            "--symbols",
+            &f("symbols.dat"),
+            "--rules",
+            &f("rules.dat"),
+        ])
+        .args(["--state", &f("state.dat")])
+        .args(goal)
+        .args(args)
+        .output()
+        .expect("run relkin")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = plan(args);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1, "{text}");
+    serde_json::from_str(text.trim()).unwrap()
+}
+
+fn num(v: &Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("`{k}` in {v}"))
+}
+
+#[test]
+fn every_planner_plans_the_demo() {
+    for p in ["prada", "aprada", "uct", "replan", "expectimax"] {
+        let v = json(&["--planner", p, "--json"]);
+        let plan: Vec<&str> = v["plan"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        assert_eq!(
+            plan,
+            ["grab(69)", "puton(67)", "grab(66)", "puton(69)"],
+            "{p}"
+        );
+        assert_eq!(v["first_action"], "grab(69)");
+        assert!(num(&v, "value") > 0.0 && num(&v, "seconds") >= 0.0);
+        assert!(
+            (num(&v, "exact_goal_probability") - 0.3357).abs() < 1e-3,
+            "{p}: {v}"
+        );
+        assert!(num(&v, "goal_probability") > 0.2);
+        assert_eq!(v["exact_method"], "enumeration");
+        assert!(v["stop_reason"].is_string());
+    }
+}
+
+#[test]
+fn text_output_names_the_plan_and_both_values() {
+    let out = plan(&["--planner", "replan", "--horizon", "8"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.starts_with("replan (horizon 8): grab(69) puton(67) grab(66) puton(69)"),
+        "{text}"
+    );
+    assert!(text.contains("goal probability 0.9688"), "{text}");
+}
+
+#[test]
+fn simulate_reports_the_online_success_rate() {
+    let v = json(&[
+        "--planner",
+        "replan",
+        "--simulate",
+        "200",
+        "--max-steps",
+        "8",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    for k in [
+        "success_rate",
+        "mean_steps",
+        "mean_reward",
+        "runs",
+        "seconds",
+        "plan",
+        "value",
+        "goal_probability",
+    ] {
+        assert!(!v[k].is_null(), "`{k}` missing: {v}");
+    }
+    assert_eq!(v["runs"], 200);
+    // The best 8-step policy reaches the goal with 0.969.
+    let r = num(&v, "success_rate");
+    assert!(
+        (r - 0.969).abs() < 4.0 * (0.969f64 * 0.031 / 200.0).sqrt(),
+        "{r}"
+    );
+    assert!(num(&v, "mean_steps") >= 4.0 && num(&v, "mean_steps") <= 8.0);
+    // With other true rules: puton always fails, so the goal is never reached.
+    let dir = std::env::temp_dir().join(format!("relkin-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rules = std::fs::read_to_string(fixture("planner/rules.dat")).unwrap();
+    let broken = rules.replace("0.71 on(Y X) upright(Y) -inhand(Y) ", "0.71 <no-change>");
+    let path = dir.join("true_rules.dat");
+    std::fs::write(&path, broken).unwrap();
+    let v = json(&[
+        "--planner",
+        "replan",
+        "--simulate",
+        "20",
+        "--max-steps",
+        "6",
+        "--true-rules",
+        path.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(num(&v, "success_rate"), 0.0);
+    assert_eq!(num(&v, "mean_steps"), 6.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_status_2() {
+    for args in [
+        vec!["--horizon", "0"],
+        vec!["--discount", "1.5"],
+        vec!["--kappa", "2"],
+        vec!["--time-limit=-2"],
+        vec!["--true-rules", "/nonexistent/rules.dat", "--simulate", "1"],
+    ] {
+        let out = plan(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("relkin: "), "{err}");
+    }
+    // A goal over an action symbol.
+    let dir = std::env::temp_dir().join(format!("relkin-plan-goal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let goal = dir.join("goal.dat");
+    std::fs::write(&goal, "1\ngrab(69)\n").unwrap();
+    let out = plan(&["--goal", goal.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("action"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
