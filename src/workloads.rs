@@ -1,7 +1,7 @@
 //! The benchmark workloads, shared by the criterion benches in `benches/`
 //! and by `relkin bench`: the matcher's covering test ([`coverage`]), the
-//! rule learner on chain-world data ([`learn`]) and one action in the rapier
-//! worlds ([`physics`]). Not a stable API: the workloads change with the
+//! rule learner on chain-world data ([`learn`]), one action in the rapier
+//! worlds ([`physics`]) and planning ([`plan`]). Not a stable API: the workloads change with the
 //! benchmarks.
 
 /// Errors while building a workload (they indicate a bug, not bad input).
@@ -338,5 +338,102 @@ pub mod physics {
             ("chain10/random action", chain10()?),
             ("cupboard4/random action", cupboard4()?),
         ])
+    }
+}
+
+pub mod plan {
+    //! Planning on the reference's planner demo (its files compiled in) and
+    //! on blocks-world problems with 10, 20 and 50 objects generated over
+    //! the same vocabulary and rules ([`relkin_plan::blocks`]).
+
+    use super::WorkloadError;
+    use relkin_engine::io::{self, Goal, Syntax};
+    use relkin_engine::{Fact, Vocabulary};
+    use relkin_plan::{APrada, Domain, Planner, Prada, Replan, ReplanConfig, Semantics, Uct};
+    use relkin_rules::RuleSet;
+    use std::time::Duration;
+
+    /// The blocks-world sizes.
+    pub const SIZES: [usize; 3] = [10, 20, 50];
+
+    const SYMBOLS: &str = include_str!("../tests/fixtures/libprada/planner/symbols.dat");
+    const RULES: &str = include_str!("../tests/fixtures/libprada/planner/rules.dat");
+    const STATE: &str = include_str!("../tests/fixtures/libprada/planner/state.dat");
+    const GOAL: &str = include_str!("../tests/fixtures/libprada/planner/reward.dat");
+
+    /// A planning problem.
+    pub struct Problem {
+        /// The vocabulary (with the problem's objects).
+        pub vocab: Vocabulary,
+        /// The rules.
+        pub rules: RuleSet,
+        /// The start state.
+        pub start: Vec<Fact>,
+        /// The goal.
+        pub goal: Goal,
+    }
+
+    impl Problem {
+        /// The domain under `semantics`.
+        pub fn domain(&self, semantics: Semantics) -> Result<Domain<'_>, WorkloadError> {
+            Ok(Domain::new(
+                &self.vocab,
+                &self.rules,
+                Some(&self.goal),
+                semantics,
+            )?)
+        }
+    }
+
+    fn base() -> Result<(Vocabulary, RuleSet), WorkloadError> {
+        let mut vocab = io::read_symbols(SYMBOLS, Syntax::LibPrada, None)?;
+        let rules = relkin_rules::io::read_rules(RULES, Syntax::LibPrada, &mut vocab, None)?;
+        Ok((vocab, rules))
+    }
+
+    /// The reference's planner demo (goal `on(66 69) on(69 67)`).
+    pub fn fixture() -> Result<Problem, WorkloadError> {
+        let (mut vocab, rules) = base()?;
+        let start = io::read_state(STATE, Syntax::LibPrada, &mut vocab, None)?;
+        let goal = io::read_goal(GOAL, Syntax::LibPrada, &mut vocab, None)?;
+        Ok(Problem {
+            vocab,
+            rules,
+            start,
+            goal,
+        })
+    }
+
+    /// A blocks-world problem with `n` objects.
+    pub fn blocks(n: usize, seed: u64) -> Result<Problem, WorkloadError> {
+        let (mut vocab, rules) = base()?;
+        let p = relkin_plan::blocks::problem(&mut vocab, n, seed)?;
+        Ok(Problem {
+            vocab,
+            rules,
+            start: p.start,
+            goal: p.goal,
+        })
+    }
+
+    /// The sampling and search planners at their defaults, each with a time
+    /// limit per call (expectimax, exponential, is left out).
+    pub fn planners(limit: Option<Duration>) -> Vec<Box<dyn Planner>> {
+        let prada = Prada {
+            time_limit: limit,
+            ..Prada::default()
+        };
+        vec![
+            Box::new(prada.clone()),
+            Box::new(APrada { prada }),
+            Box::new(Uct {
+                time_limit: limit,
+                ..Uct::default()
+            }),
+            Box::new(Replan::new(ReplanConfig {
+                time_limit: limit,
+                ..ReplanConfig::default()
+            })),
+        ]
     }
 }

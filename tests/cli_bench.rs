@@ -91,13 +91,44 @@ fn quick_json_has_every_section_with_its_fields() {
         assert!(number(r, "actions") >= 1.0);
         assert!(number(r, "ms_per_action") >= 0.0 && number(r, "ms_min") >= 0.0);
     }
+
+    let plan = &v["plan"];
+    for h in ["4", "8"] {
+        assert!(number(&plan["fixture"]["optimum"], h) > 0.0, "{plan}");
+    }
+    let rows = plan["fixture"]["planners"]
+        .as_array()
+        .expect("planner rows");
+    assert_eq!(rows.len(), 4);
+    for r in rows
+        .iter()
+        .chain(plan["blocks"].as_array().expect("blocks rows"))
+    {
+        assert!(r["planner"].is_string());
+        assert!(number(&r["first_call"], "seconds") >= 0.0);
+        let online: Vec<&Value> = match &r["online"] {
+            Value::Array(a) => a.iter().collect(),
+            o => vec![o],
+        };
+        for o in online {
+            for key in [
+                "success_rate",
+                "mean_steps",
+                "mean_reward",
+                "seconds_per_call",
+                "runs",
+            ] {
+                assert!(number(o, key) >= 0.0, "{key} in {o}");
+            }
+        }
+    }
 }
 
 #[test]
 fn one_target_leaves_the_others_null() {
     let v = json_of(&["physics", "--quick", "--json"]);
     assert!(v["physics"].is_array());
-    assert!(v["coverage"].is_null() && v["learn"].is_null());
+    assert!(v["coverage"].is_null() && v["learn"].is_null() && v["plan"].is_null());
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! `relkin bench`: the workloads of the criterion benches in `benches/`
-//! ([`relkin::workloads`]), timed once each without criterion's statistics,
+//! ([`relkin::workloads`]; planning in [`super::bench_plan`]), timed once
+//! each without criterion's statistics,
 //! with a description of the machine. Numbers only; nothing is asserted.
 
 use super::{CliError, CliResult};
@@ -21,7 +22,10 @@ pub enum BenchTarget {
     Learn,
     /// One action in the rapier worlds: ms per action.
     Physics,
-    /// All three.
+    /// Planning on the planner demo and on 10-, 20- and 50-object blocks
+    /// worlds: time per planning call and online success rates.
+    Plan,
+    /// All four.
     All,
 }
 
@@ -274,6 +278,11 @@ pub fn run(a: &BenchArgs) -> CliResult {
     } else {
         Value::Null
     };
+    let plan = if wants(BenchTarget::Plan) {
+        super::bench_plan::run(a.quick, text)?
+    } else {
+        Value::Null
+    };
     if a.json {
         println!(
             "{}",
@@ -284,6 +293,7 @@ pub fn run(a: &BenchArgs) -> CliResult {
                 "coverage": coverage,
                 "learn": learn,
                 "physics": physics,
+                "plan": plan,
             })
         );
     }
