@@ -1,10 +1,15 @@
 //! `relkin plan`: the plan on the reference's planner demo, the JSON keys of
 //! a planning call and of online simulation, and one-line errors (exit 2).
 
-mod common;
-use common::fixture;
 use serde_json::Value;
+use std::path::PathBuf;
 use std::process::{Command, Output};
+
+fn fixture(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/libprada")
+        .join(rel)
+}
 
 fn plan(args: &[&str]) -> Output {
     let f = |n: &str| fixture(&format!("planner/{n}")).display().to_string();

@@ -65,7 +65,7 @@ impl Solver<'_> {
             self.stopped = Some(StopReason::Budget);
             return Ok(None);
         }
-        if self.memo.len() % 256 == 0 && self.clock.expired() {
+        if self.memo.len().is_multiple_of(256) && self.clock.expired() {
             self.stopped = Some(StopReason::TimeLimit);
             return Ok(None);
         }

@@ -240,7 +240,7 @@ impl Planner for Uct {
             };
         } else {
             while n < self.episodes {
-                if n % 64 == 0 && clock.expired() {
+                if n.is_multiple_of(64) && clock.expired() {
                     stop = StopReason::TimeLimit;
                     break;
                 }

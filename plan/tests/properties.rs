@@ -104,26 +104,25 @@ fn plans_and_values_are_invariant_under_object_renaming() {
     // The demo's optimum is unique at horizon 4 (at 5, plans that differ
     // after the goal tie).
     for (mut p, mut q) in planners(false).into_iter().zip(planners(false)) {
-        for h in [4] {
-            let a = p.plan(&d1, &Request::new(&demo.start, h, 21)).unwrap();
-            let b = q.plan(&d2, &Request::new(&other.start, h, 21)).unwrap();
-            let pa: Vec<String> = a
-                .plan
-                .iter()
-                .map(|s| rename(&show_step(&demo.vocab, s)))
-                .collect();
-            let pb: Vec<String> = b.plan.iter().map(|s| show_step(&other.vocab, s)).collect();
-            assert_eq!(pa, pb, "{} h={h}", a.planner);
-            let (ea, eb) = (a.exact.unwrap(), b.exact.unwrap());
-            assert!((ea.value - eb.value).abs() < 1e-12, "{}", a.planner);
-            assert!((ea.goal_probability.unwrap() - eb.goal_probability.unwrap()).abs() < 1e-12);
-            if matches!(a.planner, "prada" | "aprada" | "expectimax") {
-                assert!(
-                    (a.estimate.value - b.estimate.value).abs() < 1e-12,
-                    "{}",
-                    a.planner
-                );
-            }
+        let h = 4;
+        let a = p.plan(&d1, &Request::new(&demo.start, h, 21)).unwrap();
+        let b = q.plan(&d2, &Request::new(&other.start, h, 21)).unwrap();
+        let pa: Vec<String> = a
+            .plan
+            .iter()
+            .map(|s| rename(&show_step(&demo.vocab, s)))
+            .collect();
+        let pb: Vec<String> = b.plan.iter().map(|s| show_step(&other.vocab, s)).collect();
+        assert_eq!(pa, pb, "{} h={h}", a.planner);
+        let (ea, eb) = (a.exact.unwrap(), b.exact.unwrap());
+        assert!((ea.value - eb.value).abs() < 1e-12, "{}", a.planner);
+        assert!((ea.goal_probability.unwrap() - eb.goal_probability.unwrap()).abs() < 1e-12);
+        if matches!(a.planner, "prada" | "aprada" | "expectimax") {
+            assert!(
+                (a.estimate.value - b.estimate.value).abs() < 1e-12,
+                "{}",
+                a.planner
+            );
         }
     }
 }

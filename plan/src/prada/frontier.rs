@@ -148,8 +148,10 @@ impl<'g> Frontier<'g> {
                 })
                 .product()
         };
-        // Per group: φ and "no other grounding of the group applies".
-        let mut groups: Vec<(Vec<(u32, f64, f64)>, f64)> = Vec::with_capacity(a.groups.len());
+        // Per group: its groundings `(rule, φ, no other grounding applies)`
+        // and u.
+        type Group = (Vec<(u32, f64, f64)>, f64);
+        let mut groups: Vec<Group> = Vec::with_capacity(a.groups.len());
         for grp in &a.groups {
             let phis: Vec<(u32, f64)> = grp.iter().map(|&k| (k, phi(k))).collect();
             let excl = exclusive(&phis.iter().map(|x| 1.0 - x.1).collect::<Vec<_>>());

@@ -229,7 +229,7 @@ pub fn search(
         if expanded >= cfg.max_nodes {
             return Ok((Found::Budget, expanded));
         }
-        if expanded % 16 == 0 && clock.expired() {
+        if expanded.is_multiple_of(16) && clock.expired() {
             return Ok((Found::TimeLimit, expanded));
         }
         expanded += 1;
