@@ -509,3 +509,49 @@ pub fn parse_step(vocab: &Vocabulary, text: &str) -> Result<Step, PlanError> {
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Step::Act(GroundAtom::new(s, objs)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use relkin_engine::Range;
+
+    fn vocab() -> Vocabulary {
+        let mut v = Vocabulary::new();
+        v.declare("grab", 1, SymbolKind::Action, Range::Binary)
+            .unwrap();
+        v.declare("on", 2, SymbolKind::Primitive, Range::Binary)
+            .unwrap();
+        v.intern_object("69");
+        v.intern_object("a");
+        v
+    }
+
+    #[test]
+    fn steps_print_and_parse_back() {
+        let v = vocab();
+        for text in ["grab(69)", "grab(a)", "noop()"] {
+            let s = parse_step(&v, text).unwrap();
+            assert_eq!(show_step(&v, &s), text);
+        }
+        assert_eq!(
+            parse_step(&v, " grab( 69 ) ").unwrap(),
+            parse_step(&v, "grab(69)").unwrap()
+        );
+    }
+
+    #[test]
+    fn bad_steps_are_errors() {
+        let v = vocab();
+        for bad in [
+            "grab",
+            "grab(69",
+            "push(69)",
+            "on(69 a)",
+            "grab(69 a)",
+            "grab(x)",
+        ] {
+            let e = parse_step(&v, bad).unwrap_err();
+            assert!(e.to_string().contains(bad.trim()), "{e}");
+        }
+    }
+}

@@ -90,6 +90,18 @@ pub struct Estimate {
     pub std_error: Option<f64>,
 }
 
+impl Estimate {
+    /// The estimate of simulated runs: their mean return, goal frequency
+    /// (with a goal) and the return's standard error.
+    pub fn of_runs(runs: &crate::evaluate::Runs, has_goal: bool) -> Estimate {
+        Estimate {
+            value: runs.value.mean(),
+            goal_probability: has_goal.then_some(runs.goal.mean()),
+            std_error: Some(runs.value.std_error()),
+        }
+    }
+}
+
 /// The answer of a planning call.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanReport {

@@ -157,3 +157,62 @@ pub fn holds(state: StateView<'_>, l: &Literal) -> bool {
         Literal::Offset { .. } => false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use relkin_engine::{Atom, Cmp, Fact, Range, State, Term, Value};
+
+    #[test]
+    fn goals_hold_by_the_closed_world() {
+        let mut v = Vocabulary::new();
+        let on = v
+            .declare("on", 2, SymbolKind::Primitive, Range::Binary)
+            .unwrap();
+        let size = v
+            .declare("size", 1, SymbolKind::Primitive, Range::Integers)
+            .unwrap();
+        let act = v
+            .declare("go", 0, SymbolKind::Action, Range::Binary)
+            .unwrap();
+        let (a, b) = (v.intern_object("a"), v.intern_object("b"));
+        let s = State::new(vec![Fact::pred(on, [a, b]), Fact::func(size, [a], 3i64)]).unwrap();
+        let at = |x, y| Atom::new(on, [Term::obj(x), Term::obj(y)]);
+        let goal = Goal::All(vec![
+            Literal::pos(at(a, b)),
+            Literal::neg(at(b, a)),
+            Literal::Cmp {
+                atom: Atom::new(size, [Term::obj(a)]),
+                cmp: Cmp::Ge,
+                value: Value(2.0),
+            },
+        ]);
+        let r = Reward::new(&v, Some(&goal)).unwrap();
+        assert!(r.goal_holds(s.view()));
+        assert_eq!(r.value(s.view()), 1.0);
+        let r = Reward::new(&v, Some(&Goal::Literal(Literal::pos(at(b, a))))).unwrap();
+        assert!(!r.goal_holds(s.view()));
+        let m = Reward::new(&v, Some(&Goal::Maximize(size))).unwrap();
+        assert_eq!(m.value(s.view()), 3.0);
+        assert!(!m.has_goal());
+        // Not goals: an action, a variable, a change.
+        let bad = [
+            Goal::Literal(Literal::pos(Atom::new(act, []))),
+            Goal::Literal(Literal::pos(Atom::new(
+                on,
+                [Term::obj(a), Term::var(relkin_engine::VarId(0))],
+            ))),
+            Goal::Literal(Literal::Offset {
+                atom: Atom::new(size, [Term::obj(a)]),
+                delta: Value(1.0),
+            }),
+            Goal::Maximize(on),
+        ];
+        for g in bad {
+            assert!(
+                matches!(Reward::new(&v, Some(&g)), Err(PlanError::BadGoal(_))),
+                "{g:?}"
+            );
+        }
+    }
+}

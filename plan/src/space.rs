@@ -206,14 +206,19 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// Draw one of `branches` by probability.
     pub fn sample<R: rand::Rng + ?Sized>(branches: &[Branch], rng: &mut R) -> Branch {
+        branches[Space::sample_index(branches, rng)]
+    }
+
+    /// The index of one of `branches`, drawn by probability.
+    pub fn sample_index<R: rand::Rng + ?Sized>(branches: &[Branch], rng: &mut R) -> usize {
         let total: f64 = branches.iter().map(|b| b.prob).sum();
         let mut x = rng.random::<f64>() * total;
-        for b in branches {
+        for (i, b) in branches.iter().enumerate() {
             x -= b.prob;
             if x < 0.0 {
-                return *b;
+                return i;
             }
         }
-        *branches.last().expect("at least one branch")
+        branches.len() - 1
     }
 }

@@ -6,16 +6,19 @@
 //! An episode starts at the root; in a tree node it tries every choice once
 //! (in a seeded random order) and then picks the one maximising
 //! `Q + c √(ln N / n)`; it samples an outcome and continues until the horizon
-//! or a terminal state. The return `G = R(s) + ρ + γ w G'` is backed up as a
-//! running mean into every choice on the path. The root's answer is the
-//! choice with the highest mean (ties: more visits, then the first). The
-//! returned policy is the tree's greedy choice in every visited node,
-//! waiting elsewhere. UCT's estimate of it is the mean return of
+//! or a terminal state. Values are backed up the path by Bellman backups
+//! over the outcomes sampled so far (`Q(s,a) = Σ_o p_o (ρ_o + γ w_o V(s_o))
+//! / Σ_o p_o` over the sampled `o`, `V` the best child's `Q` plus `R(s)`;
+//! Keller & Helmert's DP-UCT), since the outcome probabilities are known:
+//! with running means of returns, an action whose subtree was explored late
+//! stays undervalued, and UCT kept waiting where acting was better (the
+//! demo's online success within 8 steps was 0.948 against the best 0.969).
+//! The root's answer is its best choice (ties: more visits, then the
+//! first). The returned policy is the tree's best choice in every visited
+//! node, waiting elsewhere. UCT's estimate of it is the mean return of
 //! [`Uct::estimate_runs`] further episodes that follow it without
-//! exploring: the root's mean return mixes in every exploratory episode and
-//! underestimates (0.244 against an exact 0.273 on the planner fixture at
-//! 10,000 episodes and `c = 1`). Calls that skip the exact evaluation
-//! (online use) report the root's mean instead.
+//! exploring; calls that skip the exact evaluation (online use) report the
+//! root's value instead.
 
 use crate::domain::{Domain, Step};
 use crate::error::PlanError;
@@ -43,13 +46,13 @@ pub struct Uct {
 }
 
 impl Default for Uct {
-    /// 10,000 episodes and `c = 0.5` (the reference demo: 2,000 and 1, with
-    /// which the demo goal is found for about 9 seeds in 10), no time limit,
+    /// 10,000 episodes (the reference demo: 2,000, with which the demo's
+    /// plan is found for 18 seeds in 20) and `c = 1`, no time limit,
     /// 1,000 estimate runs, at most 20,000 states.
     fn default() -> Self {
         Uct {
             episodes: 10_000,
-            exploration: 0.5,
+            exploration: 1.0,
             time_limit: None,
             estimate_runs: 1000,
             max_states: 20_000,
@@ -61,23 +64,30 @@ impl Default for Uct {
 struct Arm {
     step: Step,
     n: u32,
-    /// Mean return.
+    /// The Bellman value over the outcomes sampled so far.
     q: f64,
-    /// Mean goal indicator.
+    /// The goal probability likewise.
     g: f64,
+    /// Which outcomes have been sampled.
+    seen: Vec<bool>,
 }
 
 #[derive(Clone, Debug)]
 struct TreeNode {
     n: u32,
+    /// R(s) and whether the goal holds.
+    reward: f64,
+    goal: bool,
     arms: Vec<Arm>,
     untried: Vec<usize>,
 }
 
 impl TreeNode {
-    fn new(choices: Vec<Step>) -> TreeNode {
+    fn new(choices: Vec<Step>, reward: f64, goal: bool) -> TreeNode {
         TreeNode {
             n: 0,
+            reward,
+            goal,
             untried: (0..choices.len()).collect(),
             arms: choices
                 .into_iter()
@@ -86,12 +96,13 @@ impl TreeNode {
                     n: 0,
                     q: 0.0,
                     g: 0.0,
+                    seen: Vec::new(),
                 })
                 .collect(),
         }
     }
 
-    /// The greedy arm: highest mean among visited arms, then more visits,
+    /// The best arm: highest value among tried arms, ties by more visits,
     /// then the first.
     fn greedy(&self) -> Option<usize> {
         let mut best: Option<usize> = None;
@@ -114,6 +125,18 @@ impl TreeNode {
         best
     }
 
+    /// `(V, G)` of the node: its reward plus the best arm's value.
+    fn value(&self) -> (f64, f64) {
+        let best = self.greedy().map(|i| &self.arms[i]);
+        let v = self.reward + best.map_or(0.0, |a| a.q);
+        let g = if self.goal {
+            1.0
+        } else {
+            best.map_or(0.0, |a| a.g)
+        };
+        (v, g)
+    }
+
     fn ucb(&self, c: f64) -> usize {
         let ln = f64::from(self.n.max(1)).ln();
         let mut best = 0;
@@ -132,13 +155,11 @@ impl TreeNode {
 struct Visit {
     key: (NodeId, u32),
     arm: usize,
-    reward: f64,
-    goal: bool,
-    branch: crate::space::Branch,
+    branch: usize,
 }
 
 impl Uct {
-    /// Run one episode; returns nothing (statistics are updated in `tree`).
+    /// Run one episode and back its values up the path.
     #[allow(clippy::too_many_arguments)]
     fn episode(
         &self,
@@ -152,18 +173,14 @@ impl Uct {
     ) -> Result<(), PlanError> {
         path.clear();
         let (mut node, mut t) = (start, 0usize);
-        let (mut leaf, mut leaf_goal) = (0.0, false);
-        loop {
-            let r = space.reward(node);
-            if space.terminal(node, t, horizon) {
-                leaf = r;
-                leaf_goal = space.goal(node);
-                break;
-            }
+        while !space.terminal(node, t, horizon) {
             let key = (node, t as u32);
             if !tree.contains_key(&key) {
                 let choices = space.choices(node);
-                tree.insert(key, TreeNode::new(choices));
+                tree.insert(
+                    key,
+                    TreeNode::new(choices, space.reward(node), space.goal(node)),
+                );
             }
             let tn = tree.get_mut(&key).expect("inserted");
             let arm = if tn.untried.is_empty() {
@@ -174,35 +191,59 @@ impl Uct {
             };
             let step = tn.arms[arm].step.clone();
             let branches = space.step(node, &step)?;
-            let b = Space::sample(&branches, rng);
+            let i = Space::sample_index(&branches, rng);
             path.push(Visit {
                 key,
                 arm,
-                reward: r,
-                goal: space.goal(node),
-                branch: b,
+                branch: i,
             });
+            let b = branches[i];
             if b.fail {
                 break;
             }
             node = b.next;
             t += 1;
         }
-        let (mut ret, mut reached) = (leaf, leaf_goal);
+        // Back up: each arm's value is the Bellman backup over its outcomes
+        // sampled so far (renormalised over their probability), with the
+        // successors' current values.
         for v in path.iter().rev() {
-            let b = &v.branch;
-            if b.fail {
-                ret = 0.0;
-                reached = false;
+            let (node, t) = (v.key.0, v.key.1 as usize);
+            let step = tree[&v.key].arms[v.arm].step.clone();
+            let branches = space.step(node, &step)?;
+            let (mut q, mut g, mut mass) = (0.0, 0.0, 0.0);
+            let seen = {
+                let a = &mut tree.get_mut(&v.key).expect("visited").arms[v.arm];
+                if a.seen.is_empty() {
+                    a.seen = vec![false; branches.len()];
+                }
+                a.seen[v.branch] = true;
+                a.seen.clone()
+            };
+            for (b, _) in branches.iter().zip(&seen).filter(|(_, s)| **s) {
+                mass += b.prob;
+                q += b.prob * b.reward;
+                if b.fail {
+                    continue;
+                }
+                let (cv, cg) = if space.terminal(b.next, t + 1, horizon) {
+                    (
+                        space.reward(b.next),
+                        f64::from(u8::from(space.goal(b.next))),
+                    )
+                } else {
+                    tree.get(&(b.next, t as u32 + 1))
+                        .map_or((0.0, 0.0), TreeNode::value)
+                };
+                q += b.prob * gamma * b.weight * cv;
+                g += b.prob * cg;
             }
-            ret = v.reward + b.reward + if b.fail { 0.0 } else { gamma * b.weight * ret };
-            reached = v.goal || reached;
             let tn = tree.get_mut(&v.key).expect("visited");
             tn.n += 1;
             let a = &mut tn.arms[v.arm];
             a.n += 1;
-            a.q += (ret - a.q) / f64::from(a.n);
-            a.g += (f64::from(u8::from(reached)) - a.g) / f64::from(a.n);
+            a.q = q / mass;
+            a.g = g / mass;
         }
         Ok(())
     }
@@ -282,11 +323,7 @@ impl Planner for Uct {
                 self.estimate_runs,
                 request.seed ^ 0x9e37_79b9_7f4a_7c15,
             )?;
-            Estimate {
-                value: runs.value.mean(),
-                goal_probability: has_goal.then_some(runs.goal.mean()),
-                std_error: Some(runs.value.std_error()),
-            }
+            Estimate::of_runs(&runs, has_goal)
         } else {
             // Online calls: the root's mean return.
             let root = tree.get(&(start, 0));

@@ -247,3 +247,51 @@ impl<'g> Relaxed<'g> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Domain, Semantics, Space};
+    use relkin_engine::io;
+    use std::path::PathBuf;
+
+    #[test]
+    fn relaxed_plans_on_the_demo() {
+        let dir =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/libprada/planner");
+        let mut vocab = io::load_symbols(&dir.join("symbols.dat"), None).unwrap();
+        let rules = relkin_rules::io::load_rules(&dir.join("rules.dat"), None, &mut vocab).unwrap();
+        let start = io::load_state(&dir.join("state.dat"), None, &mut vocab).unwrap();
+        let goal = io::load_goal(&dir.join("reward.dat"), None, &mut vocab).unwrap();
+        let d = Domain::new(&vocab, &rules, Some(&goal), Semantics::default()).unwrap();
+        let mut space = Space::new(&d);
+        let s0 = space.add(&start).unwrap();
+        let g = Grounding::new(&d, space.view(s0));
+        // Unit costs: the relaxed plan is the demo's four actions; h_add
+        // counts on(69 67) (grab, puton) and on(66 69) (grab, puton) apart.
+        assert_eq!(
+            Relaxed::new(&g, Heuristic::FF, true, false).value(&space, s0),
+            4.0
+        );
+        assert_eq!(
+            Relaxed::new(&g, Heuristic::Add, true, false).value(&space, s0),
+            4.0
+        );
+        // −ln p costs: grab(66) off a block costs −ln 0.666, each puton −ln 0.71.
+        let h = Relaxed::new(&g, Heuristic::FF, true, true).value(&space, s0);
+        let want = -(0.666f64.ln()) - 2.0 * 0.71f64.ln() - (1.0f64 - 1e-6).ln();
+        assert!((h - want).abs() < 1e-9, "{h} vs {want}");
+        // A goal state costs nothing.
+        let mut node = s0;
+        for a in ["grab(69)", "puton(67)", "grab(66)", "puton(69)"] {
+            let step = crate::parse_step(&vocab, a).unwrap();
+            let b = space.step(node, &step).unwrap();
+            node = b.iter().find(|b| !b.noise).unwrap().next;
+        }
+        assert!(space.goal(node));
+        assert_eq!(
+            Relaxed::new(&g, Heuristic::FF, true, true).value(&space, node),
+            0.0
+        );
+    }
+}

@@ -362,11 +362,7 @@ impl Planner for Replan {
                 cfg.estimate_runs,
                 request.seed ^ 0x5851_f42d_4c95_7f2d,
             )?;
-            Estimate {
-                value: runs.value.mean(),
-                goal_probability: has_goal.then_some(runs.goal.mean()),
-                std_error: Some(runs.value.std_error()),
-            }
+            Estimate::of_runs(&runs, has_goal)
         } else {
             // Online calls: the determinised plan's own value.
             let p: f64 = plan_steps.iter().map(|s| s.prob).product();
