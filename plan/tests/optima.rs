@@ -195,3 +195,121 @@ fn noise_models_change_the_value_of_retrying() {
     assert!((value(NoiseModel::Fail) - 0.72).abs() < 1e-5);
     assert!((value(NoiseModel::Renormalise) - 1.0).abs() < 1e-5);
 }
+
+/// A button pays 1 each time it lights up (p 0.5), but works only while a
+/// lever is down; pulling the lever costs 0.1. No goal: outcome rewards only.
+fn button() -> (Vocabulary, RuleSet, Vec<Fact>) {
+    let symbols = "press 1 action binary\npull 1 action binary\nbutton 1 primitive binary\nlever 1 primitive binary\ndown 1 primitive binary\nlit 1 primitive binary\n";
+    let rules = format!(
+        "{DEFAULT_RULE}ACTION:\n  pull(X)\nCONTEXT:\n  lever(X) -down(X)\nOUTCOMES:\n  1 down(X)\nR -0.1\n  0 <noise>\n\n\
+         ACTION:\n  press(X)\nCONTEXT:\n  button(X) down(Y)\nOUTCOMES:\n  0.5 lit(X)\nR 1\n  0.5 <no-change>\n  0 <noise>\n"
+    );
+    let mut vocab = io::read_symbols(symbols, Syntax::LibPrada, None).unwrap();
+    let rules = relkin_rules::io::read_rules(&rules, Syntax::LibPrada, &mut vocab, None).unwrap();
+    let start = io::read_state("button(1) lever(2)", Syntax::LibPrada, &mut vocab, None).unwrap();
+    (vocab, rules, start)
+}
+
+#[test]
+fn outcome_rewards_alone_are_maximised_with_a_discount() {
+    let (vocab, rules, start) = button();
+    let sem = Semantics {
+        objective: relkin_plan::Objective::Cumulative,
+        ..Semantics::default()
+    };
+    let d = Domain::new(&vocab, &rules, None, sem).unwrap();
+    // Pull now (−0.1), then press at t = 1..H−1, each worth 0.5 in expectation.
+    for h in [1usize, 2, 4] {
+        let r = Expectimax::default()
+            .plan(&d, &Request::new(&start, h, 0))
+            .unwrap();
+        let want = if h == 1 {
+            0.0
+        } else {
+            -0.1 + (1..h).map(|t| 0.95f64.powi(t as i32) * 0.5).sum::<f64>()
+        };
+        // (A noise probability of 0 is read as 1e-6.)
+        assert!(
+            (r.estimate.value - want).abs() < 1e-5,
+            "h={h}: {}",
+            r.estimate.value
+        );
+        assert_eq!(r.estimate.goal_probability, None);
+    }
+    for mut p in [
+        Box::new(Prada::default()) as Box<dyn Planner>,
+        Box::new(APrada::default()),
+        Box::new(Uct::default()),
+    ] {
+        let r = p.plan(&d, &Request::new(&start, 4, 3)).unwrap();
+        assert_eq!(
+            r.first_action
+                .map(|a| vocab.symbol(a.symbol).name.clone())
+                .as_deref(),
+            Some("pull"),
+            "{}",
+            p.name()
+        );
+        assert!(
+            (r.exact.unwrap().value - (-0.1 + 0.5 * (0.95 + 0.9025 + 0.857375))).abs() < 1e-5,
+            "{}",
+            p.name()
+        );
+        assert_eq!(r.exact.unwrap().goal_probability, None);
+    }
+    // With one step left, pulling only costs: wait.
+    let r = Uct::default()
+        .plan(&d, &Request::new(&start, 1, 3))
+        .unwrap();
+    assert_eq!(r.first_action, None);
+    // Determinised replanning needs a goal.
+    let e = Replan::default()
+        .plan(&d, &Request::new(&start, 4, 3))
+        .unwrap_err();
+    assert!(
+        matches!(e, relkin_plan::PlanError::Unsupported { .. }),
+        "{e}"
+    );
+    // Without outcome rewards nothing is worth doing.
+    let off = Domain::new(
+        &vocab,
+        &rules,
+        None,
+        Semantics {
+            outcome_rewards: false,
+            ..sem
+        },
+    )
+    .unwrap();
+    let r = Expectimax::default()
+        .plan(&off, &Request::new(&start, 4, 0))
+        .unwrap();
+    assert_eq!((r.first_action, r.estimate.value), (None, 0.0));
+}
+
+#[test]
+fn negated_goal_literals_are_goals_too() {
+    let w = lock();
+    let mut vocab = w.vocab.clone();
+    let goal = io::read_goal("1\n-locked(1)\n", Syntax::LibPrada, &mut vocab, None).unwrap();
+    let d = Domain::new(
+        &vocab,
+        &w.rules,
+        Some(&goal),
+        Semantics {
+            discount: 1.0,
+            ..Semantics::default()
+        },
+    )
+    .unwrap();
+    for mut p in all_planners() {
+        let r = p.plan(&d, &Request::new(&w.start, 1, 1)).unwrap();
+        assert_eq!(
+            r.plan.first().map(|s| show_step(&vocab, s)).as_deref(),
+            Some("unlock(1)"),
+            "{}",
+            p.name()
+        );
+        assert!((r.exact.unwrap().goal_probability.unwrap() - 0.9).abs() < 1e-9);
+    }
+}

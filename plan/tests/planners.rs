@@ -141,3 +141,49 @@ fn a_goal_that_holds_needs_no_action() {
         assert_eq!(r.exact.unwrap().goal_probability, Some(1.0));
     }
 }
+
+#[test]
+fn the_replanner_continues_its_plan_only_while_it_holds() {
+    let demo = Demo::load();
+    let domain = demo.domain(Semantics::default());
+    let mut replan = Replan::default();
+    let r = replan
+        .plan(&domain, &Request::new(&demo.start, 4, 1))
+        .unwrap();
+    assert_eq!(r.stop, StopReason::Solved);
+    // The predicted outcome of grab(69): the plan goes on without a search.
+    let mut space = relkin_plan::Space::new(&domain);
+    let s0 = space.add(&demo.start).unwrap();
+    let grab = relkin_plan::Step::Act(r.first_action.clone().unwrap());
+    let next = space
+        .step(s0, &grab)
+        .unwrap()
+        .iter()
+        .find(|b| !b.noise)
+        .unwrap()
+        .next;
+    let facts = space.primitives(next).to_vec();
+    let r2 = replan.plan(&domain, &Request::new(&facts, 3, 1)).unwrap();
+    assert_eq!(r2.stop, StopReason::Reused);
+    assert_eq!(names(&demo, &r2), DEMO_PLAN[1..]);
+    // An unexpected outcome (noise: nothing changed) means a new search.
+    let r3 = replan
+        .plan(&domain, &Request::new(&demo.start, 4, 1))
+        .unwrap();
+    assert_eq!(r3.stop, StopReason::Solved);
+    // Other rules, under which the remembered next action is not explained:
+    // plan again instead of reusing it.
+    replan
+        .plan(&domain, &Request::new(&demo.start, 4, 1))
+        .unwrap();
+    let mut rules = demo.rules.clone();
+    let puton = demo.vocab.lookup("puton").unwrap();
+    rules.rules.retain(|r| r.action.symbol != puton);
+    let other = Domain::new(&demo.vocab, &rules, Some(&demo.goal), Semantics::default()).unwrap();
+    let r4 = replan.plan(&other, &Request::new(&facts, 3, 1)).unwrap();
+    assert_ne!(r4.stop, StopReason::Reused);
+    assert_eq!(r4.first_action, None);
+    replan.reset();
+    let r5 = replan.plan(&domain, &Request::new(&facts, 3, 1)).unwrap();
+    assert_eq!(r5.stop, StopReason::Solved);
+}

@@ -279,31 +279,18 @@ impl Planner for Replan {
         } else {
             usize::MAX
         };
-        // Continue the current plan if the last outcome was the predicted one.
+        // Continue the current plan if the last outcome was the predicted one
+        // and the plan still holds under these rules (an agent's model may
+        // have changed): every action explained where it is taken, every
+        // predicted state one of its outcomes.
         let mut reused = false;
         let mut initial: Rc<[PlanStep]> = Rc::from(Vec::new());
         if let Some(m) = &self.memory
             && *m.expected == *space.primitives(start)
             && !m.rest.is_empty()
             && (!cfg.within_horizon || m.rest.len() <= request.horizon)
+            && let Some(steps) = replay(&mut space, start, &m.rest)?
         {
-            let mut steps = Vec::new();
-            let mut node = start;
-            for (a, facts) in &m.rest {
-                let next = space.add(facts)?;
-                let prob = space
-                    .step(node, &Step::Act(a.clone()))?
-                    .iter()
-                    .filter(|b| b.next == next && !b.noise)
-                    .map(|b| b.prob)
-                    .sum();
-                steps.push(PlanStep {
-                    action: a.clone(),
-                    prob,
-                    next,
-                });
-                node = next;
-            }
             initial = steps.into();
             shared
                 .borrow_mut()
@@ -401,6 +388,40 @@ impl Planner for Replan {
         self.memory = memory;
         report
     }
+}
+
+/// The remembered steps from `start` as plan steps, if each action is still
+/// explained where it is taken and still leads (by a non-noise outcome) to
+/// the state it was expected to.
+fn replay(
+    space: &mut Space<'_, '_>,
+    start: NodeId,
+    rest: &[(GroundAtom, Rc<[Fact]>)],
+) -> Result<Option<Vec<PlanStep>>, PlanError> {
+    let mut steps = Vec::new();
+    let mut node = start;
+    for (a, facts) in rest {
+        if !space.actions(node).contains(a) {
+            return Ok(None);
+        }
+        let next = space.add(facts)?;
+        let prob: f64 = space
+            .step(node, &Step::Act(a.clone()))?
+            .iter()
+            .filter(|b| b.next == next && !b.noise)
+            .map(|b| b.prob)
+            .sum();
+        if prob <= 0.0 {
+            return Ok(None);
+        }
+        steps.push(PlanStep {
+            action: a.clone(),
+            prob,
+            next,
+        });
+        node = next;
+    }
+    Ok(Some(steps))
 }
 
 /// What to remember of a plan whose first step is being executed.
