@@ -15,7 +15,7 @@
 //!   with a relaxed-plan heuristic) and [`Expectimax`] (the exact optimum).
 //!   Each takes a budget and an explicit seed, is deterministic for a seed,
 //!   and reports a typed [`StopReason`] and, beside its own estimate, the
-//!   exact value of what it returns ([`evaluate`]).
+//!   exact value of what it returns ([`mod@evaluate`]).
 //! * [`online::simulate`] runs a planner online (plan, act, observe, replan)
 //!   in a simulator of (possibly different) true rules.
 //!

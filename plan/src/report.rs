@@ -116,7 +116,7 @@ pub struct PlanReport {
     pub first_action: Option<GroundAtom>,
     /// The planner's estimate.
     pub estimate: Estimate,
-    /// The exact value of what was returned (see [`crate::evaluate`]),
+    /// The exact value of what was returned (see [`mod@crate::evaluate`]),
     /// unless the request skipped it.
     pub exact: Option<Evaluation>,
     /// Why the planner stopped.
