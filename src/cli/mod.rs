@@ -7,6 +7,7 @@ pub mod convert;
 pub mod experiment;
 pub mod learn;
 pub mod pddl;
+pub mod plan;
 pub mod sim;
 
 use std::fmt;

@@ -2,6 +2,10 @@
 //! criterion's statistics, for `relkin bench`: each function measures and
 //! returns typed, serialisable rows; nothing is asserted and nothing printed.
 
+mod plan;
+
+pub use plan::plan;
+
 use crate::workloads::{WorkloadError, coverage, learn as wl_learn, nn, physics};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
