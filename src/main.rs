@@ -20,8 +20,10 @@ enum Command {
     /// Convert between the native and the libPRADA syntax.
     Convert(cli::convert::ConvertArgs),
     /// Learn NID rules from experiences.
+    #[command(long_about = relkin::rules::options::LEARN_SUMMARY)]
     Learn(cli::learn::LearnArgs),
     /// Score a rule set on experiences.
+    #[command(long_about = relkin::rules::options::SCORE_SUMMARY)]
     Score(cli::learn::ScoreArgs),
     /// Show which rules cover and explain each experience.
     Cover(cli::learn::CoverArgs),

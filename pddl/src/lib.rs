@@ -19,6 +19,9 @@
 //! * **pddlgym's folder layout** ([`layout`]): a folder of domains with
 //!   their training and test problems.
 //! * **A printer** ([`mod@print`]) that writes the syntax tree back as PDDL.
+//! * **Planning traces** in AMLGym's format ([`traces`]) as transitions, and
+//!   learned rules as a **deterministic domain** ([`learned`]) with the
+//!   input's operators, for AMLGym's metrics.
 #![warn(missing_docs)]
 
 pub mod ast;
@@ -30,11 +33,13 @@ pub mod explore;
 pub mod instance;
 pub mod ir;
 pub mod layout;
+pub mod learned;
 pub mod parse;
 pub mod print;
 pub(crate) mod resolve;
 pub mod sexpr;
 pub mod sim;
+pub mod traces;
 pub mod translate;
 
 pub use distance::{Distribution, Predictor, total_variation};

@@ -135,7 +135,7 @@ fn term(e: &SExpr) -> Result<Term, PddlError> {
     }
 }
 
-fn atom(e: &SExpr) -> Result<AtomF, PddlError> {
+pub(crate) fn atom(e: &SExpr) -> Result<AtomF, PddlError> {
     let Some(items) = e.list() else {
         return Err(syntax(e, "expected an atom `(predicate args…)`"));
     };

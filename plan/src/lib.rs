@@ -27,6 +27,7 @@ pub mod blocks;
 pub mod domain;
 pub mod error;
 pub mod ground;
+pub mod kind;
 pub mod reward;
 pub mod semantics;
 pub mod space;
@@ -34,6 +35,7 @@ pub mod uct;
 
 pub use domain::{Domain, Step, parse_step, show_step};
 pub use error::PlanError;
+pub use kind::PlannerKind;
 pub use reward::Reward;
 pub use semantics::{NoiseModel, Objective, Semantics};
 pub use space::{Branch, NodeId, Space};

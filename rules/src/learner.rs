@@ -13,7 +13,7 @@ use crate::builder::with_setters;
 use crate::data::{ActionData, DataError, by_action};
 use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
 use crate::operators::OperatorWeights;
-use crate::progress::{Progress, ProgressEvent};
+use crate::progress::{Cancel, Progress, ProgressEvent};
 use crate::rule::{Rule, RuleSet};
 use crate::score::{ScoreKind, ScoreParams, ScoreParts};
 use crate::search::{self, RoundRow, SearchSettings, StopReason, Strategy};
@@ -146,6 +146,10 @@ pub struct LearnConfig {
     /// Perturbations of a local optimum without improvement before a run
     /// ends ([`SearchSettings::kicks`]; 0: none).
     pub kicks: usize,
+    /// A cancellation flag checked before every search round (`None`:
+    /// never cancelled); a cancelled call returns the best rules found so
+    /// far with [`StopReason::Interrupted`].
+    pub cancel: Option<Cancel>,
 }
 
 impl Default for LearnConfig {
@@ -167,6 +171,7 @@ impl Default for LearnConfig {
             compat_history: false,
             explain_limit: 0,
             kicks: 0,
+            cancel: None,
         }
     }
 }
@@ -242,6 +247,12 @@ impl LearnConfig {
         self.progress = Some(p);
         self
     }
+    /// Stop (with [`StopReason::Interrupted`]) when `c` is set.
+    #[must_use]
+    pub fn with_cancel(mut self, c: Cancel) -> LearnConfig {
+        self.cancel = Some(c);
+        self
+    }
 }
 
 /// Errors of [`learn`].
@@ -293,8 +304,9 @@ pub struct LearnReport {
     pub rules: RuleSet,
     /// The score, summed over actions.
     pub parts: ScoreParts,
-    /// `TimeLimit` if some run hit the time limit, else `RoundLimit` if some
-    /// hit the round limit, else `LocalOptimum`.
+    /// `Interrupted` if the call was cancelled, else `TimeLimit` if some run
+    /// hit the time limit, else `RoundLimit` if some hit the round limit,
+    /// else `LocalOptimum`.
     pub stop_reason: StopReason,
     /// Rounds of the winning runs, summed over actions.
     pub rounds: usize,
@@ -444,7 +456,8 @@ fn run_job(
         .with_compat_history(cfg.compat_history)
         .with_explain_limit(cfg.explain_limit)
         .with_log(cfg.log.is_some())
-        .with_kicks(cfg.kicks);
+        .with_kicks(cfg.kicks)
+        .with_cancel(cfg.cancel.clone());
     let name = &data.vocab.symbol(data.action).name;
     let (seed, stream) = if cfg.seed_streams {
         (cfg.seed.wrapping_add(job.restart as u64), 0)

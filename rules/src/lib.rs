@@ -9,12 +9,15 @@
 //! [`operators`]; candidates are scored by decomposition ([`state`]) from
 //! rule evaluations cached by canonical rule ([`eval`]). Entry points:
 //! [`learner::learn`], [`score::score_rules`], [`coverage::cover`],
-//! [`model::Model`] and [`ppddl::to_ppddl`].
+//! [`model::Model`] and [`ppddl::to_ppddl`]; [`conservative::learn_conservative`]
+//! builds SAM-style rules without search; [`options`] documents the
+//! options as the command line and the Python package show them.
 #![warn(missing_docs)]
 
 pub mod bits;
 mod builder;
 pub mod canon;
+pub mod conservative;
 pub mod coverage;
 pub mod data;
 pub mod eval;
@@ -24,6 +27,7 @@ pub mod io;
 pub mod learner;
 pub mod model;
 pub mod operators;
+pub mod options;
 pub mod outcomes;
 pub mod ppddl;
 pub mod progress;
@@ -33,6 +37,7 @@ pub mod search;
 pub mod state;
 pub mod synthetic;
 
+pub use conservative::{conservative_context, conservative_rules, learn_conservative};
 pub use coverage::{Cover, cover};
 pub use learner::{
     ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn,
@@ -41,7 +46,7 @@ pub use learner::{
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};
 pub use ppddl::{Effects, ExportOptions, Numbers, to_domain, to_ppddl};
-pub use progress::{Progress, ProgressEvent};
+pub use progress::{Cancel, Progress, ProgressEvent};
 pub use rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 pub use score::{
     Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,

@@ -93,6 +93,42 @@ pub struct Prediction {
     pub noise: f64,
 }
 
+impl Prediction {
+    /// Draw one successor with one uniform number from `rng`: the primitive
+    /// facts of a non-noise outcome, or `None` for the noise outcome (whose
+    /// successor the rules do not say).
+    ///
+    /// ```
+    /// use rand::SeedableRng;
+    /// use relkin_rules::Prediction;
+    ///
+    /// let p = Prediction { rule: None, outcomes: vec![(0.75, vec![]), (0.0, vec![])], noise: 0.25 };
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    /// let noise = (0..1000).filter(|_| p.sample(&mut rng).is_none()).count();
+    /// assert!((200..300).contains(&noise), "{noise}");
+    /// ```
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> Option<&[Fact]> {
+        let u: f64 = rand::RngExt::random(rng);
+        let mut acc = 0.0;
+        for (p, facts) in &self.outcomes {
+            acc += p;
+            if u < acc {
+                return Some(facts);
+            }
+        }
+        // Rounding: the last outcome of positive probability, unless noise
+        // is what is left.
+        if self.noise > 0.0 {
+            return None;
+        }
+        self.outcomes
+            .iter()
+            .rev()
+            .find(|(p, _)| *p > 0.0)
+            .map(|(_, f)| f.as_slice())
+    }
+}
+
 /// Per-rule statistics kept beside the rules.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RuleStats {
@@ -157,6 +193,36 @@ impl Model {
             default_acc: BTreeMap::new(),
             indexed: 0,
         }
+    }
+
+    /// Start from `rules` (e.g. read from a file) instead of no rules:
+    /// explanations, predictions and values use them at once, and an update
+    /// of an action warm-starts from its rules (with
+    /// [`UpdateMode::Incremental`]). The rules are kept grouped by action
+    /// symbol (in symbol order, each action's in their order in `rules`),
+    /// the order the model keeps them in after every update.
+    pub fn with_rules(mut self, rules: RuleSet) -> Model {
+        let mut per_action: BTreeMap<SymbolId, Vec<Rule>> = BTreeMap::new();
+        for r in rules.rules {
+            per_action.entry(r.action.symbol).or_default().push(r);
+        }
+        self.rules = RuleSet {
+            default: rules.default,
+            action_defaults: rules.action_defaults,
+            rules: per_action.values().flatten().cloned().collect(),
+            numbers: None,
+        };
+        self.per_action = per_action;
+        let n = self.rules.rules.len();
+        self.queries = self
+            .rules
+            .rules
+            .iter()
+            .map(|r| RuleQuery::new(r, false, &NoStats))
+            .collect();
+        self.explained = vec![Vec::new(); n];
+        self.stats = vec![RuleStats::default(); n];
+        self
     }
 
     /// Set the update mode.

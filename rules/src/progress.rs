@@ -26,6 +26,7 @@
 
 use std::fmt;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Something the learner did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,5 +80,44 @@ impl Progress {
 impl fmt::Debug for Progress {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("Progress(..)")
+    }
+}
+
+/// A cancellation flag: set it (from any thread) and the learner stops at
+/// the end of the current search round of every run, with
+/// [`StopReason::Interrupted`](crate::StopReason::Interrupted) and the best
+/// rules found so far. Cheap to clone; clones share the flag.
+///
+/// ```
+/// use relkin_rules::{Cancel, LearnConfig};
+///
+/// let cancel = Cancel::new();
+/// let cfg = LearnConfig::default().with_cancel(cancel.clone());
+/// assert!(!cancel.is_cancelled());
+/// cancel.cancel();
+/// assert!(cfg.cancel.as_ref().is_some_and(Cancel::is_cancelled));
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct Cancel(Arc<AtomicBool>);
+
+impl Cancel {
+    /// A flag that is not set.
+    pub fn new() -> Cancel {
+        Cancel::default()
+    }
+
+    /// Set the flag.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Clear the flag (to reuse it for another call).
+    pub fn reset(&self) {
+        self.0.store(false, Ordering::Relaxed);
+    }
+
+    /// Is the flag set?
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
     }
 }

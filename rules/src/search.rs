@@ -9,7 +9,7 @@ use crate::ids::{ExpId, RuleIdx};
 use crate::operators::{
     self, ApproxState, BatchMode, Candidate, GenCtx, OperatorKind, OperatorWeights,
 };
-use crate::progress::{Progress, ProgressEvent};
+use crate::progress::{Cancel, Progress, ProgressEvent};
 use crate::state::{Plan, SearchState};
 use hashbrown::HashMap;
 use rand::RngExt;
@@ -36,7 +36,8 @@ pub enum Strategy {
     Pzk,
 }
 
-/// Why a search stopped.
+/// Why a search stopped (ordered: when runs stopped for different reasons,
+/// the learner reports the greatest).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum StopReason {
     /// No operator improves the score (a local optimum).
@@ -45,6 +46,9 @@ pub enum StopReason {
     RoundLimit,
     /// The time limit was reached.
     TimeLimit,
+    /// The run was cancelled ([`Cancel`](crate::Cancel)), e.g. by a
+    /// keyboard interrupt.
+    Interrupted,
 }
 
 impl StopReason {
@@ -55,6 +59,7 @@ impl StopReason {
             StopReason::LocalOptimum => "local_optimum",
             StopReason::RoundLimit => "round_limit",
             StopReason::TimeLimit => "time_limit",
+            StopReason::Interrupted => "interrupted",
         }
     }
 }
@@ -115,6 +120,8 @@ pub struct SearchSettings {
     /// Perturbations of a local optimum without improvement before the run
     /// ends (0: the run ends at the first local optimum, as REF's does).
     pub kicks: usize,
+    /// Stop at the next round when set.
+    pub cancel: Option<Cancel>,
 }
 
 impl Default for SearchSettings {
@@ -129,6 +136,7 @@ impl Default for SearchSettings {
             log: false,
             parallel: true,
             kicks: 0,
+            cancel: None,
         }
     }
 }
@@ -152,6 +160,8 @@ with_setters!(SearchSettings {
     with_parallel => parallel: bool,
     /// Set the perturbations of a local optimum (0: none).
     with_kicks => kicks: usize,
+    /// Set the cancellation flag.
+    with_cancel => cancel: Option<Cancel>,
 });
 
 /// The result of one run.
@@ -664,6 +674,9 @@ fn climb(
     let (data, ev, settings) = (cx.data, cx.ev, cx.settings);
     let mut climb = Climb::new(settings);
     let stop = loop {
+        if settings.cancel.as_ref().is_some_and(Cancel::is_cancelled) {
+            break StopReason::Interrupted;
+        }
         if settings.deadline.is_some_and(|d| Instant::now() >= d) {
             break StopReason::TimeLimit;
         }

@@ -50,11 +50,8 @@ fn write_error(args: &ConvertArgs, e: WriteError) -> CliError {
 }
 
 fn target(args: &ConvertArgs) -> Syntax {
-    match args.to {
-        Some(f) => f.into(),
-        None if args.output.extension().is_some_and(|e| e == "rk") => Syntax::Native,
-        None => Syntax::LibPrada,
-    }
+    args.to
+        .map_or_else(|| Syntax::for_output(&args.output), Syntax::from)
 }
 
 /// Run `relkin convert`.

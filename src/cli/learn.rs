@@ -9,12 +9,11 @@ use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
 use relkin::rules::io as rules_io;
 use relkin::rules::{
     Effects, ExportOptions, LearnConfig, Numbers, Progress, ProgressEvent, RoundLog, RuleSet,
-    ScoreParams, ScoreParts, cover, learn, score_rules,
+    ScoreParams, ScoreParts, cover, learn, learn_conservative, options, score_rules,
 };
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 /// Which score function.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -26,57 +25,45 @@ pub enum ScoreArg {
     Ts,
 }
 
-/// Score options shared by `learn` and `score`.
+/// How `relkin learn` finds rules.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum MethodArg {
+    /// Hill climbing over rule sets.
+    #[default]
+    Search,
+    /// SAM-style contexts, no search.
+    Conservative,
+}
+
+/// Score options shared by `learn` and `score` (help texts:
+/// [`relkin::rules::options`], shared with the Python package).
 #[derive(clap::Args, Debug, Clone)]
 pub struct ScoreOpts {
     /// Score function.
-    #[arg(long, value_enum, default_value_t = ScoreArg::Ts)]
+    #[arg(long, value_enum, default_value_t = ScoreArg::Ts, help = options::SCORE.help)]
     pub score: ScoreArg,
     /// Penalty weight α.
-    #[arg(long, default_value_t = 1e-5)]
+    #[arg(long, default_value_t = 1e-5, help = options::ALPHA.help)]
     pub alpha: f64,
-    /// Noise state probability p_min (also used for the default rule unless --pmin-nid).
-    #[arg(long, default_value_t = 1e-7)]
+    /// Noise state probability p_min.
+    #[arg(long, default_value_t = 1e-7, help = options::P_MIN.help)]
     pub pmin: f64,
     /// p_min of the default rule.
-    #[arg(long)]
+    #[arg(long, help = options::P_MIN_NID.help)]
     pub pmin_nid: Option<f64>,
-    /// β of the task-sensitive score (one per reward function, comma separated).
-    #[arg(long, value_delimiter = ',', default_value = "30")]
+    /// β of the task-sensitive score.
+    #[arg(long, value_delimiter = ',', default_value = "30", help = options::BETA.help)]
     pub beta: Vec<f64>,
 }
 
 impl ScoreOpts {
     fn params(&self) -> Result<ScoreParams, CliError> {
-        let mut p = match self.score {
-            ScoreArg::Pasula => ScoreParams::pasula(self.alpha, self.pmin),
-            ScoreArg::Ts => {
-                let first = *self
-                    .beta
-                    .first()
-                    .ok_or_else(|| CliError::input("--beta needs a value"))?;
-                let mut p = ScoreParams::task_sensitive(self.alpha, self.pmin, first);
-                if let relkin::rules::ScoreKind::TaskSensitive(ts) = &mut p.kind {
-                    ts.betas = self.beta.clone();
-                }
-                p
-            }
+        let name = match self.score {
+            ScoreArg::Pasula => "pasula",
+            ScoreArg::Ts => "ts",
         };
-        if let Some(n) = self.pmin_nid {
-            p.p_min_nid = n;
-        }
-        for (name, v) in [
-            ("alpha", self.alpha),
-            ("pmin", self.pmin),
-            ("pmin-nid", p.p_min_nid),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(CliError::input(format!(
-                    "--{name} must be a non-negative number"
-                )));
-            }
-        }
-        Ok(p)
+        options::score_params(name, self.alpha, self.pmin, self.pmin_nid, &self.beta)
+            .map_err(CliError::input)
     }
 }
 
@@ -108,11 +95,7 @@ fn rules(i: &Inputs, path: &Path, v: &mut Vocabulary) -> Result<RuleSet, CliErro
 }
 
 fn syntax_for_output(path: &Path, to: Option<FormatArg>) -> Syntax {
-    match to {
-        Some(f) => f.into(),
-        None if path.extension().is_some_and(|e| e == "rk") => Syntax::Native,
-        None => Syntax::LibPrada,
-    }
+    to.map_or_else(|| Syntax::for_output(path), Syntax::from)
 }
 
 /// Arguments of `relkin learn`.
@@ -127,34 +110,29 @@ pub struct LearnArgs {
     /// Score options.
     #[command(flatten)]
     pub score: ScoreOpts,
-    /// Seed of every random choice: search run r of an action uses the
-    /// random stream of the single run with seed SEED + r.
-    #[arg(long, default_value_t = 1)]
+    /// How rules are found.
+    #[arg(long, value_enum, default_value_t = MethodArg::Search, help = options::METHOD.help)]
+    pub method: MethodArg,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 1, help = options::SEED.help)]
     pub seed: u64,
-    /// Search runs per action, the best kept per action. The default 8 runs
-    /// the searches of the single runs with seeds SEED … SEED+7, so the
-    /// result never scores below the best of them; it costs about 5× (TS) to
-    /// 8× (Pasula) CPU of one run, shared by the threads (measured on chain
-    /// data, 800 experiences: TS ≈ 0.3 s, Pasula ≈ 1.1 s of CPU). The single
-    /// run of earlier versions is `--restarts 1 --seed 0`.
-    #[arg(long, default_value_t = 8)]
+    /// Search runs per action, the best kept per action.
+    #[arg(long, default_value_t = 8, help = options::RESTARTS.help)]
     pub restarts: usize,
-    /// Perturbations of a local optimum per search run (a random rule
-    /// dropped, the search resumed, the better kept) before the run ends;
-    /// 0 (the default) ends at the first local optimum.
-    #[arg(long, default_value_t = 0)]
+    /// Perturbations of a local optimum per search run.
+    #[arg(long, default_value_t = 0, help = options::KICKS.help)]
     pub kicks: usize,
     /// Wall-time limit in seconds.
-    #[arg(long)]
+    #[arg(long, help = options::TIME_LIMIT.help)]
     pub time_limit: Option<f64>,
     /// Round limit per action and restart.
-    #[arg(long)]
+    #[arg(long, help = options::MAX_ROUNDS.help)]
     pub max_rounds: Option<usize>,
-    /// Worker threads (results do not depend on it).
-    #[arg(long)]
+    /// Worker threads.
+    #[arg(long, help = options::THREADS.help)]
     pub threads: Option<usize>,
-    /// Write one row per search round (CSV; `.jsonl` for JSON lines).
-    #[arg(long)]
+    /// Per-round log file.
+    #[arg(long, help = options::LOG.help)]
     pub log: Option<PathBuf>,
     /// Output rules file.
     #[arg(short = 'o', long)]
@@ -223,15 +201,7 @@ fn progress_bar() -> (ProgressBar, Progress) {
 pub fn run_learn(a: &LearnArgs) -> CliResult {
     let mut v = vocab(&a.inputs)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
-    let time_limit = match a.time_limit {
-        Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
-        Some(_) => {
-            return Err(CliError::input(
-                "--time-limit must be a non-negative number of seconds",
-            ));
-        }
-        None => None,
-    };
+    let time_limit = options::time_limit(a.time_limit).map_err(CliError::input)?;
     let mut cfg = LearnConfig::with_score(a.score.params()?)
         .with_seed(a.seed)
         .with_restarts(a.restarts.max(1))
@@ -244,7 +214,10 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     if let Some((_, p)) = &bar {
         cfg = cfg.with_progress(p.clone());
     }
-    let report = learn(&v, &d, &cfg);
+    let report = match a.method {
+        MethodArg::Search => learn(&v, &d, &cfg),
+        MethodArg::Conservative => learn_conservative(&v, &d, &cfg),
+    };
     if let Some((pb, _)) = &bar {
         pb.finish_and_clear();
     }

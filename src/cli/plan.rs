@@ -8,8 +8,8 @@ use relkin::engine::io::{self, Goal, Syntax};
 use relkin::engine::{Fact, Vocabulary};
 use relkin::plan::online::{OnlineConfig, OnlineReport, simulate_with};
 use relkin::plan::{
-    APrada, Domain, Expectimax, Method, NoiseModel, Objective, PlanReport, Planner, Prada, Replan,
-    ReplanConfig, Request, Semantics, Uct, show_step,
+    Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind, Request, Semantics,
+    show_step,
 };
 use relkin::rules::RuleSet;
 use serde_json::{Value as Json, json};
@@ -172,34 +172,14 @@ fn planner(a: &PlanArgs) -> Result<Box<dyn Planner>, CliError> {
             ));
         }
     };
-    let prada = |samples: Option<usize>| Prada {
-        samples: samples.unwrap_or(Prada::default().samples),
-        time_limit: limit,
-        ..Prada::default()
+    let kind = match a.planner {
+        PlannerArg::Prada => PlannerKind::Prada,
+        PlannerArg::Aprada => PlannerKind::APrada,
+        PlannerArg::Uct => PlannerKind::Uct,
+        PlannerArg::Replan => PlannerKind::Replan,
+        PlannerArg::Expectimax => PlannerKind::Expectimax,
     };
-    Ok(match a.planner {
-        PlannerArg::Prada => Box::new(prada(a.samples)),
-        PlannerArg::Aprada => Box::new(APrada {
-            prada: prada(a.samples),
-        }),
-        PlannerArg::Uct => Box::new(Uct {
-            episodes: a.samples.unwrap_or(Uct::default().episodes),
-            time_limit: limit,
-            ..Uct::default()
-        }),
-        PlannerArg::Replan => {
-            let d = ReplanConfig::default();
-            Box::new(Replan::new(ReplanConfig {
-                estimate_runs: a.samples.unwrap_or(d.estimate_runs),
-                time_limit: limit,
-                ..d
-            }))
-        }
-        PlannerArg::Expectimax => Box::new(Expectimax {
-            time_limit: limit,
-            ..Expectimax::default()
-        }),
-    })
+    Ok(kind.build(a.samples, limit))
 }
 
 fn steps_json(v: &Vocabulary, r: &PlanReport) -> Vec<String> {

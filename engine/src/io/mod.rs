@@ -23,7 +23,7 @@ pub use common::{DataFile, DataLayout, Goal, experience_sets_equal, vocabularies
 pub use error::{LoadError, ParseError, Pos, WriteError};
 
 use crate::experience::ExperienceSet;
-use crate::literal::Fact;
+use crate::literal::{Fact, GroundAtom, Literal};
 use crate::vocab::{SymbolKind, Vocabulary};
 use std::fmt;
 use std::io::Write as _;
@@ -45,6 +45,23 @@ impl Syntax {
         match self {
             Syntax::Native => "native",
             Syntax::LibPrada => "libprada",
+        }
+    }
+
+    /// The syntax an output file is written in when none is asked for: the
+    /// native syntax for a `.rk` name, libPRADA's for any other (what the
+    /// command line and the Python package's `save` do).
+    ///
+    /// ```
+    /// use relkin_engine::io::Syntax;
+    /// assert_eq!(Syntax::for_output("rules.rk".as_ref()), Syntax::Native);
+    /// assert_eq!(Syntax::for_output("rules.dat".as_ref()), Syntax::LibPrada);
+    /// ```
+    pub fn for_output(path: &Path) -> Syntax {
+        if path.extension().is_some_and(|e| e == "rk") {
+            Syntax::Native
+        } else {
+            Syntax::LibPrada
         }
     }
 }
@@ -422,6 +439,57 @@ pub fn write_goal(vocab: &Vocabulary, goal: &Goal, syntax: Syntax) -> Result<Str
 
 fn syntax_of(path: &Path, text: &str, syntax: Option<Syntax>) -> Syntax {
     syntax.unwrap_or_else(|| detect_syntax(Some(path), text))
+}
+
+/// Read comma-separated ground literals in the native syntax as the
+/// primitive facts of a state (sorted): `on(a, b), clear(a), height(a) = 2`
+/// (a `state:` statement's body; derived literals are checked and dropped).
+/// Objects are interned into `vocab`.
+///
+/// ```
+/// use relkin_engine::io::{Syntax, read_facts, read_symbols};
+/// let mut v = read_symbols("on 2 primitive binary\n", Syntax::LibPrada, None)?;
+/// let facts = read_facts("on(a, b), on(b, c)", &mut v)?;
+/// assert_eq!(facts.len(), 2);
+/// let e = read_facts("on(a)", &mut v).unwrap_err();
+/// assert_eq!(e.to_string(), "1:1: wrong number of arguments: `on` takes 2, got 1");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn read_facts(text: &str, vocab: &mut Vocabulary) -> Result<Vec<Fact>, ParseError> {
+    let body = format!("{text} .");
+    native::Parser::borrowing(&body, vocab, |p| {
+        let facts = p.state()?;
+        if !p.at_eof() {
+            return Err(p.expected("the end of the literals"));
+        }
+        Ok(facts)
+    })
+}
+
+/// Read one ground action literal in the native syntax, `push(a, b)`.
+/// Objects are interned into `vocab`.
+pub fn read_action(text: &str, vocab: &mut Vocabulary) -> Result<GroundAtom, ParseError> {
+    native::Parser::borrowing(text, vocab, |p| {
+        let a = p.action()?;
+        if !p.at_eof() {
+            return Err(p.expected("the end of the action"));
+        }
+        Ok(a)
+    })
+}
+
+/// Read comma-separated ground literals in the native syntax, negations and
+/// comparisons included (`on(a, b), -clear(b), height(a) >= 2`), e.g. a
+/// goal's conjunction. Objects are interned into `vocab`.
+pub fn read_ground_literals(text: &str, vocab: &mut Vocabulary) -> Result<Vec<Literal>, ParseError> {
+    native::Parser::borrowing(text, vocab, |p| {
+        let mut scope = native::VarScope::new();
+        let ls = p.literal_list(native::TermMode::Ground, &mut scope)?;
+        if !p.at_eof() {
+            return Err(p.expected("the end of the literals"));
+        }
+        Ok(ls)
+    })
 }
 
 /// Load a vocabulary from a file (syntax detected unless given).

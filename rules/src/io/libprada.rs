@@ -665,6 +665,28 @@ fn write_outcome(
     Ok(())
 }
 
+/// Write one rule's `ACTION:`, `CONTEXT:` and `OUTCOMES:` blocks (without
+/// the `# Rule #N` header line), followed by an empty line.
+pub fn write_rule(vocab: &Vocabulary, r: &Rule, out: &mut String) -> Result<(), WriteError> {
+    out.push_str("ACTION:\n  ");
+    write_literal(vocab, &Literal::pos(r.action.clone()), out)?;
+    out.push_str("\nCONTEXT:\n  ");
+    if r.context.is_empty() {
+        out.push_str("--");
+    }
+    for l in &r.context {
+        write_literal(vocab, l, out)?;
+        out.push(' ');
+    }
+    out.push_str("\nOUTCOMES:\n");
+    for o in &r.outcomes {
+        write_outcome(vocab, o.probability, Some(&o.literals), o.reward, out)?;
+    }
+    write_outcome(vocab, r.noise, None, r.noise_reward, out)?;
+    out.push('\n');
+    Ok(())
+}
+
 /// Write a rule set in the reference's layout (`#rules = N`, `# Rule #i`,
 /// `ACTION:` / `CONTEXT:` / `OUTCOMES:` blocks, default rule first, then the
 /// rules in their order). Lossy: probabilities and rewards at 3 significant
@@ -706,22 +728,7 @@ pub fn write_rules(vocab: &Vocabulary, rs: &RuleSet) -> Result<String, WriteErro
             rs.number(Some(k)),
             k + 2
         );
-        out.push_str("ACTION:\n  ");
-        write_literal(vocab, &Literal::pos(r.action.clone()), &mut out)?;
-        out.push_str("\nCONTEXT:\n  ");
-        if r.context.is_empty() {
-            out.push_str("--");
-        }
-        for l in &r.context {
-            write_literal(vocab, l, &mut out)?;
-            out.push(' ');
-        }
-        out.push_str("\nOUTCOMES:\n");
-        for o in &r.outcomes {
-            write_outcome(vocab, o.probability, Some(&o.literals), o.reward, &mut out)?;
-        }
-        write_outcome(vocab, r.noise, None, r.noise_reward, &mut out)?;
-        out.push('\n');
+        write_rule(vocab, r, &mut out)?;
     }
     Ok(out)
 }

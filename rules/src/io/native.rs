@@ -295,6 +295,41 @@ fn write_list(vocab: &Vocabulary, ls: &[Literal], out: &mut String) {
     }
 }
 
+/// Write one rule as the `rules:` section shows it (`  rule [N] a(X):`,
+/// its context, outcomes and noise, one per line); `number` is written when
+/// given.
+pub fn write_rule(vocab: &Vocabulary, r: &Rule, number: Option<u32>, out: &mut String) {
+    out.push_str("  rule ");
+    if let Some(n) = number {
+        let _ = write!(out, "{n} ");
+    }
+    write_literal(vocab, &Literal::pos(r.action.clone()), out);
+    out.push_str(":\n");
+    if !r.context.is_empty() {
+        out.push_str("    context: ");
+        write_list(vocab, &r.context, out);
+        out.push_str(".\n");
+    }
+    for o in &r.outcomes {
+        let _ = write!(out, "    outcome {}", fmt_f64(o.probability));
+        if let Some(rw) = o.reward {
+            let _ = write!(out, " reward {}", fmt_f64(rw));
+        }
+        out.push_str(": ");
+        if o.literals.is_empty() {
+            out.push_str("no-change");
+        } else {
+            write_list(vocab, &o.literals, out);
+        }
+        out.push_str(".\n");
+    }
+    let _ = write!(out, "    noise {}", fmt_f64(r.noise));
+    if let Some(rw) = r.noise_reward {
+        let _ = write!(out, " reward {}", fmt_f64(rw));
+    }
+    out.push_str(".\n");
+}
+
 /// Write the `rules:` section.
 pub fn write_rules_section(vocab: &Vocabulary, rs: &RuleSet, out: &mut String) {
     out.push_str("rules:\n");
@@ -303,35 +338,8 @@ pub fn write_rules_section(vocab: &Vocabulary, rs: &RuleSet, out: &mut String) {
         write_default(vocab, Some(&vocab.symbol(*a).name), d, out);
     }
     for (k, r) in rs.rules.iter().enumerate() {
-        out.push_str("  rule ");
-        if rs.numbers.is_some() {
-            let _ = write!(out, "{} ", rs.number(Some(k)));
-        }
-        write_literal(vocab, &Literal::pos(r.action.clone()), out);
-        out.push_str(":\n");
-        if !r.context.is_empty() {
-            out.push_str("    context: ");
-            write_list(vocab, &r.context, out);
-            out.push_str(".\n");
-        }
-        for o in &r.outcomes {
-            let _ = write!(out, "    outcome {}", fmt_f64(o.probability));
-            if let Some(rw) = o.reward {
-                let _ = write!(out, " reward {}", fmt_f64(rw));
-            }
-            out.push_str(": ");
-            if o.literals.is_empty() {
-                out.push_str("no-change");
-            } else {
-                write_list(vocab, &o.literals, out);
-            }
-            out.push_str(".\n");
-        }
-        let _ = write!(out, "    noise {}", fmt_f64(r.noise));
-        if let Some(rw) = r.noise_reward {
-            let _ = write!(out, " reward {}", fmt_f64(rw));
-        }
-        out.push_str(".\n");
+        let number = rs.numbers.is_some().then(|| rs.number(Some(k)));
+        write_rule(vocab, r, number, out);
     }
 }
 

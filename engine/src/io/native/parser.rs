@@ -128,6 +128,25 @@ impl<'a> Parser<'a> {
             vocab,
         })
     }
+    /// Run `f` on a parser over `text` that works on `vocab` in place: the
+    /// vocabulary (with the objects `f` interned) is given back whatever
+    /// `f` returns, and stays untouched when `text` does not tokenize.
+    pub fn borrowing<T>(
+        text: &'a str,
+        vocab: &mut Vocabulary,
+        f: impl FnOnce(&mut Parser<'a>) -> Result<T, ParseError>,
+    ) -> Result<T, ParseError> {
+        let toks = tokenize(text)?;
+        let mut p = Parser {
+            toks,
+            i: 0,
+            vocab: std::mem::take(vocab),
+        };
+        let r = f(&mut p);
+        *vocab = std::mem::take(&mut p.vocab);
+        r
+    }
+
     /// The current token.
     pub fn peek(&self) -> &Token<'a> {
         &self.toks[self.i]

@@ -1,0 +1,181 @@
+//! Learned rules as a deterministic PDDL domain (what AMLGym's metrics
+//! read): the input domain with each operator's precondition and effect
+//! taken from the rules of its action.
+//!
+//! The domain's actions must be its operators
+//! ([`crate::ActionMode::Operators`]); each keeps its name and its
+//! parameters (names, order, types). For an action with rules:
+//!
+//! * **several rules**: the first of the action in the rule set is used,
+//!   which in a learned set is the one that explains the most experiences
+//!   (the learner orders them so);
+//! * **precondition**: the rule's context literals over the action's
+//!   arguments, negated ones as `(not …)`; literals with a deictic reference
+//!   (a variable that is no argument) are dropped (a flat STRIPS operator has
+//!   no quantifiers), and so are type literals (the parameters' types say
+//!   them), `X != Y` literals and symbols that are no predicate of the input;
+//! * **effect**: the most probable outcome's literals over the arguments,
+//!   negated ones as deletes (its other outcomes and the noise outcome are
+//!   dropped).
+//!
+//! An action without rules gets `(and)` for both. `:negative-preconditions`
+//! is added to the requirements when a precondition needs it.
+
+use crate::ast::{self, At, AtomF, Effect, Formula, Term};
+use crate::domain::{ActionMode, Domain};
+use crate::print;
+use relkin_engine::{Literal, SymbolId, VarId, Vocabulary};
+use relkin_rules::{Rule, RuleSet};
+
+/// The predicate atom of `l` with the variables renamed by `names`, if
+/// every argument is a named variable and the symbol is a predicate of
+/// `input` that is no type predicate.
+fn atom_of(
+    vocab: &Vocabulary,
+    input: &ast::Domain,
+    skip: &[SymbolId],
+    names: &[Option<String>],
+    l: &Literal,
+) -> Option<(AtomF, bool)> {
+    let Literal::Pred { atom, positive } = l else {
+        return None;
+    };
+    if skip.contains(&atom.symbol) {
+        return None;
+    }
+    let name = &vocab.symbol(atom.symbol).name;
+    input.predicates.iter().find(|p| &p.name == name)?;
+    let args = atom
+        .args
+        .iter()
+        .map(|t| {
+            let v: VarId = t.as_var()?;
+            names.get(v.index())?.clone().map(Term::Var)
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some((
+        AtomF {
+            pred: name.clone(),
+            args,
+            at: At::default(),
+        },
+        *positive,
+    ))
+}
+
+/// The precondition and effect of `rule` over an operator's parameters.
+fn render(
+    vocab: &Vocabulary,
+    input: &ast::Domain,
+    skip: &[SymbolId],
+    params: &[ast::TypedName],
+    rule: &Rule,
+) -> (Formula, Effect) {
+    // Variable → parameter name (the first argument a variable fills).
+    let mut names: Vec<Option<String>> = vec![None; rule.num_vars().max(params.len())];
+    for (t, p) in rule.action.args.iter().zip(params) {
+        if let Some(v) = t.as_var()
+            && names[v.index()].is_none()
+        {
+            names[v.index()] = Some(p.name.clone());
+        }
+    }
+    let pre: Vec<Formula> = rule
+        .context
+        .iter()
+        .filter_map(|l| atom_of(vocab, input, skip, &names, l))
+        .map(|(a, positive)| {
+            if positive {
+                Formula::Atom(a)
+            } else {
+                Formula::Not(Box::new(Formula::Atom(a)), At::default())
+            }
+        })
+        .collect();
+    let best = rule
+        .outcomes
+        .iter()
+        .enumerate()
+        .max_by(|(i, a), (j, b)| {
+            a.probability
+                .total_cmp(&b.probability)
+                .then(j.cmp(i))
+        })
+        .map(|(_, o)| o);
+    let eff: Vec<Effect> = best
+        .map(|o| {
+            o.literals
+                .iter()
+                .filter_map(|l| atom_of(vocab, input, skip, &names, l))
+                .map(|(a, positive)| {
+                    if positive {
+                        Effect::Add(a)
+                    } else {
+                        Effect::Del(a, At::default())
+                    }
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    (
+        Formula::And(pre, At::default()),
+        Effect::And(eff, At::default()),
+    )
+}
+
+/// The deterministic domain of `rules` (over `domain.vocab`) as PDDL text,
+/// or why there is none (the domain's actions are not its operators).
+///
+/// ```
+/// use relkin_pddl::{Domain, learned::deterministic_domain};
+///
+/// let d = Domain::from_text(
+///     "(define (domain d) (:types t) (:predicates (p ?x - t) (q ?x - t))
+///        (:action go :parameters (?x - t) :precondition (p ?x) :effect (and (q ?x) (not (p ?x)))))",
+/// )?;
+/// // The domain's exact rules, rendered back.
+/// let text = deterministic_domain(&d, d.rules.as_ref().unwrap()).unwrap();
+/// assert!(text.contains(":precondition (and (p ?x))"), "{text}");
+/// assert!(text.contains(":effect (and (q ?x) (not (p ?x)))"), "{text}");
+/// # Ok::<(), relkin_pddl::PddlError>(())
+/// ```
+pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, String> {
+    if domain.mode != ActionMode::Operators {
+        return Err(format!(
+            "domain `{}`: its actions are not its operators, so the rules have no operator to fill",
+            domain.name()
+        ));
+    }
+    let vocab = &domain.vocab;
+    let mut skip: Vec<SymbolId> = domain.types.predicate.iter().flatten().copied().collect();
+    skip.extend(domain.constant_guards.iter().map(|&(_, s)| s));
+    skip.extend(domain.object_predicate);
+    let mut out = domain.ast.clone();
+    let mut negative = false;
+    for a in &mut out.actions {
+        let rule = vocab
+            .lookup(&a.name)
+            .and_then(|sym| rules.rules_for(sym).next())
+            .map(|(_, r)| r);
+        let (pre, eff) = match rule {
+            Some(r) => render(vocab, &domain.ast, &skip, &a.params, r),
+            None => (
+                Formula::And(Vec::new(), At::default()),
+                Effect::And(Vec::new(), At::default()),
+            ),
+        };
+        if let Formula::And(xs, _) = &pre {
+            negative |= xs.iter().any(|f| matches!(f, Formula::Not(..)));
+        }
+        a.precondition = Some(pre);
+        a.effect = Some(eff);
+    }
+    let has = |r: &str| out.requirements.iter().any(|x| x == r);
+    if negative && !has(":negative-preconditions") {
+        out.requirements.push(":negative-preconditions".into());
+    }
+    if !out.types.is_empty() && !has(":typing") {
+        out.requirements.push(":typing".into());
+    }
+    Ok(print::domain(&out))
+}
