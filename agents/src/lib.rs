@@ -22,6 +22,46 @@
 //! makes the same choices. Learning ([`Agent::learn`]) is deterministic and
 //! takes no rng; an agent that needs randomness to learn (e.g. a seeded
 //! rule search) keeps its own seed.
+//!
+//! # Example
+//!
+//! A task-sensitive rule agent learns from two experiences that pushing a
+//! box opens it (reward 1) and that waiting does nothing (−0.1), and then
+//! pushes an unseen box:
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use relkin_agents::{Agent, Choice, Relearn, RuleAgent, Transition};
+//! use relkin_engine::{Deriver, Fact, GroundAtom, Range, State, SymbolKind, Vocabulary};
+//!
+//! let mut v = Vocabulary::new();
+//! let push = v.declare("push", 1, SymbolKind::Action, Range::Binary)?;
+//! let wait = v.declare("wait", 1, SymbolKind::Action, Range::Binary)?;
+//! let boxed = v.declare("box", 1, SymbolKind::Primitive, Range::Binary)?;
+//! let open = v.declare("open", 1, SymbolKind::Primitive, Range::Binary)?;
+//! let (a, b) = (v.intern_object("a"), v.intern_object("b"));
+//! let mut agent = RuleAgent::task_sensitive(Deriver::new(&v)?, 1, Relearn::Strict);
+//! let closed = |o| State::new(vec![Fact::pred(boxed, [o])]);
+//! let opened = |o| State::new(vec![Fact::pred(boxed, [o]), Fact::pred(open, [o])]);
+//! for (action, post, reward) in [(push, opened(a)?, 1.0), (wait, closed(a)?, -0.1)] {
+//!     let pre = closed(a)?;
+//!     let info = agent.learn(&Transition {
+//!         vocab: &v,
+//!         pre: pre.view(),
+//!         action: &GroundAtom::new(action, [a]),
+//!         post: post.view(),
+//!         reward,
+//!         episode: 0,
+//!     })?;
+//!     assert!(info.stored);
+//! }
+//! let state = closed(b)?;
+//! let actions = [GroundAtom::new(wait, [b]), GroundAtom::new(push, [b])];
+//! let ctx = Choice { vocab: &v, state: state.view(), actions: &actions, episode: 0, episodes: 1 };
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+//! assert_eq!(agent.choose(&ctx, &mut rng), 1, "push the unseen box");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use rand::{Rng, RngExt};
 use relkin_engine::{GroundAtom, StateView, Vocabulary};

@@ -5,6 +5,24 @@
 //! learning-curve figures ([`report`]), the paper's suite with its
 //! `REPORT.md` ([`reproduce`]), and the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`bench`]).
+//!
+//! ```
+//! use relkin_lab::experiment::{Backend, Learner, Protocol, run_protocol};
+//! use relkin_lab::report::summarize;
+//! use relkin_sim::world::WorldKind;
+//!
+//! // Two episodes of the chain protocol on the symbolic twin.
+//! let mut p = Protocol::paper(WorldKind::Chain, 7);
+//! p.backend = Backend::Symbolic;
+//! p.runs = 1;
+//! p.episodes = 2;
+//! p.learners = vec![Learner::Random, Learner::Nn];
+//! let out = run_protocol(&p, &|_done, _total| {})?;
+//! assert_eq!(out.records.len(), 2 * 2);
+//! let s = summarize(&out.records, 1);
+//! assert!(s["nn"].model_size_mean > 0.0, "NN stored experiences");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod bench;

@@ -19,6 +19,31 @@
 //! * **pddlgym's folder layout** ([`layout`]): a folder of domains with
 //!   their training and test problems.
 //! * **A printer** ([`mod@print`]) that writes the syntax tree back as PDDL.
+//!
+//! ```
+//! use relkin_pddl::{Domain, Instance, Simulator};
+//!
+//! let mut domain = Domain::from_text(
+//!     "(define (domain coin) (:requirements :probabilistic-effects)
+//!        (:predicates (heads ?c) (tails ?c))
+//!        (:action flip :parameters (?c)
+//!          :precondition (tails ?c)
+//!          :effect (probabilistic 0.5 (and (heads ?c) (not (tails ?c))))))",
+//! )?;
+//! let problem = Instance::from_text(
+//!     &mut domain,
+//!     "(define (problem one) (:domain coin) (:objects c1) (:init (tails c1)) (:goal (heads c1)))",
+//! )?;
+//! // One exact NID rule: flip(X) with outcomes 0.5 heads / 0.5 no change.
+//! let rules = domain.rules().expect("exact rules");
+//! assert_eq!(rules.rules.len(), 1);
+//! let sim = Simulator::new(&domain, &problem);
+//! let flip = sim.applicable(&problem.init).pop().expect("flip(c1)");
+//! let outcomes = sim.outcomes(&problem.init, &flip)?;
+//! assert_eq!(outcomes.len(), 2);
+//! assert!(outcomes.iter().all(|(p, _)| (p - 0.5).abs() < 1e-12));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod ast;

@@ -21,6 +21,27 @@
 //!
 //! See `docs/planning.md` for the semantics, the planners and how they
 //! differ from the reference libPRADA.
+//!
+//! ```
+//! use relkin_engine::io::{load_goal, load_state, load_symbols};
+//! use relkin_plan::{Domain, Planner, Replan, Request, Semantics, show_step};
+//! use relkin_rules::io::load_rules;
+//!
+//! // The reference's planner demo: stack 66 on 69 on 67.
+//! let demo = std::path::Path::new("../tests/fixtures/libprada/planner");
+//! let mut vocab = load_symbols(&demo.join("symbols.dat"), None)?;
+//! let rules = load_rules(&demo.join("rules.dat"), None, &mut vocab)?;
+//! let start = load_state(&demo.join("state.dat"), None, &mut vocab)?;
+//! let goal = load_goal(&demo.join("reward.dat"), None, &mut vocab)?;
+//! let domain = Domain::new(&vocab, &rules, Some(&goal), Semantics::default())?;
+//! let report = Replan::default().plan(&domain, &Request::new(&start, 4, 1))?;
+//! let plan: Vec<String> = report.plan.iter().map(|s| show_step(&vocab, s)).collect();
+//! assert_eq!(plan, ["grab(69)", "puton(67)", "grab(66)", "puton(69)"]);
+//! // Beside its own estimate, the exact goal probability of the plan.
+//! let exact = report.exact.expect("evaluated").goal_probability.unwrap();
+//! assert!((exact - 0.3357).abs() < 1e-3, "{exact}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod blocks;
