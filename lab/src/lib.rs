@@ -4,7 +4,7 @@
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
 //! `REPORT.md` ([`reproduce`]), and the benchmark workloads shared
-//! by `benches/` and `relkin bench` ([`workloads`], timed by [`bench`]).
+//! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]).
 //!
 //! ```
 //! use relkin_lab::experiment::{Backend, Learner, Protocol, run_protocol};
