@@ -96,11 +96,7 @@ fn render(
         .outcomes
         .iter()
         .enumerate()
-        .max_by(|(i, a), (j, b)| {
-            a.probability
-                .total_cmp(&b.probability)
-                .then(j.cmp(i))
-        })
+        .max_by(|(i, a), (j, b)| a.probability.total_cmp(&b.probability).then(j.cmp(i)))
         .map(|(_, o)| o);
     let eff: Vec<Effect> = best
         .map(|o| {
@@ -170,12 +166,16 @@ pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, 
         a.precondition = Some(pre);
         a.effect = Some(eff);
     }
-    let has = |r: &str| out.requirements.iter().any(|x| x == r);
-    if negative && !has(":negative-preconditions") {
-        out.requirements.push(":negative-preconditions".into());
+    let mut require = |r: &str| {
+        if !out.requirements.iter().any(|x| x == r) {
+            out.requirements.push(r.into());
+        }
+    };
+    if negative {
+        require(":negative-preconditions");
     }
-    if !out.types.is_empty() && !has(":typing") {
-        out.requirements.push(":typing".into());
+    if !out.types.is_empty() {
+        require(":typing");
     }
     Ok(print::domain(&out))
 }

@@ -70,7 +70,12 @@ pub fn parse_trace(text: &str) -> Result<Trace, PddlError> {
     }
     let items = match top.list() {
         Some(items) if top.head() == Some(":trajectory") => &items[1..],
-        _ => return Err(syntax(top, "expected `(:trajectory (:state …) (:action …) …)`")),
+        _ => {
+            return Err(syntax(
+                top,
+                "expected `(:trajectory (:state …) (:action …) …)`",
+            ));
+        }
     };
     let mut t = Trace {
         states: Vec::new(),
@@ -226,10 +231,7 @@ pub fn transitions(domain: &mut Domain, traces: &[Trace]) -> Result<Vec<Transiti
                         format!("`{}` is not an action of the domain", a.pred),
                     )
                 })?;
-            let args = a
-                .args
-                .iter()
-                .map(|t| domain.vocab.intern_object(t.text()));
+            let args = a.args.iter().map(|t| domain.vocab.intern_object(t.text()));
             out.push(Transition {
                 pre: states[i].clone(),
                 action: GroundAtom::new(sym, args.collect::<Vec<_>>()),
@@ -288,7 +290,10 @@ mod tests {
             bad("(:trajectory (:state (a)) (:action (go)))"),
             "1:1: a trace starts and ends with a state"
         );
-        assert_eq!(bad("(:plan)"), "1:1: expected `(:trajectory (:state …) (:action …) …)`");
+        assert_eq!(
+            bad("(:plan)"),
+            "1:1: expected `(:trajectory (:state …) (:action …) …)`"
+        );
         let mut d = Domain::from_text(DOMAIN).unwrap();
         let t = parse_trace("(:trajectory (:state (clear b1 b2)) (:action (pick_up b1)) (:state))")
             .unwrap();

@@ -57,11 +57,7 @@ impl PlannerKind {
     ///     assert_eq!(PlannerKind::from_name(k.name()), Some(k));
     /// }
     /// ```
-    pub fn build(
-        self,
-        samples: Option<usize>,
-        time_limit: Option<Duration>,
-    ) -> Box<dyn Planner> {
+    pub fn build(self, samples: Option<usize>, time_limit: Option<Duration>) -> Box<dyn Planner> {
         let prada = || Prada {
             samples: samples.unwrap_or(Prada::default().samples),
             time_limit,

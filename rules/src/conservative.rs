@@ -36,7 +36,9 @@
 
 use crate::data::{ActionData, by_action};
 use crate::eval::Evaluator;
-use crate::learner::{ActionReport, LearnConfig, LearnError, LearnReport, check_params, warm_start};
+use crate::learner::{
+    ActionReport, LearnConfig, LearnError, LearnReport, check_params, warm_start,
+};
 use crate::rule::{Rule, RuleSet};
 use crate::score::ScoreParts;
 use crate::search::StopReason;
@@ -85,7 +87,10 @@ pub fn conservative_context(
     data: &ExperienceSet,
     indices: &[usize],
 ) -> Option<Vec<Literal>> {
-    let mut live = indices.iter().copied().filter(|&i| data.get(i).weight > 0.0);
+    let mut live = indices
+        .iter()
+        .copied()
+        .filter(|&i| data.get(i).weight > 0.0);
     let first = live.next()?;
     let args = &data.get(first).action.args;
     let is_pred = |s: SymbolId| {
@@ -110,7 +115,9 @@ pub fn conservative_context(
     }
     Some(
         kept.into_iter()
-            .map(|(s, vars)| Literal::pos(Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v))))))
+            .map(|(s, vars)| {
+                Literal::pos(Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v)))))
+            })
             .collect(),
     )
 }
@@ -157,7 +164,9 @@ pub fn learn_conservative(
             .unwrap_or_default();
         let (evaluated, _) = warm_start(&ev, &init);
         let state = SearchState::new(&p, &ev.params, ev.scorer.as_ref(), evaluated);
-        rules.rules.extend(state.rules.iter().map(|r| r.rule.clone()));
+        rules
+            .rules
+            .extend(state.rules.iter().map(|r| r.rule.clone()));
         rules.action_defaults.insert(a, state.default.clone());
         parts += state.total;
         per_action.push(ActionReport {

@@ -16,14 +16,23 @@ fn a_flag_set_before_learning_stops_every_run_before_its_first_round() {
     assert_eq!(r.stop_reason, StopReason::Interrupted);
     assert_eq!(r.rounds, 0);
     assert!(r.rules.rules.is_empty());
-    assert!(r.per_action.iter().all(|a| a.stop_reason == StopReason::Interrupted));
+    assert!(
+        r.per_action
+            .iter()
+            .all(|a| a.stop_reason == StopReason::Interrupted)
+    );
 }
 
 #[test]
 fn a_flag_set_during_learning_stops_early_with_the_rules_found_so_far() {
     let chain = Chain::new(false);
     let data = chain.generate(400, 5);
-    let full = learn(&chain.vocab, &data, &LearnConfig::default().with_threads(Some(1))).unwrap();
+    let full = learn(
+        &chain.vocab,
+        &data,
+        &LearnConfig::default().with_threads(Some(1)),
+    )
+    .unwrap();
     assert_eq!(full.stop_reason, StopReason::LocalOptimum);
     // Cancel after the third round of any run.
     let cancel = Cancel::new();

@@ -286,7 +286,8 @@ pub struct GenArgs {
 
 /// Run `relkin gen`.
 pub fn run_gen(a: &GenArgs) -> CliResult {
-    let syntax = a.to.map_or_else(|| Syntax::for_output(&a.output), Syntax::from);
+    let syntax =
+        a.to.map_or_else(|| Syntax::for_output(&a.output), Syntax::from);
     if let (Some(domain), Some(problem)) = (&a.domain, &a.problem) {
         use relkin::pddl::explore::{GenConfig, Policy};
         return super::pddl::gen_transitions(&super::pddl::GenOptions {

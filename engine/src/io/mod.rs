@@ -481,7 +481,10 @@ pub fn read_action(text: &str, vocab: &mut Vocabulary) -> Result<GroundAtom, Par
 /// Read comma-separated ground literals in the native syntax, negations and
 /// comparisons included (`on(a, b), -clear(b), height(a) >= 2`), e.g. a
 /// goal's conjunction. Objects are interned into `vocab`.
-pub fn read_ground_literals(text: &str, vocab: &mut Vocabulary) -> Result<Vec<Literal>, ParseError> {
+pub fn read_ground_literals(
+    text: &str,
+    vocab: &mut Vocabulary,
+) -> Result<Vec<Literal>, ParseError> {
     native::Parser::borrowing(text, vocab, |p| {
         let mut scope = native::VarScope::new();
         let ls = p.literal_list(native::TermMode::Ground, &mut scope)?;
