@@ -1,0 +1,55 @@
+"""A learner for the AMLGym benchmark (PyPI ``amlgym``): reads AMLGym's
+input domain (the reference with preconditions and effects removed) and its
+traces ``(:trajectory (:state …) (:action …) …)``, learns NID rules, and
+returns a deterministic PDDL domain with the input's operators.
+
+How the rules are rendered (``relkin_pddl::learned``): per operator its
+first rule (the one explaining the most experiences) gives the
+precondition, its context literals over the operator's parameters
+(``(not …)`` for negated ones); literals with a deictic reference (a
+variable that is no parameter), type literals and ``X != Y`` are dropped.
+The effect is the rule's most probable outcome. Operators without
+experiences get ``(and)``.
+
+Two methods: ``"conservative"`` (the default) keeps, per action, every
+literal over its arguments that held in all of its pre-states (SAM's
+preconditions: sound on traces of successful actions), ``"search"`` is
+Pasula's search with its simplicity bias, which drops preconditions that no
+failed action contradicts (traces hold none). Register it with
+``amlgym.algorithms.registry["relkin"] = RelkinLearner``.
+
+>>> from relkin.amlgym import RelkinLearner
+>>> pddl_text = RelkinLearner().learn("domain.pddl", ["1_traj", "2_traj"])
+"""
+
+from . import _relkin
+
+__all__ = ["RelkinLearner"]
+
+
+class RelkinLearner:
+    """AMLGym's passive learner interface: ``learn(domain_path,
+    trajectory_paths) -> str`` (a PDDL domain).
+
+    ``method`` is ``"conservative"`` or ``"search"``; other keyword
+    arguments go to :func:`relkin.learn` (score, alpha, p_min, seed,
+    restarts, time_limit, …). The last call's :class:`relkin.LearnReport`
+    is kept as ``report``."""
+
+    def __init__(self, method="conservative", **learn_options):
+        if method not in ("conservative", "search"):
+            raise ValueError(f"method must be 'conservative' or 'search', got {method!r}")
+        self.method = method
+        self.learn_options = dict(learn_options)
+        self.learn_options.setdefault("score", "pasula")
+        self.report = None
+
+    def learn(self, domain_path, trajectory_paths):
+        """Learn from the traces ``trajectory_paths`` over the input domain
+        ``domain_path``; returns the learned domain as PDDL text."""
+        from . import learn as _learn
+
+        domain = _relkin.load_domain(str(domain_path))
+        exps = domain.trace_experiences([str(p) for p in trajectory_paths])
+        self.report = _learn(domain.vocabulary, exps, method=self.method, **self.learn_options)
+        return domain.deterministic_domain(self.report.rules)

@@ -1,0 +1,171 @@
+"""The AMLGym adapter on a small domain (typed blocks world) with traces in
+AMLGym's format written here (AMLGym itself is not installed): the learned
+domain keeps the input's operators and parameters, parses with the `pddl`
+package from PyPI, and its preconditions and effects are the reference's
+(the conservative method) or a subset of its preconditions (the search)."""
+
+import random
+import re
+
+import pytest
+
+import relkin
+from relkin.amlgym import RelkinLearner
+
+HEAD = """(define (domain blocks)
+  (:requirements :strips :typing)
+  (:types block)
+  (:predicates (on ?x - block ?y - block) (ontable ?x - block) (clear ?x - block)
+               (handempty) (holding ?x - block))
+"""
+
+# The reference: (operator, parameters, preconditions, adds, deletes).
+OPS = {
+    "pick_up": (["?x"], ["clear ?x", "ontable ?x", "handempty"], ["holding ?x"],
+                ["ontable ?x", "clear ?x", "handempty"]),
+    "put_down": (["?x"], ["holding ?x"], ["ontable ?x", "clear ?x", "handempty"], ["holding ?x"]),
+    "stack": (["?x", "?y"], ["holding ?x", "clear ?y"], ["on ?x ?y", "clear ?x", "handempty"],
+              ["holding ?x", "clear ?y"]),
+    "unstack": (["?x", "?y"], ["on ?x ?y", "clear ?x", "handempty"], ["holding ?x", "clear ?y"],
+                ["on ?x ?y", "clear ?x", "handempty"]),
+}
+
+
+def _domain(full):
+    out = [HEAD]
+    for name, (params, pre, add, dele) in OPS.items():
+        ps = " ".join(f"{p} - block" for p in params)
+        if full:
+            p = " ".join(f"({x})" for x in pre)
+            e = " ".join([f"({x})" for x in add] + [f"(not ({x}))" for x in dele])
+        else:
+            p = e = ""
+        out.append(f"  (:action {name} :parameters ({ps})\n    :precondition (and {p})\n    :effect (and {e}))\n")
+    out.append(")\n")
+    return "".join(out)
+
+
+def _ground(lit, binding):
+    parts = lit.split()
+    return (parts[0], *[binding[a] for a in parts[1:]])
+
+
+def _trace(rng, blocks, steps):
+    """A random walk of successful actions from a random tower layout."""
+    state = {("handempty",)}
+    for b in blocks:
+        state |= {("ontable", b), ("clear", b)}
+    states, actions = [set(state)], []
+    for _ in range(steps):
+        options = []
+        for name, (params, pre, add, dele) in OPS.items():
+            combos = [[x] for x in blocks] if len(params) == 1 else [
+                [x, y] for x in blocks for y in blocks if x != y]
+            for args in combos:
+                binding = dict(zip(params, args))
+                if all(_ground(p, binding) in state for p in pre):
+                    options.append((name, args, binding))
+        name, args, binding = rng.choice(sorted(options))
+        _, pre, add, dele = OPS[name]
+        state = (state - {_ground(d, binding) for d in dele}) | {_ground(a, binding) for a in add}
+        states.append(set(state))
+        actions.append((name, *args))
+    text = ["(:trajectory"]
+    for i, s in enumerate(states):
+        text.append("(:state " + " ".join("(" + " ".join(a) + ")" for a in sorted(s)) + ")")
+        if i < len(actions):
+            text.append("(:action (" + " ".join(actions[i]) + "))")
+    return "\n".join(text) + ")\n"
+
+
+@pytest.fixture
+def benchmark(tmp_path):
+    (tmp_path / "domain.pddl").write_text(_domain(False))
+    (tmp_path / "reference.pddl").write_text(_domain(True))
+    rng = random.Random(0)
+    paths = []
+    for i in range(10):
+        p = tmp_path / f"{i}_blocks_traj"
+        p.write_text(_trace(rng, [f"b{k}" for k in range(1, 5)], 30))
+        paths.append(str(p))
+    return tmp_path, paths
+
+
+def _sexpr(text):
+    """The nested lists of an s-expression text."""
+    tokens = re.findall(r"\(|\)|[^\s()]+", text.lower())
+    stack = [[]]
+    for t in tokens:
+        if t == "(":
+            stack.append([])
+        elif t == ")":
+            done = stack.pop()
+            stack[-1].append(done)
+        else:
+            stack[-1].append(t)
+    return stack[0][0]
+
+
+def _operators(text):
+    """Per operator of a flat STRIPS domain: (parameter names, precondition
+    literals, effect literals), variables renamed positionally."""
+    out = {}
+    for item in _sexpr(text):
+        if not (isinstance(item, list) and item and item[0] == ":action"):
+            continue
+        name, fields = item[1], dict(zip(item[2::2], item[3::2]))
+        params = [p for p in fields[":parameters"] if p.startswith("?")]
+        ren = {p: f"?p{i}" for i, p in enumerate(params)}
+
+        def lits(f):
+            f = f[1:] if f and f[0] == "and" else [f]
+            out = set()
+            for x in f:
+                neg = x[0] == "not"
+                atom = x[1] if neg else x
+                s = " ".join(ren.get(a, a) for a in atom)
+                out.add("not " + s if neg else s)
+            return out
+
+        out[name] = (params, lits(fields[":precondition"]), lits(fields[":effect"]))
+    return out
+
+
+def test_the_conservative_learner_recovers_the_reference(benchmark):
+    tmp, paths = benchmark
+    text = RelkinLearner().learn(str(tmp / "domain.pddl"), paths)
+    got, ref = _operators(text), _operators(_domain(True))
+    assert set(got) == set(ref)
+    for name, (params, pre, eff) in ref.items():
+        gparams, gpre, geff = got[name]
+        assert gparams == params, name  # the input's parameter names
+        assert gpre == pre, (name, gpre)
+        assert geff == eff, (name, geff)
+    # A real PDDL parser reads it.
+    pddl = pytest.importorskip("pddl")
+    from pddl import parse_domain
+
+    out = tmp / "learned.pddl"
+    out.write_text(text)
+    d = parse_domain(str(out))
+    assert sorted(a.name for a in d.actions) == sorted(OPS)
+
+
+def test_the_search_keeps_a_subset_of_the_preconditions(benchmark):
+    tmp, paths = benchmark
+    learner = RelkinLearner(method="search", restarts=1)
+    text = learner.learn(str(tmp / "domain.pddl"), paths)
+    assert learner.report.stop_reason == relkin.StopReason.LOCAL_OPTIMUM
+    got, ref = _operators(text), _operators(_domain(True))
+    for name, (params, pre, eff) in ref.items():
+        assert got[name][0] == params
+        assert got[name][1] <= pre | {"not " + p for p in pre}, (name, got[name][1])
+        assert got[name][2] == eff, name
+
+
+def test_bad_traces_are_located_errors(tmp_path):
+    (tmp_path / "domain.pddl").write_text(_domain(False))
+    bad = tmp_path / "1_bad_traj"
+    bad.write_text("(:trajectory (:state (handempty)) (:state (handempty)))")
+    with pytest.raises(relkin.ParseError, match=r"1_bad_traj:1:\d+: two states in a row"):
+        RelkinLearner().learn(str(tmp_path / "domain.pddl"), [str(bad)])

@@ -1,0 +1,243 @@
+"""The core API against the command line: the same rules (byte-identical
+files) and scores from the same inputs, round trips through files, typed
+errors with the command line's located messages, interrupts."""
+
+import os
+import pydoc
+import re
+import signal
+import threading
+
+import pytest
+
+import relkin
+from conftest import LIBPRADA
+
+DATASETS = ["relational_learn", "tasksensitive_example", "playground"]
+
+
+def _load(name):
+    d = LIBPRADA / name
+    vocab = relkin.load_symbols(d / "symbols.dat")
+    return d, vocab, relkin.load_experiences(d / "data.dat", vocab)
+
+
+@pytest.mark.parametrize("name", DATASETS)
+@pytest.mark.parametrize("score", ["ts", "pasula"])
+@pytest.mark.parametrize("ext", ["dat", "rk"])
+def test_learning_gives_the_cli_rules_byte_for_byte_and_its_score(tmp_path, cli_json, name, score, ext):
+    d, vocab, data = _load(name)
+    out_cli = tmp_path / f"cli.{ext}"
+    j = cli_json("learn", "--symbols", d / "symbols.dat", "--data", d / "data.dat",
+                 "--score", score, "--seed", 3, "--restarts", 2, "-o", out_cli)
+    r = relkin.learn(vocab, data, score=score, seed=3, restarts=2)
+    out_py = tmp_path / f"py.{ext}"
+    r.rules.save(out_py)
+    assert out_py.read_bytes() == out_cli.read_bytes()
+    assert r.score == j["score"]
+    assert (r.log_likelihood, r.penalty, r.variance) == (j["log_likelihood"], j["penalty"], j["variance"])
+    assert len(r.rules) == j["rules"]
+    assert r.rounds == j["rounds"]
+    assert r.stop_reason == relkin.StopReason.LOCAL_OPTIMUM
+    assert str(r.stop_reason) == "local_optimum"
+    # The rules learned explain data: scoring them again gives the same score.
+    s = relkin.score(vocab, r.rules, data, score=score)
+    assert s.score == pytest.approx(r.score, rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("score", ["ts", "pasula"])
+def test_score_cover_and_predict_agree_with_the_cli(tmp_path, cli, cli_json, score):
+    d, vocab, data = _load("playground")
+    rules = relkin.load_rules(d / "rules.dat", vocab)
+    j = cli_json("score", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
+                 "--data", d / "data.dat", "--score", score)
+    s = relkin.score(vocab, rules, data, score=score)
+    assert (s.score, s.log_likelihood, s.penalty, s.variance) == (
+        j["score"], j["log_likelihood"], j["penalty"], j["variance"])
+    assert len(rules) == j["rules"]
+
+    import json
+    lines = cli("cover", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
+                "--data", d / "data.dat", "--json").stdout.splitlines()
+    want = [json.loads(x) for x in lines if x.strip()]
+    got = relkin.cover(vocab, rules, data)
+    assert len(got) == len(want) == len(data)
+    for g, w in zip(got, want):
+        assert g.experience == w["experience"]
+        assert g.action == w["action"]
+        assert [list(c) for c in g.covering] == w["covering"]
+        assert g.explained_by == w["explained_by"]
+        assert g.default == w["default"]
+
+
+def test_model_predicts_as_the_cli(tmp_path, cli_json):
+    d = LIBPRADA / "planner"
+    vocab = relkin.load_symbols(d / "symbols.dat")
+    rules = relkin.load_rules(d / "rules.dat", vocab)
+    state = relkin.load_state(d / "state.dat", vocab)
+    action = f"grab({vocab.objects[1]})" if "grab" in vocab else None
+    action = action or next(a for a in vocab.actions) + "(65)"
+    j = cli_json("predict", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
+                 "--state", d / "state.dat", "--action", action)
+    p = relkin.Model(vocab, rules).predict(state, action)
+    assert p.rule == j["rule"]
+    assert p.noise == pytest.approx(j["noise"]) if "noise" in j else True
+    probs = [q for q, _ in p.outcomes]
+    assert probs == [o["probability"] for o in j["outcomes"]]
+    # Each successor is a state of the vocabulary; a sample is one of them
+    # (or None for noise), the same for the same seed.
+    succ = [s for _, s in p.outcomes]
+    a = relkin.Model(vocab, rules).sample(state, action, seed=5)
+    b = relkin.Model(vocab, rules).sample(state, action, seed=5)
+    assert a == b
+    assert a is None or a in succ
+
+
+def test_round_trips_through_files(tmp_path):
+    d, vocab, data = _load("playground")
+    rules = relkin.load_rules(d / "rules.dat", vocab)
+    rules.save(tmp_path / "r.rk")
+    back = relkin.RuleSet.load(tmp_path / "r.rk", vocab)
+    assert str(back) == str(rules)
+    assert len(back) == len(rules)
+    assert [str(r) for r in back] == [str(r) for r in rules]
+    r0 = rules[0]
+    assert r0.action.startswith(r0.action_name + "(")
+    assert "ACTION:" in r0.to_string("libprada")
+    numbers = [r.number for r in rules]  # as the file numbers them
+    assert 0 not in numbers and len(set(numbers)) == len(rules)
+    # A learned rule's outcome distribution sums to 1 with its noise.
+    for r in relkin.learn(vocab, data, restarts=1).rules:
+        assert sum(o.probability for o in r.outcomes) + r.noise == pytest.approx(1.0)
+    relkin.save_experiences(tmp_path / "d.rk", data, vocab)
+    again = relkin.load_experiences(tmp_path / "d.rk", vocab)
+    assert len(again) == len(data)
+    for a, b in zip(again, data):
+        assert (a.pre, a.action, a.post, a.rewards) == (b.pre, b.action, b.post, b.rewards)
+    vocab.save(tmp_path / "s.rk")
+    v2 = relkin.load_symbols(tmp_path / "s.rk")
+    assert v2.symbols() == vocab.symbols()
+    s = data[0].pre
+    s.save(tmp_path / "state.rk")
+    assert relkin.load_state(tmp_path / "state.rk", vocab) == s
+
+
+def test_vocabularies_states_and_experiences_from_python_values():
+    v = relkin.Vocabulary()
+    v.declare("on", 2)
+    v.declare("clear", 1)
+    v.declare("move", 2, kind="action")
+    a = relkin.State(v, "on(a, b), clear(a)")
+    b = relkin.State(v, [("clear", "a"), "on(a, b)"])
+    assert a == b and hash(a) == hash(b)
+    assert list(a) == ["on(a, b)", "clear(a)"]  # in symbol order
+    assert "on(a, b)" in a and "on(b, a)" not in a
+    exps = [
+        (f"on({x}, t), clear({x}), clear({y})", f"move({x}, {y})", f"on({x}, {y}), clear({x})", 1.0)
+        for x, y in [("a", "b"), ("b", "c"), ("c", "a"), ("a", "c")]
+    ]
+    r = relkin.learn(v, exps, score="pasula", restarts=1)
+    assert len(r.rules) == 1
+    rule = r.rules[0]
+    assert rule.action_name == "move"
+    assert max(o.probability for o in rule.outcomes) > 0.9
+    m = relkin.Model(v, r.rules)
+    p = m.predict("on(a, t), clear(a), clear(c)", "move(a, c)")
+    best = max(p.outcomes, key=lambda o: o[0])[1]
+    assert "on(a, c)" in best
+    # Incremental updates re-learn the actions the new data is of.
+    m2 = relkin.Model(v, score="pasula", restarts=1)
+    u = m2.update(exps)
+    assert u["relearned"] == ["move"] and len(m2) == 4
+    assert len(m2.rules) == 1
+
+
+def test_errors_are_typed_with_the_cli_located_messages(tmp_path, cli):
+    bad = tmp_path / "symbols.dat"
+    bad.write_text("on 2 primitive binary\nclear x primitive binary\n")
+    with pytest.raises(relkin.ParseError) as e:
+        relkin.load_symbols(bad)
+    assert isinstance(e.value, ValueError)
+    msg = str(e.value)
+    assert msg.startswith(f"{bad}:2:")
+    assert (e.value.path, e.value.line) == (str(bad), 2)
+    # The same line the command line prints (exit status 2).
+    p = cli("check", bad, check=False)
+    assert p.returncode == 2
+    assert msg in p.stderr
+    with pytest.raises(FileNotFoundError):
+        relkin.load_symbols(tmp_path / "missing.dat")
+    v = relkin.Vocabulary()
+    v.declare("on", 2)
+    with pytest.raises(relkin.ParseError, match=r"^1:1: wrong number of arguments"):
+        relkin.State(v, "on(a)")
+    with pytest.raises(ValueError, match="unknown symbol `off`"):
+        relkin.State(v, [("off", "a")])
+    d, vocab, data = _load("playground")
+    with pytest.raises(ValueError, match=r"alpha \(--alpha\) must be a non-negative number"):
+        relkin.learn(vocab, data, alpha=-1.0)
+    with pytest.raises(ValueError, match="must be `pasula` or `ts`"):
+        relkin.learn(vocab, data, score="bic")
+
+
+def _normal(text):
+    return re.sub(r"\s+", " ", text).strip()
+
+
+def test_help_says_what_the_cli_help_says(cli):
+    cli_help = _normal(cli("learn", "--help").stdout)
+    doc = _normal(pydoc.render_doc(relkin.learn, renderer=pydoc.plaintext))
+    assert relkin.LEARN_OPTIONS
+    for name, flag, default, help_text in relkin.LEARN_OPTIONS:
+        assert flag in cli_help, flag
+        assert _normal(help_text) in cli_help, flag
+        assert _normal(help_text) in doc, name
+        assert f"{name} (default" in doc
+    score_help = _normal(cli("score", "--help").stdout)
+    sdoc = _normal(relkin.score.__doc__)
+    for name in ["score", "alpha", "p_min", "beta"]:
+        h = next(o[3] for o in relkin.LEARN_OPTIONS if o[0] == name)
+        assert _normal(h) in score_help and _normal(h) in sdoc
+
+
+def test_keyboard_interrupt_stops_learning_with_the_report_so_far():
+    d, vocab, data = _load("relational_learn")
+    # Long enough to be interrupted: many restarts; the interrupt is sent
+    # once learning has started (the first progress of the GIL-free call).
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt) as e:
+            relkin.learn(vocab, data, restarts=20000, threads=1, time_limit=120)
+    finally:
+        timer.cancel()
+    r = e.value.report
+    assert r.stop_reason == relkin.StopReason.INTERRUPTED
+    assert isinstance(r.rules, relkin.RuleSet)
+
+
+def test_learning_releases_the_gil():
+    """While a learner runs in another thread, this thread keeps running
+    Python code: a call holding the interpreter lock would stop it until
+    the call returns. (Counted in loop iterations, not in time.)"""
+    d, vocab, data = _load("relational_learn")
+    inside = threading.Event()
+    done = threading.Event()
+    result = []
+
+    def work():
+        inside.set()
+        result.append(relkin.learn(vocab, data, restarts=32, threads=1))
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    inside.wait()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+        done.wait(0.001)
+    t.join()
+    # Learning stays the same whatever runs beside it.
+    assert result[0].score == relkin.learn(vocab, data, restarts=32, threads=1).score
+    assert ticks >= 20, ticks
