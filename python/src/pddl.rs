@@ -127,16 +127,16 @@ fn literal_parts(l: &Bound<'_, PyAny>) -> PyResult<(String, Vec<String>)> {
     Ok((name, args))
 }
 
-/// A transition tuple `(obs, action, next_obs[, reward])`.
-fn transition_parts<'py>(
-    t: &Bound<'py, PyAny>,
-    i: usize,
-) -> PyResult<(
+/// The observation, action, next observation and rewards of a transition.
+type TransitionParts<'py> = (
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
     Vec<f64>,
-)> {
+);
+
+/// A transition tuple `(obs, action, next_obs[, reward])`.
+fn transition_parts<'py>(t: &Bound<'py, PyAny>, i: usize) -> PyResult<TransitionParts<'py>> {
     let t = t.cast::<PyTuple>().map_err(|_| {
         value_error(format!(
             "transition {i}: expected a tuple (obs, action, next_obs[, reward])"

@@ -15,12 +15,15 @@ LIBPRADA = FIXTURES / "libprada"
 
 @pytest.fixture(scope="session")
 def relkin_bin():
-    """The command line: $RELKIN_BIN, else target/release/relkin (built if
-    missing)."""
+    """The command line: $RELKIN_BIN, else release/relkin in cargo's target
+    directory ($CARGO_TARGET_DIR or target/; built if missing)."""
     env = os.environ.get("RELKIN_BIN")
     if env:
         return Path(env)
-    path = ROOT / "target" / "release" / "relkin"
+    target = Path(os.environ.get("CARGO_TARGET_DIR") or ROOT / "target")
+    if not target.is_absolute():
+        target = ROOT / target
+    path = target / "release" / "relkin"
     if not path.exists():
         subprocess.run(
             ["cargo", "build", "--release", "--bin", "relkin"], cwd=ROOT, check=True

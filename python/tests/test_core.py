@@ -241,3 +241,25 @@ def test_learning_releases_the_gil():
     # Learning stays the same whatever runs beside it.
     assert result[0].score == relkin.learn(vocab, data, restarts=32, threads=1).score
     assert ticks >= 20, ticks
+
+
+@pytest.mark.parametrize("planner", ["prada", "uct"])
+def test_planning_agrees_with_the_cli(cli_json, planner):
+    d = LIBPRADA / "planner"
+    vocab = relkin.load_symbols(d / "symbols.dat")
+    rules = relkin.load_rules(d / "rules.dat", vocab)
+    state = relkin.load_state(d / "state.dat", vocab)
+    j = cli_json("plan", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
+                 "--state", d / "state.dat", "--goal", d / "reward.dat", "--planner", planner,
+                 "--horizon", 3, "--samples", 100, "--seed", 2)
+    r = relkin.plan(vocab, rules, state, "on(66, 69), on(69, 67)", planner=planner,
+                    horizon=3, samples=100, seed=2)
+    assert r.planner == j["planner"]
+    assert r.plan == j["plan"]
+    assert r.first_action == j["first_action"]
+    assert r.value == j["value"]
+    assert r.goal_probability == j["goal_probability"]
+    assert r.exact_value == j["exact_value"]
+    assert r.stop_reason == j["stop_reason"]
+    with pytest.raises(ValueError, match="planner must be one of"):
+        relkin.plan(vocab, rules, state, "on(66, 69)", planner="astar")
