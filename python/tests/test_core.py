@@ -263,3 +263,43 @@ def test_planning_agrees_with_the_cli(cli_json, planner):
     assert r.stop_reason == j["stop_reason"]
     with pytest.raises(ValueError, match="planner must be one of"):
         relkin.plan(vocab, rules, state, "on(66, 69)", planner="astar")
+
+
+def test_pddl_domains_problems_and_models(cli):
+    pddl = LIBPRADA.parent / "pddl"
+    d = relkin.load_domain(pddl / "tire.pddl")
+    v = d.vocabulary
+    assert relkin.Vocabulary.from_pddl(pddl / "tire.pddl").symbols() == v.symbols()
+    exact = d.rules
+    assert len(exact) >= 1
+    state, goal = d.load_problem(pddl / "tire-p1.pddl")
+    assert "vehicle-at(l1)" in state and goal == ["vehicle-at(l3)"]
+    p = relkin.plan(v, exact, state, goal, planner="expectimax", horizon=3)
+    assert p.plan == ["movecar(l2)", "changetire(l2)", "movecar(l3)"]
+    assert p.first_action == "movecar(l2)" and p.stop_reason == "solved"
+    assert 0 < p.exact_goal_probability <= 1
+    # A model of the exact rules predicts, samples and values as they say.
+    m = relkin.Model(v, exact)
+    pred = m.predict(state, p.first_action)
+    assert pred.default is False and pred.noise == 0
+    assert sum(q for q, _ in pred.outcomes) == pytest.approx(1.0)
+    assert m.sample(state, p.first_action, seed=3) in [s for _, s in pred.outcomes]
+    assert isinstance(m.value(state, p.first_action), float)
+    # Located errors, the CLI's line.
+    with pytest.raises(relkin.ParseError) as e:
+        relkin.load_domain(pddl / "bad.pddl")
+    assert str(e.value) == f"{pddl / 'bad.pddl'}:4:19: `p` takes 1 argument, got 2"
+    assert str(e.value) in cli("check", pddl / "bad.pddl", check=False).stderr
+
+
+def test_model_explains_the_experiences_it_took_in():
+    d, vocab, data = _load("playground")
+    m = relkin.Model(vocab, score="pasula", restarts=1)
+    m.update(data)
+    assert len(m) == len(data)
+    cov = relkin.cover(vocab, m.rules, data)
+    for i in range(len(data)):
+        e = m.explain(i)
+        assert e["rule"] == cov[i].explained_by and e["default"] == cov[i].default
+    with pytest.raises(IndexError):
+        m.explain(len(data))
