@@ -303,3 +303,18 @@ def test_model_explains_the_experiences_it_took_in():
         assert e["rule"] == cov[i].explained_by and e["default"] == cov[i].default
     with pytest.raises(IndexError):
         m.explain(len(data))
+
+
+@pytest.mark.parametrize("name", DATASETS)
+def test_the_conservative_method_gives_the_cli_rules(tmp_path, cli_json, name):
+    d, vocab, data = _load(name)
+    j = cli_json("learn", "--symbols", d / "symbols.dat", "--data", d / "data.dat",
+                 "--method", "conservative", "--score", "pasula", "-o", tmp_path / "cli.rk")
+    r = relkin.learn(vocab, data, method="conservative", score="pasula")
+    r.rules.save(tmp_path / "py.rk")
+    assert (tmp_path / "py.rk").read_bytes() == (tmp_path / "cli.rk").read_bytes()
+    assert r.score == j["score"] and r.rounds == 0
+    # One rule per action symbol of the data, none with a deictic reference.
+    assert len(r.rules) == len({e.action.split("(")[0] for e in data}) == j["rules"]
+    with pytest.raises(ValueError, match="must be `search` or `conservative`"):
+        relkin.learn(vocab, data, method="sam")
