@@ -1,6 +1,6 @@
 //! Coverage benchmark: θ-subsumption tests of 4–8-literal contexts with 1–3
 //! deictic references against 10,000 states of 10-box chains in the chain
-//! vocabulary of experiments.md (primitive and derived literals), as the
+//! vocabulary of docs/experiments.md §3.2 (primitive and derived literals), as the
 //! learner's covering test runs them (action variable bound, unique mode with
 //! "dref ≠ action object" constraints, stop at the second solution). The
 //! workload is [`relkin::lab::workloads::coverage`] (shared with `relkin bench`).

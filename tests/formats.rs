@@ -369,9 +369,9 @@ fn rules_fixtures_follow_the_reference_reader() {
 #[test]
 fn documentation_example_parses() {
     let doc =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/format.md"))
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/formats.md"))
             .unwrap();
-    let start = doc.find("## Native syntax").unwrap();
+    let start = doc.find("## 9. Native syntax").unwrap();
     let block = &doc[start..];
     let b = block.find("```\n").unwrap() + 4;
     let e = block[b..].find("```").unwrap();

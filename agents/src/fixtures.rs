@@ -1,5 +1,5 @@
-//! Test fixtures: hand-made relational kinematic chains (experiments.md §2)
-//! with a tiny symbolic transition model (§2.3), independent of the
+//! Test fixtures: hand-made relational kinematic chains (docs/experiments.md §3)
+//! with a tiny symbolic transition model (docs/experiments.md §3.3), independent of the
 //! simulator.
 
 use super::{Agent, Choice, Transition};
@@ -159,7 +159,7 @@ impl Chain {
         chain
     }
 
-    /// A random chain of `n` boxes in the default generator (§2.1): random
+    /// A random chain of `n` boxes in the default generator (docs/experiments.md §3.1): random
     /// sizes, prismatic joint between a yellow and a red box at a random
     /// position except the last connection, every other box white.
     pub fn random(rng: &mut dyn Rng, n: usize, base: u32) -> Chain {

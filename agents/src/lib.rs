@@ -1,11 +1,11 @@
 //! Agents: observe a relational state, choose a ground action, learn from the
 //! experience.
 //!
-//! Every learner of the experiments (experiments.md §5) implements [`Agent`]:
+//! Every learner of the experiments (docs/experiments.md §6) implements [`Agent`]:
 //!
-//! * [`RandomAgent`] — uniform over the legal actions, no learning (§5.5);
+//! * [`RandomAgent`] — uniform over the legal actions, no learning (docs/experiments.md §6.2);
 //! * [`NnAgent`] — nearest neighbour by anchored subgraph isomorphism over
-//!   unique stored experiences (§5.2);
+//!   unique stored experiences (docs/experiments.md §6.3);
 //! * the rule learners (relkin-rules) — written on top of the same trait.
 //!
 //! Exploration is a wrapper: [`EpsilonGreedy`] takes a random legal action
@@ -101,7 +101,7 @@ pub struct Transition<'a> {
     pub action: &'a GroundAtom,
     /// The state after the action, derived facts included.
     pub post: StateView<'a>,
-    /// The reward of the step (experiments.md §1.4: +1 for a new joint,
+    /// The reward of the step (docs/experiments.md §2.3: +1 for a new joint,
     /// −0.1 otherwise; the chain bonus is not part of it unless the runner's
     /// `bonus_in_experience` flag says so).
     pub reward: f64,
@@ -199,8 +199,8 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     }
 }
 
-/// The exploration schedule ε(n) of the ε-greedy policy (experiments.md
-/// §1.6). ε depends only on the episode, so it is fixed within an episode.
+/// The exploration schedule ε(n) of the ε-greedy policy (docs/experiments.md
+/// §2.4). ε depends only on the episode, so it is fixed within an episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Epsilon {
     /// ε(n) = exp(−rate · n / N) with N the number of episodes and n the

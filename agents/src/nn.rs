@@ -1,5 +1,5 @@
 //! Nearest neighbour by subgraph isomorphism (Katz, Pyuro & Brock, RSS
-//! 2008), as specified in experiments.md §5.2.
+//! 2008), as specified in docs/experiments.md §6.3.
 //!
 //! # Graphs
 //! A state is a graph with one node per object: node labels are the unary
@@ -41,14 +41,14 @@
 //! when several score best, and 0 when no experience has `a`'s symbol. The
 //! greedy action maximises Q, then the match score for Q > 0 and the
 //! *negated* match score for Q < 0, then is drawn uniformly among the
-//! remaining ties. (experiments.md §5.2 item 6 says "ties → higher match
+//! remaining ties. (docs/experiments.md §6.3, "choice", says "ties → higher match
 //! score"; for negative values that prefers the action whose own failure was
 //! just stored — it matches exactly — and loops forever once every action
 //! is predicted to fail, as seen on long chains. A close match is
 //! confidence; for a predicted loss the least confident prediction is the
 //! one to try.)
 //!
-//! Variant [`NnConfig::positive_only`] (§5.2 item 7): only experiences with
+//! Variant [`NnConfig::positive_only`] (docs/experiments.md §6.3): only experiences with
 //! ρ > 0 are matched; the action with the best match score is taken (ties:
 //! higher mean reward, then random), skipping actions that already failed
 //! (ρ ≤ 0) in the current state of the current episode; with no positive
@@ -101,7 +101,7 @@ pub struct NnConfig {
     pub features: Features,
     /// Names of symbols left out of the graphs.
     pub exclude: Vec<String>,
-    /// The `positive_only` variant (§5.2 item 7).
+    /// The `positive_only` variant (docs/experiments.md §6.3).
     pub positive_only: bool,
     /// Keep per-action match results while the state does not change (exact;
     /// off only to test that it is).

@@ -1,4 +1,4 @@
-//! The random learner (experiments.md §5.5): uniform over the legal actions
+//! The random learner (docs/experiments.md §6.2): uniform over the legal actions
 //! at every step, no learning, model size 0.
 
 use super::{Agent, AgentError, Choice, LearnInfo, Transition};

@@ -1,4 +1,4 @@
-//! The rule-learning agents (experiments.md §5.3–5.4): Pasula's learner with
+//! The rule-learning agents (docs/experiments.md §6.4–§6.5): Pasula's learner with
 //! the default score and the task-sensitive learner, on top of
 //! relkin-rules' incremental [`Model`].
 //!
@@ -11,56 +11,24 @@
 //! ([`Ties`]).
 //!
 //! Four readings of "explained" ([`Relearn`]), all requiring a unique
-//! non-default rule with a non-noise outcome that reproduces s′:
-//! - *loose* (the reference's): nothing more. Repeating a revealing action
-//!   on an already open joint reproduces s′ (the outcome re-asserts literals
-//!   that already hold), so the rule is never revised; every explained
-//!   experience refreshes the explaining rule's outcome probabilities and
-//!   values by counting ([`Model::refresh`], experiments.md §5.3), but a rule
-//!   with a long success record loses only about 1.1/n of its value per
-//!   failure. Measured on physics, seed 2014: one long chain took 134
-//!   actions this way (`pushForward(X): right(Y,X), rightMost(X) →
-//!   revolute(X,Y)`, value 0.93, pushed 60 times on the open joint).
-//! - *strict*: the outcome must reproduce s′ with exactly the
-//!   experience's changes, so such a repeat is unexplained and TS, whose
-//!   variance term separates the +1 and −0.1 experiences, splits the rule on
-//!   the joint's belief literal. The default learner's likelihood cannot
-//!   tell the two apart and keeps the rule; so that it does not re-learn on
-//!   every repeat, an outcome that already explained an experience of the
+//! non-default rule with a non-noise outcome that reproduces s′
+//! (docs/experiments.md §6.5):
+//! - *loose* (the reference's): nothing more. Every explained experience
+//!   refreshes the explaining rule's outcome probabilities and values by
+//!   counting ([`Model::refresh`], docs/algorithm.md §9.3).
+//! - *strict*: the outcome must reproduce s′ with exactly the experience's
+//!   changes, so repeating a revealing action on an already open joint is
+//!   unexplained. An outcome that already explained an experience of the
 //!   rule's training data vacuously counts as explaining
 //!   ([`relkin_rules::Explanation::precedent`]).
 //! - *reward-aware*: the outcome's mean reward must also equal the reward.
 //! - *likely* (the default): as strict, and the explaining outcome must be
-//!   one of the rule's most probable ones. On a long chain a rule learned on
-//!   4-box chains without the lock condition (`pushTowards(X,Y): rigid(Z,X),
-//!   white(Y), −white(X), −redBig(Z) → prismatic`, 26 successes) absorbed
-//!   the first failure on the locked joint into a rare no-change outcome;
-//!   under the strict trigger every repeat was explained and only lowered
-//!   the value by counting (0.96, 0.92, …), 130 repeats of the same action.
+//!   one of the rule's most probable ones, so a failure absorbed by a rare
+//!   no-change outcome triggers re-learning.
 //!
-//! Measured on physics, 5 runs × 30 episodes per seed:
-//! - strict against loose (random ties, before SplitOnLiteralPartitions):
-//!   long chains TS 2.28 / 2.32 / 2.18 / 2.23 / 2.66 against 5.77 / 4.02 /
-//!   3.39 / 2.86 / 3.41 actions (seeds 1–4, 2014); furniture TS final-5
-//!   reward 0.94 / 0.86 against 0.81 / 0.71 (seeds 2014, 1); 4-box chains
-//!   equal within the seed-to-seed spread (3.17 against 3.20).
-//! - ties and likely against strict, TS, one search run per re-learning,
-//!   pooled over seeds 2014 and 1–4 (125 final episodes, 500 long chains):
-//!
-//!   | ties, trigger | chain final-5 reward | long chains, actions | chains ≥ 4 actions | longest |
-//!   |---|---|---|---|---|
-//!   | random, strict | 3.12 | 2.32 ± 0.89 | 26 | 10 |
-//!   | random, likely | 3.11 | 2.29 ± 0.81 | 24 | 10 |
-//!   | evidence, strict | 3.31 | 2.53 ± 6.22 | 18 | 137 |
-//!   | evidence, likely | 3.33 | 2.28 ± 1.62 | 19 | 32 |
-//!
-//!   Furniture TS final-5 reward, seeds 2014 / 1 / 2 / 3: 0.93 / 0.94 /
-//!   0.88 / 0.93 (random, strict) against 0.93 / 0.93 / 0.96 / 0.93
-//!   (evidence, likely). Evidence ties help on chains because a rule learned
-//!   from a handful of experiences without the lock condition no longer
-//!   ties with the well-tried revolute rule; they also make the agent try
-//!   such big rules first on long chains, where the likely trigger stops the
-//!   repeat loop above.
+//! The measurements behind the default trigger and tie-break (strict
+//! against loose, the ties × trigger table) are in docs/lab-notes.md
+//! §5.3–§5.5.
 
 use super::{Agent, AgentError, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
@@ -97,7 +65,7 @@ pub enum Relearn {
 /// How a rule agent breaks ties between actions of equal value.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Ties {
-    /// Uniformly at random (experiments.md §5.1).
+    /// Uniformly at random (docs/experiments.md §6.1, §6.4).
     Random,
     /// By the value shrunk towards 0 by the evidence behind it,
     /// V · w / (w + 1) with w the weight of the experiences the explaining
@@ -246,7 +214,7 @@ impl Agent for RuleAgent {
         let mut relearned = false;
         if self.explained(t, i) {
             // Covered: keep the rules, refresh the explaining rule's outcome
-            // probabilities and values by counting (docs/experiments.md).
+            // probabilities and values by counting (docs/algorithm.md §9.3).
             self.model.refresh(t.vocab, &self.data, i);
         } else {
             self.model.update(t.vocab, &self.data, i..i + 1)?;

@@ -1,5 +1,5 @@
 //! The agents through their public API only, on hand-made relational 4-box
-//! chains (experiments.md §2, with the 21 pair conjunctions) and the §2.3
+//! chains (docs/experiments.md §3.2, with the 21 pair conjunctions) and the §2.3
 //! mechanism, independent of the simulator.
 //!
 //! The NN agent's timing is a benchmark: `benches/nn.rs`, `relkin bench nn`.

@@ -1,4 +1,4 @@
-//! The experiment harness (experiments.md §6): N episodes × R runs, a new
+//! The experiment harness (docs/experiments.md §7.1): N episodes × R runs, a new
 //! object per episode, the same object sequence for every learner, each
 //! learner ε-greedy with its own random stream; per-episode records.
 //!
@@ -235,7 +235,7 @@ pub fn make_sim(
 /// feature except the chain world's `rightTC`, an auxiliary closure (it only
 /// defines `numLeft`/`numRight`) that is not among the paper's relations and
 /// would connect every pair of boxes, defeating the connected matching that
-/// experiments.md §5.2 prescribes (and making it exponential).
+/// docs/experiments.md §6.3 prescribes (and making it exponential).
 pub fn nn_config() -> NnConfig {
     NnConfig {
         exclude: vec!["rightTC".to_string()],
@@ -414,7 +414,7 @@ pub fn run_protocol(
     Ok(Outcome { records, trained })
 }
 
-/// The generalisation test (experiments.md §6 C): every trained chain agent
+/// The generalisation test (docs/experiments.md §7.3): every trained chain agent
 /// keeps learning on `per_run` new chains of length `lengths` (uniform), at
 /// its schedule's final ε (e⁻³ by default); one record per chain
 /// (`episode` = chain index).

@@ -126,7 +126,7 @@ fn explained_run(
 
 /// Random episodes on 4-box chains; after every experience that did not
 /// trigger a re-learning, the agent's rules must equal its rules before
-/// the experience, refreshed by counting (experiments.md §5.3).
+/// the experience, refreshed by counting (docs/algorithm.md §9.3).
 #[test]
 fn explained_experiences_refresh_the_explaining_rule() {
     let rel = Relational::new(WorldKind::Chain).unwrap();

@@ -1,5 +1,5 @@
 //! Canonical rule forms, admissibility and small literal utilities
-//! (algorithm.md §2.1–2.2, §8.2 "rules canonicalised and hashed").
+//! (docs/algorithm.md §3.1–§3.2, §8.6 "caches").
 
 use crate::rule::Rule;
 use relkin_engine::{Atom, Literal, Term, VarId};

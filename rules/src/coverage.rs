@@ -1,5 +1,5 @@
 //! Rule coverage: which rules cover a (state, action) pair and which rule
-//! explains it (algorithm.md §2.3–2.5).
+//! explains it (docs/algorithm.md §3.3–§3.5).
 //!
 //! A rule covers `(s, a)` if `a` has the rule's action symbol, binding the
 //! action variables to `a`'s arguments, and its context has a substitution
@@ -38,14 +38,14 @@ pub struct RuleQuery {
     /// Per action argument, its variable.
     action_vars: Vec<VarId>,
     num_vars: usize,
-    /// The context without function literals, when the §2.4 gate is on and
+    /// The context without function literals, when the function-literal gate (docs/algorithm.md §3.4) is on and
     /// the context has function literals.
     gate: Option<Query>,
 }
 
 impl RuleQuery {
     /// Compile `rule`'s context. With `gate`, function literals may filter
-    /// but not make a deictic reference unique (the REF gate of §2.4).
+    /// but not make a deictic reference unique (the REF gate, docs/algorithm.md §3.4).
     /// Returns `None` for rules the matcher cannot compile (constants in the
     /// action, offsets in the context).
     pub fn new(rule: &Rule, gate: bool, stats: &dyn SymbolStats) -> Option<RuleQuery> {

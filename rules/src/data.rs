@@ -1,6 +1,6 @@
 //! The learning problem of one action symbol: its experiences, compressed
 //! into weighted distinct experiences, with their change sets and the symbol
-//! universe the operators enumerate (algorithm.md §6.6).
+//! universe the operators enumerate (docs/algorithm.md §6).
 
 use crate::ids::ExpId;
 use hashbrown::HashMap;
@@ -70,7 +70,7 @@ pub struct ActionData<'a> {
     /// Per symbol: does some pre-state list a fact of it with a repeated object?
     pub reflexive: Vec<bool>,
     /// Values of every integer-valued function symbol observed in any pre- or
-    /// post-state, in order of first appearance (algorithm.md §5.12).
+    /// post-state, in order of first appearance (docs/algorithm.md §7.12).
     pub values: HashMap<SymbolId, Vec<f64>>,
     /// Pre-state views, by experience id (built once: a view is a dozen
     /// slices, and the matcher asks for them millions of times).

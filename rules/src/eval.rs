@@ -1,6 +1,6 @@
 //! Evaluating a candidate rule: its coverage (from scratch, or incrementally
 //! from a parent rule it refines), its outcomes and probabilities, and its
-//! score term (algorithm.md §5.0, §8.2).
+//! score term (docs/algorithm.md §7.1).
 //!
 //! A [`RuleEval`] is a pure function of the rule and the data, so it is
 //! cached by canonical rule ([`RuleKey`]) for the whole run. It stores, for
@@ -186,7 +186,7 @@ pub struct Evaluator<'a> {
     pub params: ScoreParams,
     /// The score function.
     pub scorer: Arc<dyn Score>,
-    /// The §2.4 function-literal gate.
+    /// The function-literal gate (docs/algorithm.md §3.4).
     pub gate: bool,
     /// Outcome learning parameters.
     pub outcome: OutcomeParams,

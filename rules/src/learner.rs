@@ -1,5 +1,5 @@
 //! The learner: one rule set per action symbol, learned by hill climbing with
-//! parallel restarts, merged into one [`RuleSet`] (algorithm.md §6).
+//! parallel restarts, merged into one [`RuleSet`] (docs/algorithm.md §8.1).
 //!
 //! Determinism: every (action, restart) run draws from its own ChaCha8
 //! stream seeded from the user seed, the action's name and the restart
@@ -136,7 +136,7 @@ pub struct LearnConfig {
     pub threads: Option<usize>,
     /// Merge identical experiences into weights.
     pub compress: bool,
-    /// The §2.4 gate: function literals may not make a deictic reference
+    /// The function-literal gate (docs/algorithm.md §3.4, §10.1): function literals may not make a deictic reference
     /// unique (REF macro; off by default as measured).
     pub function_gate: bool,
     /// REF's quirk: no success-history bonus before 20 successes.
@@ -225,7 +225,7 @@ with_setters!(LearnConfig {
     with_threads => threads: Option<usize>,
     /// Merge identical experiences into weights (or not).
     with_compress => compress: bool,
-    /// Set the §2.4 function-literal gate.
+    /// Set the function-literal gate (docs/algorithm.md §3.4).
     with_function_gate => function_gate: bool,
     /// Set REF's success-history quirk.
     with_compat_history => compat_history: bool,

@@ -4,7 +4,7 @@
 //! learning, the search operators and the hill-climbing learner, plus rule
 //! file I/O.
 //!
-//! The learner follows `docs/algorithm.md` §2–8 (shared docs): per action
+//! The learner follows `docs/algorithm.md` §3–§9: per action
 //! symbol a rule set is searched by hill climbing over the operators of
 //! [`operators`]; candidates are scored by decomposition ([`state`]) from
 //! rule evaluations cached by canonical rule ([`eval`]). Entry points:

@@ -1,6 +1,6 @@
 //! A learned model for agents that learn online: incremental updates,
 //! explanations, predictions and the rule value used for action selection
-//! (algorithm.md §6.7, §7).
+//! (docs/algorithm.md §9).
 
 use crate::coverage::{NoStats, RuleQuery, explaining_rule, explaining_rule_with};
 use crate::data::delta_of;
@@ -40,7 +40,7 @@ pub enum ValueReading {
     /// V(r) = Σ_o p_o · ρ̄_{r,o}, ρ̄ the mean reward of the experiences outcome
     /// o covers (the noise outcome: those no other outcome covers); outcomes
     /// covering nothing contribute 0. The default rule likewise over its
-    /// no-change and noise lists. (algorithm.md §7, our reading.)
+    /// no-change and noise lists. (docs/algorithm.md §9.4, our reading.)
     #[default]
     OutcomeWeighted,
     /// V'(r) = the mean reward of all experiences the rule explains.
@@ -374,7 +374,7 @@ impl Model {
     }
 
     /// Take a newly appended experience `i` into account *without* changing
-    /// the rules' structure (experiments.md §5.3: "covered → append the
+    /// the rules' structure (docs/algorithm.md §9.3: "covered → append the
     /// experience and refresh outcome probabilities/values by counting"):
     /// the rule that explains `i` (the unique covering non-default rule)
     /// gets its outcome probabilities re-fitted (maximum likelihood with the
@@ -490,7 +490,7 @@ impl Model {
             .any(|row| row.strict.is_none() && row.covers.contains(&(o as u16)))
     }
 
-    /// The value of taking `action` in `state` (algorithm.md §7): the value
+    /// The value of taking `action` in `state` (docs/algorithm.md §9.4): the value
     /// of the explaining rule under the model's [`ValueReading`].
     pub fn value(&self, vocab: &Vocabulary, state: StateView, action: &GroundAtom) -> f64 {
         self.value_and_evidence(vocab, state, action).0

@@ -1,5 +1,5 @@
 //! Outcomes: lifting changes, outcome coverage, probabilities and the outcome
-//! search (algorithm.md §2.6, §4).
+//! search (docs/algorithm.md §3.6, §4).
 //!
 //! Outcome `O` of a rule with substitution `σ` covers an experience iff every
 //! literal of `σ(O)` agrees with the post-state (positive atoms true, negated
@@ -137,7 +137,7 @@ pub fn covers(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
 /// Does `lits` cover the sample *strictly*: cover it, with every literal one
 /// of the experience's changes? An outcome that re-asserts facts that already
 /// held (`+revolute(X,Y)` on a joint that is already open) covers a no-change
-/// experience, but not strictly (experiments.md §9.1).
+/// experience, but not strictly (docs/algorithm.md §3.6; docs/lab-notes.md §2.6).
 pub fn covers_strictly(vocab: &Vocabulary, lits: &[Literal], s: &Sample) -> bool {
     only_changes(lits, s) && covers(vocab, lits, s)
 }

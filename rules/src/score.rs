@@ -1,6 +1,6 @@
 //! Scores of rule sets: Pasula's (PZK Eq. 3 as realised in libPRADA) and the
 //! task-sensitive score (Höfer et al., ICRA 2014 Eq. 4, as realised in
-//! mbrrl2's `WeightVarianceScoreFunction`); algorithm.md §3.
+//! mbrrl2's `WeightVarianceScoreFunction`); docs/algorithm.md §5.
 //!
 //! Every score is a sum of per-rule terms plus one term per default rule, so
 //! the learner can score a candidate rule set by replacing only the terms of

@@ -1,4 +1,4 @@
-//! The outer search loop of one action's learner (algorithm.md §6.1–6.2):
+//! The outer search loop of one action's learner (docs/algorithm.md §8.2–§8.3):
 //! REF's randomised operator-level hill climbing ("libprada"), or PZK's
 //! all-operators steepest ascent ("pzk").
 

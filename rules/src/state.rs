@@ -1,5 +1,5 @@
 //! The search state of one action's rule set, scored by decomposition
-//! (algorithm.md §8.2 "score by decomposition", "candidates as diffs").
+//! (docs/algorithm.md §5.4 "scoring by decomposition", §7.1 "candidates as diffs").
 //!
 //! The rules' coverages are disjoint (integration removes every rule that
 //! shares an experience with a new one), so the score is the sum of the

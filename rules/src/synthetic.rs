@@ -3,6 +3,6 @@
 //! the learner without a simulator.
 //!
 //! - [`chain`]: random-exploration experiences in a symbolic kinematic-chain
-//!   world (docs/experiments.md describes the full chain world).
+//!   world (docs/experiments.md §3 describes the full chain world).
 
 pub mod chain;

@@ -24,7 +24,7 @@ fn uses(vocab: &Vocabulary, rs: &RuleSet, action: &str, sym: &str, positive: boo
     })
 }
 
-/// baseline.md §2.1: with α 1e-5, p_min 1e-7, β 30 the TS learner separates
+/// docs/lab-notes.md §2.1: with α 1e-5, p_min 1e-7, β 30 the TS learner separates
 /// the revolute discovery (`-rev`) from the no-change push (`rev`); Pasula's
 /// lumps both into one rule whose outcome re-asserts `rev` on the no-change
 /// experience. Scores at least the reference's (TS −9.03720, Pasula
@@ -179,7 +179,7 @@ fn pzk_strategy_is_a_local_optimum_too() {
 }
 
 /// The reference's search (its operator weights, one run) gets stuck
-/// (baseline.md §7.12): our search with 4 parallel restarts scores higher in
+/// (docs/lab-notes.md §2.4, §3.3): our search with 4 parallel restarts scores higher in
 /// most cases and by far in total (the TS runs, where the reference explains
 /// discoveries as noise); warm-starting our operators (MergeRules,
 /// exhaustive DropLiterals) from the reference's optimum never loses.

@@ -1,5 +1,5 @@
 //! `Model::refresh`: keeping a learned rule set's parameters current when a
-//! new experience is explained (experiments.md §5.3, "covered → append the
+//! new experience is explained (docs/algorithm.md §9.3, "covered → append the
 //! experience and refresh outcome probabilities/values by counting").
 
 use relkin_rules::model::Model;

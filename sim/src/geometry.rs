@@ -1,6 +1,6 @@
 //! Physics-free geometry shared by the physics world and the pictures: current
 //! part poses, closest points on cuboids, the direction/axis of an action
-//! (the local `(X, Y)` frame of experiments.md §1.2) and a drawable snapshot.
+//! (the local `(X, Y)` frame of docs/experiments.md §2.2) and a drawable snapshot.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 

@@ -10,7 +10,7 @@
 //!   relational vocabulary;
 //! * [`relational`] — the worlds' states and actions as engine facts and
 //!   ground atoms (the one module that depends on relkin-engine);
-//! * [`symbolic`] — the pure-symbolic twin (the §2.3/§3.3 tables);
+//! * [`symbolic`] — the pure-symbolic twin (the tables of docs/experiments.md §3.3/§4.3);
 //! * [`physics`] (feature `physics`) — rapier3d worlds with real rigid-body
 //!   dynamics, locks as joint limits, and perception of the recorded poses;
 //! * [`perception`] — classify relative motion as rigid / prismatic / revolute;

@@ -1,4 +1,4 @@
-//! Joint perception from relative motion (experiments.md §4, geometric mode).
+//! Joint perception from relative motion (docs/experiments.md §5.3, geometric mode).
 //!
 //! For an attached pair (A, B) with pose trajectories `T_A(t)`, `T_B(t)`:
 //! `rel_t = T_A(t)⁻¹ T_B(t)` (B in A's frame) and `M_t = rel_t · rel_0⁻¹`, the
@@ -9,7 +9,7 @@
 //! * **prismatic**: max θ < 0.5° (noise level) and the displacements are
 //!   collinear (perpendicular RMS residual < 5 mm); axis = principal direction;
 //! * max θ in [0.5°, 3°) with d ≥ 2 cm is **ambiguous** — a small rotation
-//!   about a distant axis looks like a translation (physics.md §2.5);
+//!   about a distant axis looks like a translation (docs/experiments.md §5.3; docs/lab-notes.md §8.1);
 //! * **revolute**: max θ ≥ 3°, rotation axes of all samples with θ_t > θ_max/2
 //!   within 10° of their mean u, zero pitch (|M_t.translation · u| < 1 cm),
 //!   axis point c from the least-squares fit `(I − R_t) c = p_t − (p_t·u) u`

@@ -1,5 +1,5 @@
-//! The pure-symbolic twin: the transition tables of experiments.md §2.3
-//! (chain) and §3.3 (furniture), no physics. Microseconds per action.
+//! The pure-symbolic twin: the transition tables of docs/experiments.md §3.3
+//! (chain) and §4.3 (furniture), no physics. Microseconds per action.
 //!
 //! A joint *moves* when an action in its "revealed by" row is applied and the
 //! joint is unlocked; a lock opens permanently once the unlocking joint has
@@ -54,7 +54,7 @@ impl SymbolicSim {
     }
 }
 
-/// The row of the §2.3/§3.3 tables that `a` belongs to, ignoring locks.
+/// The row of the tables of docs/experiments.md §3.3/§4.3 that `a` belongs to, ignoring locks.
 pub fn table_joint(world: &World, a: &Action) -> Option<ConnId> {
     use ActionKind::*;
     let x = world.parts().get(a.x.index())?;

@@ -1,6 +1,6 @@
 //! The match score: the largest connected common subgraph of a stored
 //! experience graph `e` and a query state graph `q`, anchored at the action
-//! arguments (experiments.md §5.2 item 4).
+//! arguments (docs/experiments.md §6.3, "value").
 //!
 //! A match is an injective partial map φ from e's nodes to q's nodes with
 //! φ(args(a_e)) = args(a) whose domain is connected to the anchors through

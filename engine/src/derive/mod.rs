@@ -1,5 +1,5 @@
 //! Derived predicates and functions, evaluated Datalog-style in dependency
-//! order (algorithm.md §1.5).
+//! order (docs/algorithm.md §2.4–§2.5).
 //!
 //! A [`Deriver`] is compiled once per [`Vocabulary`] and then turns the
 //! primitive facts of a state into all its facts, primitive and derived.

@@ -2,7 +2,7 @@
 //! numbers REPORT.md uses to explain the task-sensitive vs default gap from
 //! the learned rules rather than from their scores.
 //!
-//! The regularity at stake (experiments.md §9.1): an outcome such as
+//! The regularity at stake (docs/experiments.md §7.5): an outcome such as
 //! "+revolute(X, Y)" reproduces the post-state both when the action opens a
 //! joint (ρ = +1) and when it merely moves a joint that is already open
 //! (ρ = −0.1, nothing changes). Pasula's likelihood cannot tell the two
@@ -31,7 +31,7 @@ pub struct RuleSetStats {
     /// Failures (ρ ≤ 0) explained by a mixed outcome: repeats of a revealing
     /// action that the rules could not tell from the first success.
     pub mixed_failures: usize,
-    /// Rules with a mixed outcome whose value (algorithm.md §7) is above the
+    /// Rules with a mixed outcome whose value (docs/algorithm.md §9.4) is above the
     /// step reward (−0.1 in the worlds): they attract the greedy choice.
     pub attracting: usize,
     /// The rule with the most mixed failures, rendered as text, if any.

@@ -1,4 +1,4 @@
-//! AddLiterals and AddReferences (algorithm.md §5.6–5.7).
+//! AddLiterals and AddReferences (docs/algorithm.md §7.7–§7.8).
 
 use super::{Candidate, GenCtx, absent_positive, restriction_literals, worth_adding};
 use crate::eval::RuleSpec;

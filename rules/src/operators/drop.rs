@@ -1,5 +1,5 @@
 //! DropContextLiterals (exhaustive and approximative), DropReferences,
-//! DropRules (algorithm.md §5.3–5.5).
+//! DropRules (docs/algorithm.md §7.4–§7.6).
 
 use super::{BatchMode, Candidate, GenCtx};
 use crate::eval::RuleSpec;

@@ -1,4 +1,4 @@
-//! ExplainExperiences (algorithm.md §5.2).
+//! ExplainExperiences (docs/algorithm.md §7.3).
 
 use super::{Candidate, GenCtx};
 use crate::canon;

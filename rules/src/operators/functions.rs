@@ -1,4 +1,4 @@
-//! Operators on function literals (algorithm.md §5.10–5.12):
+//! Operators on function literals (docs/algorithm.md §7.11–§7.12):
 //! AddAbstractEquality, AbstractEquality, SplitOnEqualities,
 //! SplitOnInequalities, GeneralizeEquality, ChangeRange, MakeInterval.
 

@@ -1,4 +1,4 @@
-//! Search operators (algorithm.md §5): each turns the current rule set into
+//! Search operators (docs/algorithm.md §7): each turns the current rule set into
 //! candidate rule sets, expressed as diffs ([`Candidate`]: rules to remove,
 //! rules to integrate).
 
@@ -23,45 +23,45 @@ use std::sync::Arc;
 /// The search operators.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum OperatorKind {
-    /// ExplainExperiences (PZK ExplainExamples), §5.2: one over-fitted rule
+    /// ExplainExperiences (PZK ExplainExamples), docs/algorithm.md §7.3: one over-fitted rule
     /// per unexplained experience. REF's three aliases (#0–#2) are one
     /// operator here.
     ExplainExperiences,
-    /// DropContextLiterals, exhaustive (§5.3): every rule without each of its
+    /// DropContextLiterals, exhaustive (docs/algorithm.md §7.4): every rule without each of its
     /// literals.
     DropLiterals,
-    /// DropContextLiterals_approximativeVersion (§5.3): up to 5 random
+    /// DropContextLiterals_approximativeVersion (docs/algorithm.md §7.4): up to 5 random
     /// single-literal drops per application, biased to negated literals.
     DropLiteralsApprox,
-    /// DropReferences (§5.4): every rule without all literals of each dref.
+    /// DropReferences (docs/algorithm.md §7.5): every rule without all literals of each dref.
     DropReferences,
-    /// DropRules (§5.5).
+    /// DropRules (docs/algorithm.md §7.6).
     DropRules,
-    /// AddLiterals (§5.6).
+    /// AddLiterals (docs/algorithm.md §7.7).
     AddLiterals,
-    /// AddReferences (§5.7).
+    /// AddReferences (docs/algorithm.md §7.8).
     AddReferences,
-    /// SplitOnLiterals (§5.8).
+    /// SplitOnLiterals (docs/algorithm.md §7.9).
     SplitOnLiterals,
-    /// SplitOnLiteralConjunctions (§5.9).
+    /// SplitOnLiteralConjunctions (docs/algorithm.md §7.10).
     SplitOnLiteralConjunctions,
-    /// AddAbstractEquality (§5.10): `f(v) =?`.
+    /// AddAbstractEquality (docs/algorithm.md §7.11): `f(v) =?`.
     AddAbstractEquality,
-    /// AbstractEquality (§5.11): `f(args)=c` → `f(args)=?`.
+    /// AbstractEquality (docs/algorithm.md §7.11): `f(args)=c` → `f(args)=?`.
     AbstractEquality,
-    /// SplitOnEqualities (§5.12).
+    /// SplitOnEqualities (docs/algorithm.md §7.12).
     SplitOnEqualities,
-    /// SplitOnInequalities (§5.12).
+    /// SplitOnInequalities (docs/algorithm.md §7.12).
     SplitOnInequalities,
-    /// GeneralizeEquality (§5.12).
+    /// GeneralizeEquality (docs/algorithm.md §7.12).
     GeneralizeEquality,
-    /// ChangeRange (§5.12).
+    /// ChangeRange (docs/algorithm.md §7.12).
     ChangeRange,
-    /// MakeInterval (§5.12).
+    /// MakeInterval (docs/algorithm.md §7.12).
     MakeInterval,
     /// MergeRules (ours, not in REF): two rules of the action replaced by the
     /// rule whose context is the intersection of theirs. Removes useless
-    /// splits such as `big(X) → ∅` next to `-big(X) → ∅` (baseline.md §7.13).
+    /// splits such as `big(X) → ∅` next to `-big(X) → ∅` (docs/algorithm.md §7.13; docs/lab-notes.md §2.4).
     MergeRules,
     /// SplitOnLiteralPartitions (ours, not in REF): a rule split three ways
     /// on two unary literals, `r + ¬L1`, `r + {L1, L2}`, `r + {L1, ¬L2}`,
@@ -133,7 +133,7 @@ impl fmt::Display for OperatorKind {
 pub struct OperatorWeights(pub Vec<(OperatorKind, f64)>);
 
 impl OperatorWeights {
-    /// mbrrl2's weights (algorithm.md §5.1; ExplainExperiences 8 = REF's #0 +
+    /// mbrrl2's weights (docs/algorithm.md §7.15; ExplainExperiences 8 = REF's #0 +
     /// #1), no MergeRules.
     pub fn reference() -> OperatorWeights {
         use OperatorKind::*;
@@ -206,7 +206,7 @@ pub struct Candidate {
     /// Rules integrated in order.
     pub add: Vec<RuleSpec>,
     /// Reject the candidate if an added rule covers some experience with two
-    /// or more substitutions (the drop operators, §5.0).
+    /// or more substitutions (the drop operators, docs/algorithm.md §7.1).
     pub reject_ambiguous: bool,
     /// Keep only candidates whose (single) rule covers this experience
     /// (ExplainExperiences).
@@ -214,7 +214,7 @@ pub struct Candidate {
     /// Batch handling.
     pub mode: BatchMode,
     /// Keep the candidate only if its added rule has an outcome mentioning
-    /// this atom (the equality operators, §5.10–5.11).
+    /// this atom (the equality operators, docs/algorithm.md §7.11).
     pub needs_outcome: Option<Atom>,
 }
 
@@ -422,7 +422,7 @@ fn unary_functions(data: &ActionData) -> Vec<SymbolId> {
         .collect()
 }
 
-/// Counting-based pruning (algorithm.md §8.2): for a rule whose every match
+/// Counting-based pruning (docs/algorithm.md §7.2): for a rule whose every match
 /// is unique, the truth of literal `l` (over the rule's variables) in each
 /// matched experience under its substitution. `None` when the rule has
 /// ambiguous matches or `l` has a fresh variable (no shortcut).

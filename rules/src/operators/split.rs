@@ -1,4 +1,4 @@
-//! SplitOnLiterals and SplitOnLiteralConjunctions (algorithm.md §5.8–5.9),
+//! SplitOnLiterals and SplitOnLiteralConjunctions (docs/algorithm.md §7.9–§7.10, §7.14),
 //! and our SplitOnLiteralPartitions.
 
 use super::{

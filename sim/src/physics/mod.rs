@@ -2,7 +2,7 @@
 //!
 //! # Scene
 //! * Parts joined by rigid connections are merged into **one rigid body with
-//!   several colliders** (physics.md §2: no fixed joints that could bend).
+//!   several colliders** (docs/experiments.md §5.2, docs/lab-notes.md §8.1: no fixed joints that could bend).
 //!   A chain is therefore three bodies (left group, middle group, end box), a
 //!   door one body per plane+rigid handle, plus one body per lever and key.
 //! * The non-rigid joints (prismatic / revolute) have
@@ -24,7 +24,7 @@
 //!   else: bodies on X's side of those joints are dynamic for the action, all
 //!   other bodies are made *fixed* (rapier body type) for its duration. This is
 //!   what makes, e.g., `pushLeft(L(k+2))` a no-op although `L(k+2)` is rigidly
-//!   fused with `L(k+1)` (experiments.md §2.3: "a joint moves only if the
+//!   fused with `L(k+1)` (docs/experiments.md §3.3: "a joint moves only if the
 //!   acted argument is one of the two bodies it connects"). Everything else is
 //!   physics: whether the hand motion drives the free joint or pushes against
 //!   its constraint or limit, whether a lock holds, how far the joint travels,

@@ -1,4 +1,4 @@
-//! The 12 action symbols (experiments.md §1.2), their argument domains and the
+//! The 12 action symbols (docs/experiments.md §2.2), their argument domains and the
 //! legal ground actions of a world.
 //!
 //! Directions (robot frame x right, y forward, z up):
@@ -10,7 +10,7 @@
 //!   perpendicular to u whose y component is ≥ 0 (ties: x ≥ 0);
 //!   `rotateClockwise/CounterClockwise`: a twist of X about the view axis `v`,
 //!   clockwise as seen looking along `v` (i.e. +v / −v by the right-hand rule).
-//!   The view axis is world-specific as in §2.3/§3.3: chain — from above
+//!   The view axis is world-specific as in docs/experiments.md §3.3/§4.3: chain — from above
 //!   (`v = −z`, yaw); furniture — along the X→Y line (`v = u`, the key axis).
 
 use serde::{Deserialize, Serialize};
@@ -48,7 +48,7 @@ pub enum ActionKind {
 }
 
 impl ActionKind {
-    /// All 12 symbols, unary first, in the order of experiments.md §1.2.
+    /// All 12 symbols, unary first, in the order of docs/experiments.md §2.2.
     pub const ALL: [ActionKind; 12] = [
         ActionKind::PushUp,
         ActionKind::PushDown,

@@ -1,5 +1,5 @@
-//! The robot's belief about the joints (experiments.md §1.1), step outcomes,
-//! rewards and the episode reward (§1.4).
+//! The robot's belief about the joints (docs/experiments.md §2.1), step outcomes,
+//! rewards and the episode reward (§2.3).
 
 use serde::{Deserialize, Serialize};
 

@@ -2,14 +2,14 @@
 //! anchors/axes/ranges/friction, the table. Both the physics scene and the
 //! pictures are built from it. Robot frame: x right, y forward, z up; metres.
 //!
-//! **Chain** (§2): boxes in a row along +x on a table whose top is `z = 0`,
+//! **Chain** (docs/experiments.md §3): boxes in a row along +x on a table whose top is `z = 0`,
 //! centred on `x = 0`; sizes (x × y × z) small 8×8×6 cm, middle 10×10×8 cm,
 //! big 12×12×10 cm. The prismatic joint slides along x (±8 cm when unlocked);
 //! the revolute joint sits at the `L(n−1)`/`Ln` interface, vertical axis,
 //! positive = `Ln` swings forward (+y), range ±90° (both `pushForward` and
 //! `pushBackward` reveal it, so the range must be two-sided).
 //!
-//! **Furniture** (§3): a carcass block (the frame) with its front face at
+//! **Furniture** (docs/experiments.md §4): a carcass block (the frame) with its front face at
 //! `y = 0`, elements in a row of 50 cm slots left to right, fronts 2 cm thick in
 //! front of the carcass (`y ∈ [−0.02, 0]`). Doors 46 × 66 cm hinge on the front
 //! face at their left/right edge and open towards the robot (0…100°); drawers

@@ -11,7 +11,7 @@
 //!   (the engine vocabulary is built from them in [`crate::relational`]).
 //!
 //! # Frame convention
-//! One right-handed frame for everything, the robot frame of experiments.md §1.2:
+//! One right-handed frame for everything, the robot frame of docs/experiments.md §2.2:
 //! **x = right, y = forward (away from the robot, towards the object), z = up**.
 //! The physics worlds set rapier's gravity to `(0, 0, −9.81)` (rapier's own
 //! default is −Y), so no conversion is ever needed. Lengths are metres, angles radians.
@@ -233,7 +233,7 @@ impl Connection {
     }
 }
 
-/// Reward and argument-domain options (experiments.md §1.2, §1.4, §9).
+/// Reward and argument-domain options (docs/experiments.md §2.2, §2.3, §9).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WorldOptions {
     /// Binary actions on every ordered pair of distinct parts instead of attached pairs only.
@@ -375,7 +375,7 @@ impl World {
         self.connection_between(x, y).is_some()
     }
 
-    /// **Local actuation** (experiments.md §2.3): the joints that an action whose
+    /// **Local actuation** (docs/experiments.md §3.3): the joints that an action whose
     /// first argument is `x` can move at all. Everything else is held by the
     /// robot's second hand during the action (the physics world makes those
     /// bodies fixed, see [`crate::physics`]); *which* of these joints actually

@@ -1,5 +1,5 @@
 //! Object specifications and their seeded generators: kinematic chains
-//! (experiments.md §2.1) and cupboards (§3.1).
+//! (docs/experiments.md §3.1) and cupboards (§4.1).
 
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -10,9 +10,9 @@ use crate::error::SimError;
 /// Which of the two worlds an object belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum WorldKind {
-    /// Boxes in a row on a table (§2).
+    /// Boxes in a row on a table (docs/experiments.md §3).
     Chain,
-    /// A cupboard frame with 1–4 doors/drawers (§3).
+    /// A cupboard frame with 1–4 doors/drawers (docs/experiments.md §4).
     Furniture,
 }
 
@@ -53,7 +53,7 @@ impl ChainSpec {
         })
     }
 
-    /// The default colouring of §2.1: `Lk` yellow, `L(k+1)` red, every other box white.
+    /// The default colouring of docs/experiments.md §3.1: `Lk` yellow, `L(k+1)` red, every other box white.
     pub fn with_default_colours(sizes: Vec<Size>, k: usize) -> Result<Self, SimError> {
         let n = sizes.len();
         if n < 3 {
@@ -72,7 +72,7 @@ impl ChainSpec {
         Self::new(colours, sizes, k)
     }
 
-    /// The generator of §2.1: `n` boxes, `k` uniform in `1..=n−2`, default
+    /// The generator of docs/experiments.md §3.1: `n` boxes, `k` uniform in `1..=n−2`, default
     /// colours, sizes uniform over {small, middle, big}.
     pub fn random<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Result<Self, SimError> {
         if n < 3 {

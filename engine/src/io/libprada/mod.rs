@@ -1,7 +1,7 @@
 //! libPRADA / mbrrl2 text formats: symbols files, state files, SAS_SAS and
 //! SASAS transition files and the planner's reward (goal) files
-//! (`docs/formats.md` of the shared notes; `docs/format.md` in this
-//! repository says where we deviate).
+//! (`docs/formats.md` §4–§8 describes them as relkin reads and writes
+//! them, and where it deviates from the reference).
 //!
 //! Every reader works line by line: a line is consumed before the next is
 //! looked at, so no input can make a reader hang (the reference hangs on a `#`

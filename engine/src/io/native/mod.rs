@@ -1,6 +1,6 @@
 //! The native relkin format (`.rk`): sections of `.`-terminated statements,
 //! Datalog clauses for derived predicates, `#` and `%` comments. See
-//! `docs/format.md` in the repository for the full description.
+//! `docs/formats.md` §9–§10 in the repository for the full description.
 //!
 //! Printing is canonical (variables `X Y Z V W U X6 X7 …`, floats in Rust's
 //! shortest round-trip form), and `parse(print(x)) == x` holds exactly for
