@@ -94,8 +94,9 @@ pub enum Features {
     Primitive,
 }
 
-/// Options of the NN agent.
+/// Options of the NN agent: [`NnConfig::default`] and the `with_*` builders.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct NnConfig {
     /// Which literals become graph features.
     pub features: Features,
@@ -120,6 +121,38 @@ impl Default for NnConfig {
             cache: true,
             tree_dp: true,
         }
+    }
+}
+
+impl NnConfig {
+    /// Which literals become graph features.
+    pub fn with_features(mut self, features: Features) -> Self {
+        self.features = features;
+        self
+    }
+
+    /// Leave the symbols named in `exclude` out of the graphs.
+    pub fn with_exclude<I: IntoIterator<Item = S>, S: Into<String>>(mut self, exclude: I) -> Self {
+        self.exclude = exclude.into_iter().map(Into::into).collect();
+        self
+    }
+
+    /// The `positive_only` variant (docs/experiments.md §6.3).
+    pub fn with_positive_only(mut self, on: bool) -> Self {
+        self.positive_only = on;
+        self
+    }
+
+    /// Keep per-action match results while the state does not change.
+    pub fn with_cache(mut self, on: bool) -> Self {
+        self.cache = on;
+        self
+    }
+
+    /// Score matches on trees by dynamic programming.
+    pub fn with_tree_dp(mut self, on: bool) -> Self {
+        self.tree_dp = on;
+        self
     }
 }
 

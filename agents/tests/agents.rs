@@ -95,10 +95,7 @@ fn agents_are_send_and_deterministic_across_threads() {
 #[test]
 fn positive_only_variant_learns_too() {
     let mut agent = EpsilonGreedy::new(
-        NnAgent::new(NnConfig {
-            positive_only: true,
-            ..NnConfig::default()
-        }),
+        NnAgent::new(NnConfig::default().with_positive_only(true)),
         Epsilon::default(),
     );
     let mut world = ChaCha8Rng::seed_from_u64(8);

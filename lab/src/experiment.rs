@@ -217,10 +217,7 @@ pub fn make_sim(
         Backend::Symbolic => Box::new(SymbolicSim::new(object, options)),
         #[cfg(feature = "physics")]
         Backend::Physics => {
-            let cfg = relkin_sim::physics::PhysicsConfig {
-                options,
-                ..relkin_sim::physics::PhysicsConfig::with_seed(seed)
-            };
+            let cfg = relkin_sim::physics::PhysicsConfig::with_seed(seed).with_options(options);
             Box::new(relkin_sim::physics::PhysicsSim::new(object, cfg))
         }
         #[cfg(not(feature = "physics"))]
@@ -237,10 +234,7 @@ pub fn make_sim(
 /// would connect every pair of boxes, defeating the connected matching that
 /// docs/experiments.md §6.3 prescribes (and making it exponential).
 pub fn nn_config() -> NnConfig {
-    NnConfig {
-        exclude: vec!["rightTC".to_string()],
-        ..NnConfig::default()
-    }
+    NnConfig::default().with_exclude(["rightTC"])
 }
 
 /// A fresh agent (ε-greedy except the random one).

@@ -44,11 +44,7 @@ fn pick(sym: &SymbolicSim, rng: &mut ChaCha8Rng, p_move: f64) -> Action {
 fn compare(seed: u64, jitter: Option<Jitter>, steps: usize) -> (usize, usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let object = random_object(&mut rng, seed);
-    let config = PhysicsConfig {
-        seed,
-        jitter,
-        ..PhysicsConfig::default()
-    };
+    let config = PhysicsConfig::with_seed(seed).with_jitter(jitter);
     let mut phys = PhysicsSim::new(&object, config);
     let mut sym = SymbolicSim::new(&object, WorldOptions::default());
     let mut detections = 0;
@@ -144,11 +140,7 @@ fn same_seed_same_outcome_different_seed_different_poses() {
     let run = |seed: u64| {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let object: ObjectSpec = FurnitureSpec::random(&mut rng, Sampling::UniformOverSet).into();
-        let config = PhysicsConfig {
-            seed,
-            jitter: Some(Jitter::default()),
-            ..PhysicsConfig::default()
-        };
+        let config = PhysicsConfig::with_seed(seed).with_jitter(Some(Jitter::default()));
         let mut phys = PhysicsSim::new(&object, config);
         let sym = SymbolicSim::new(&object, WorldOptions::default());
         let mut outs = Vec::new();

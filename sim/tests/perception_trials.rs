@@ -34,11 +34,7 @@ fn trial(world_kind: WorldKind, seed: u64, tally: &mut Tally) {
             FurnitureSpec::random(&mut rng, Sampling::UniformElementCount).into()
         }
     };
-    let config = PhysicsConfig {
-        seed,
-        jitter: Some(Jitter::default()),
-        ..PhysicsConfig::default()
-    };
+    let config = PhysicsConfig::with_seed(seed).with_jitter(Some(Jitter::default()));
     let mut phys = PhysicsSim::new(&object, config);
     let mut sym = SymbolicSim::new(&object, WorldOptions::default());
     let prefix = rng.random_range(0..3);

@@ -186,13 +186,7 @@ fn action_counts() {
         let c = ChainSpec::with_default_colours(vec![Size::Small; n], 1).unwrap();
         let w = World::new(&c.clone().into(), WorldOptions::default());
         assert_eq!(w.legal_actions().len(), 6 * n + 12 * (n - 1), "n = {n}");
-        let all = World::new(
-            &c.into(),
-            WorldOptions {
-                all_pairs: true,
-                ..Default::default()
-            },
-        );
+        let all = World::new(&c.into(), WorldOptions::default().with_all_pairs(true));
         assert_eq!(all.legal_actions().len(), 6 * n + 6 * n * (n - 1));
     }
     assert_eq!(
@@ -449,10 +443,7 @@ fn rewards_and_episode_reward() {
     assert!((episode_reward(&[-0.1, 1.0], &w) - 0.45).abs() < 1e-12);
     assert_eq!(episode_reward(&[], &w), 0.0);
     // bonus_in_experience: the last step carries the bonus, episode reward adds nothing.
-    let opts = WorldOptions {
-        bonus_in_experience: true,
-        ..Default::default()
-    };
+    let opts = WorldOptions::default().with_bonus_in_experience(true);
     let mut sim = SymbolicSim::new(&c.into(), opts);
     let r1 = sim
         .step(&Action::unary(ActionKind::PushBackward, PartId(3)).unwrap())

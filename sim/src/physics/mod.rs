@@ -129,8 +129,10 @@ impl Default for Jitter {
     }
 }
 
-/// Configuration of a [`PhysicsSim`].
+/// Configuration of a [`PhysicsSim`]: [`PhysicsConfig::with_seed`] and the
+/// `with_*` builders.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct PhysicsConfig {
     /// Seed of all random choices (jitter).
     pub seed: u64,
@@ -178,6 +180,38 @@ impl PhysicsConfig {
             seed,
             ..Self::default()
         }
+    }
+
+    /// Reward and domain options.
+    pub fn with_options(mut self, options: WorldOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// Perturbations (`None` = exact, deterministic nominal physics).
+    pub fn with_jitter(mut self, jitter: Option<Jitter>) -> Self {
+        self.jitter = jitter;
+        self
+    }
+
+    /// Perception thresholds.
+    pub fn with_perception(mut self, perception: PerceptionConfig) -> Self {
+        self.perception = perception;
+        self
+    }
+
+    /// Steps (at 60 Hz) during which the hand acts, and after it let go.
+    pub fn with_steps(mut self, drive: usize, settle: usize) -> Self {
+        self.drive_steps = drive;
+        self.settle_steps = settle;
+        self
+    }
+
+    /// rapier solver iterations per step and PGS iterations per substep.
+    pub fn with_solver(mut self, solver_iterations: usize, pgs_iterations: usize) -> Self {
+        self.solver_iterations = solver_iterations;
+        self.pgs_iterations = pgs_iterations;
+        self
     }
 }
 

@@ -234,7 +234,10 @@ impl Connection {
 }
 
 /// Reward and argument-domain options (docs/experiments.md §2.2, §2.3, §9).
+///
+/// Build it from [`WorldOptions::default`] with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct WorldOptions {
     /// Binary actions on every ordered pair of distinct parts instead of attached pairs only.
     pub all_pairs: bool,
@@ -258,6 +261,29 @@ impl Default for WorldOptions {
             step_cost: -0.1,
             chain_bonus: 5.0,
         }
+    }
+}
+
+impl WorldOptions {
+    /// Binary actions on every ordered pair of distinct parts.
+    pub fn with_all_pairs(mut self, on: bool) -> Self {
+        self.all_pairs = on;
+        self
+    }
+
+    /// Add the chain bonus to the reward of the completing experience.
+    pub fn with_bonus_in_experience(mut self, on: bool) -> Self {
+        self.bonus_in_experience = on;
+        self
+    }
+
+    /// The rewards: a newly detected joint, an action that detects nothing
+    /// new, and the chain bonus.
+    pub fn with_rewards(mut self, new_joint: f64, step_cost: f64, chain_bonus: f64) -> Self {
+        self.new_joint_reward = new_joint;
+        self.step_cost = step_cost;
+        self.chain_bonus = chain_bonus;
+        self
     }
 }
 
