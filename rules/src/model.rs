@@ -171,6 +171,39 @@ impl Model {
         self
     }
 
+    /// Start from `rules` (hand-written or loaded background knowledge)
+    /// instead of no rules, before any experience: they are the model's
+    /// rules until an update re-learns an action, which then starts from
+    /// that action's given rules ([`UpdateMode::Incremental`]). The rules are
+    /// kept grouped by action symbol, as the model keeps learned ones, and
+    /// have no statistics (no experience is explained yet).
+    pub fn with_rules(mut self, rules: RuleSet) -> Model {
+        let mut per_action: BTreeMap<SymbolId, Vec<Rule>> = BTreeMap::new();
+        for r in rules.rules {
+            per_action.entry(r.action.symbol).or_default().push(r);
+        }
+        self.rules = RuleSet {
+            rules: per_action.values().flatten().cloned().collect(),
+            numbers: None,
+            ..rules
+        };
+        self.per_action = per_action;
+        self.queries = self
+            .rules
+            .rules
+            .iter()
+            .map(|r| RuleQuery::new(r, false, &NoStats))
+            .collect();
+        self.explained = vec![Vec::new(); self.rules.rules.len()];
+        self.stats = vec![RuleStats::default(); self.rules.rules.len()];
+        self.parts.clear();
+        self.learned_upto.clear();
+        self.default_acc.clear();
+        self.default_stats.clear();
+        self.indexed = 0;
+        self
+    }
+
     /// The learner configuration.
     pub fn config(&self) -> &LearnConfig {
         &self.cfg

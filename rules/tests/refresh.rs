@@ -101,3 +101,39 @@ fn refresh_ignores_default_rule_experiences() {
     assert_eq!(&before, model.rules());
     assert_eq!(model.refresh(&world.vocab, &data, data.len()), None);
 }
+
+/// A model started from given rules (`Model::with_rules`) holds them,
+/// values and explains with them like the model that learned them, and
+/// goes on learning from them.
+#[test]
+fn a_model_started_from_given_rules_uses_and_refreshes_them() {
+    let (world, data, learned) = learned(250, 5);
+    let cfg = LearnConfig::classic(ScoreParams::paper_ts());
+    // Put the actions in reverse order (each action's rules in their
+    // order): the model groups them by action symbol again.
+    let mut given = learned.rules().clone();
+    given
+        .rules
+        .sort_by_key(|r| std::cmp::Reverse(r.action.symbol));
+    assert_ne!(given.rules, learned.rules().rules);
+    let mut model = Model::new(cfg).with_rules(given);
+    assert_eq!(model.rules().rules, learned.rules().rules);
+    assert!(model.rule_stats().iter().all(|s| s.weight == 0.0));
+    for i in 0..data.len() {
+        let e = data.get(i);
+        assert_eq!(
+            model.value(&world.vocab, data.pre(i), &e.action),
+            learned.value(&world.vocab, data.pre(i), &e.action),
+            "experience {i}"
+        );
+    }
+    // Refreshing counts the evidence into the given rules.
+    let explained = (0..data.len())
+        .filter(|&i| model.refresh(&world.vocab, &data, i).is_some())
+        .count();
+    assert!(explained > data.len() / 2, "{explained} explained");
+    assert!(model.rule_stats().iter().any(|s| s.weight > 0.0));
+    // An update re-learns the actions of the new experiences.
+    let report = model.update(&world.vocab, &data, 0..data.len()).unwrap();
+    assert!(!report.relearned.is_empty());
+}
