@@ -8,7 +8,8 @@
 use crate::Simulator;
 use crate::error::SimError;
 use crate::world::{Action, ActionKind, Belief, Colour, Pred, Size, World, WorldKind};
-use crate::world::{Label, PartId};
+use crate::world::{ConnId, JointKind, Label, PartId};
+use relkin_engine::io::Goal;
 use relkin_engine::{
     Atom, Cmp, Definition, Deriver, Fact, GroundAtom, Literal, ObjectId, Quantifier, Range, State,
     SymbolId, SymbolKind, Term, Value, VarId, VocabError, Vocabulary,
@@ -267,6 +268,30 @@ impl Relational {
     /// The full state of a simulator's current state.
     pub fn observe(&self, sim: &dyn Simulator) -> Result<State, RelationalError> {
         self.state(sim.world(), sim.belief())
+    }
+
+    /// The goal "the joint of `world`'s connection `c` is believed":
+    /// `prismatic(a, b)` or `revolute(a, b)` over its two parts (a task for
+    /// a planning agent, e.g. the chain's prismatic joint, which opens only
+    /// after the revolute one has moved). Errors for a rigid connection.
+    pub fn joint_goal(&self, world: &World, c: ConnId) -> Result<Goal, RelationalError> {
+        let conn = world
+            .connection(c)
+            .ok_or_else(|| RelationalError::Unknown(format!("no connection {}", c.index())))?;
+        if conn.kind == JointKind::Rigid {
+            return Err(RelationalError::Unknown(format!(
+                "connection {} is rigid: there is no joint to reveal",
+                c.index()
+            )));
+        }
+        let s = self.symbol(Pred::Joint(conn.kind)).ok_or_else(|| {
+            RelationalError::Unknown(format!("no `{}` predicate", conn.kind.name()))
+        })?;
+        let (a, b) = (self.object(conn.a)?, self.object(conn.b)?);
+        Ok(Goal::Literal(Literal::pos(Atom::new(
+            s,
+            [Term::obj(a), Term::obj(b)],
+        ))))
     }
 
     /// The ground atom of an action.

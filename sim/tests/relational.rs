@@ -84,3 +84,45 @@ fn actions_beyond_the_world_are_refused() {
     assert!(rel.symbol(Pred::Attached).is_none());
     assert!(rel.symbol(Pred::Right).is_some());
 }
+
+/// `joint_goal`: the goal literal holds exactly once the joint is believed,
+/// for every joint of chains and cupboards; rigid connections have none.
+#[test]
+fn joint_goals_hold_exactly_when_the_joint_is_found() {
+    use relkin_engine::io::Goal;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for kind in [WorldKind::Chain, WorldKind::Furniture] {
+        let rel = Relational::new(kind).unwrap();
+        for _ in 0..10 {
+            let mut sim = SymbolicSim::new(&object(kind, &mut rng), WorldOptions::default());
+            let world = sim.world().clone();
+            for c in world.connections() {
+                let goal = rel.joint_goal(&world, c.id);
+                if c.kind == JointKind::Rigid {
+                    assert!(goal.is_err(), "{c:?}");
+                    continue;
+                }
+                let Ok(Goal::Literal(l)) = goal else {
+                    panic!("{goal:?}")
+                };
+                let a = l.atom().unwrap();
+                assert_eq!(rel.vocab().symbol(a.symbol).name, c.kind.name());
+            }
+            let holds = |sim: &SymbolicSim, c: &Connection| {
+                let Ok(Goal::Literal(l)) = rel.joint_goal(&world, c.id) else {
+                    unreachable!()
+                };
+                let a = l.atom().unwrap();
+                let args: Vec<_> = a.args.iter().map(|t| t.as_obj().unwrap()).collect();
+                rel.observe(sim).unwrap().view().contains(a.symbol, &args)
+            };
+            for _ in 0..40 {
+                for c in world.joints() {
+                    assert_eq!(holds(&sim, c), sim.belief().joint(c.id) == c.kind, "{c:?}");
+                }
+                let a = *sim.legal_actions().choose(&mut rng).unwrap();
+                sim.step(&a).unwrap();
+            }
+        }
+    }
+}
