@@ -52,3 +52,13 @@ pub use policy::{Policy, Sequence, Table};
 pub use prada::{APrada, Prada};
 pub use replan::{Replan, ReplanConfig};
 pub use report::{Estimate, PlanReport, Planner, Request, StopReason};
+
+// Planners live inside agents, which runs move between threads.
+const _: () = {
+    const fn send<T: Send>() {}
+    send::<Prada>();
+    send::<APrada>();
+    send::<Uct>();
+    send::<Replan>();
+    send::<Expectimax>();
+};

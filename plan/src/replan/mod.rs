@@ -33,6 +33,7 @@ use heuristic::Relaxed;
 use relkin_engine::{Fact, GroundAtom};
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// The determinised replanner: its configuration and the plan it is
@@ -71,10 +72,12 @@ pub struct ReplanConfig {
     pub fallback: Option<Prada>,
 }
 
+/// The plan being executed between calls (`Arc`, not `Rc`, so that a
+/// replanner can live in an agent that moves between threads).
 #[derive(Clone, Debug, PartialEq)]
 struct Memory {
-    expected: Rc<[Fact]>,
-    rest: Vec<(GroundAtom, Rc<[Fact]>)>,
+    expected: Arc<[Fact]>,
+    rest: Vec<(GroundAtom, Arc<[Fact]>)>,
 }
 
 impl Default for ReplanConfig {
@@ -396,7 +399,7 @@ impl Planner for Replan {
 fn replay(
     space: &mut Space<'_, '_>,
     start: NodeId,
-    rest: &[(GroundAtom, Rc<[Fact]>)],
+    rest: &[(GroundAtom, Arc<[Fact]>)],
 ) -> Result<Option<Vec<PlanStep>>, PlanError> {
     let mut steps = Vec::new();
     let mut node = start;
