@@ -6,7 +6,9 @@
 //! * [`RandomAgent`] — uniform over the legal actions, no learning (§5.5);
 //! * [`NnAgent`] — nearest neighbour by anchored subgraph isomorphism over
 //!   unique stored experiences (§5.2);
-//! * the rule learners (relkin-rules) — written on top of the same trait.
+//! * the rule learners (relkin-rules) — written on top of the same trait;
+//! * [`PlanningAgent`] — a rule learner that acts by planning towards the
+//!   episode's goal with the rules learned so far (relkin-plan).
 //!
 //! Exploration is a wrapper: [`EpsilonGreedy`] takes a random legal action
 //! with probability ε(n) ([`Epsilon`], default exp(−3n/N), n = 1..N) and asks
@@ -24,13 +26,16 @@
 //! rule search) keeps its own seed.
 
 use rand::{Rng, RngExt};
+use relkin_engine::io::Goal;
 use relkin_engine::{GroundAtom, StateView, Vocabulary};
 
 pub mod nn;
+pub mod planning;
 pub mod random;
 pub mod rules;
 
 pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
+pub use planning::{PlanStats, PlannerKind, PlanningAgent, PlanningConfig};
 pub use random::RandomAgent;
 pub use rules::{Relearn, RuleAgent, Ties};
 
@@ -136,6 +141,20 @@ pub trait Agent: Send {
     fn rule_agent(&self) -> Option<&RuleAgent> {
         None
     }
+
+    /// A new episode starts, with `goal` as its task (a conjunction of
+    /// ground literals to make true; `None`: the world's rewards alone).
+    /// Agents that do not plan ignore it; the runner of an experiment with
+    /// goals calls it before the episode's first choice.
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        let _ = goal;
+    }
+
+    /// The planning agent inside, if this is one (its planning statistics
+    /// are reported by the experiments); `None` for other agents.
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        None
+    }
 }
 
 impl<A: Agent + ?Sized> Agent for Box<A> {
@@ -156,6 +175,12 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     }
     fn rule_agent(&self) -> Option<&RuleAgent> {
         (**self).rule_agent()
+    }
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        (**self).begin_episode(goal)
+    }
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        (**self).planning_agent()
     }
 }
 
@@ -282,6 +307,14 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
 
     fn rule_agent(&self) -> Option<&RuleAgent> {
         self.inner.rule_agent()
+    }
+
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        self.inner.begin_episode(goal)
+    }
+
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        self.inner.planning_agent()
     }
 }
 

@@ -65,7 +65,7 @@
 use super::{Agent, AgentError, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
 use relkin_engine::{Deriver, ExperienceSet, StateView};
-use relkin_rules::{LearnConfig, Model, ScoreParams};
+use relkin_rules::{LearnConfig, Model, RuleSet, ScoreParams};
 use std::time::Instant;
 
 /// When a rule agent re-learns.
@@ -169,6 +169,15 @@ impl RuleAgent {
     pub fn with_restarts(mut self, n: usize) -> RuleAgent {
         let cfg = self.model.config().clone().with_restarts(n.max(1));
         self.model = Model::new(cfg);
+        self
+    }
+
+    /// Start from `rules` (hand-written or loaded background knowledge)
+    /// instead of no rules ([`Model::with_rules`]); learning goes on from
+    /// them. Call it after [`RuleAgent::with_restarts`], which resets the
+    /// model.
+    pub fn with_rules(mut self, rules: RuleSet) -> RuleAgent {
+        self.model = Model::new(self.model.config().clone()).with_rules(rules);
         self
     }
 
