@@ -167,7 +167,9 @@ pub struct Outcome {
     pub trained: Vec<Trained>,
 }
 
-fn mix(seed: u64, a: u64, b: u64) -> u64 {
+/// SplitMix64 mixing of the protocol seed with two words: the independent
+/// streams of experiments.md §7.1.
+pub(crate) fn mix(seed: u64, a: u64, b: u64) -> u64 {
     // SplitMix64 over the three words: independent streams per (run, learner).
     let mut z =
         seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);

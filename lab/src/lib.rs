@@ -3,7 +3,8 @@
 //! The paper's protocols on the worlds of `relkin-sim` with the agents of
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
-//! `REPORT.md` ([`reproduce`]), and the benchmark workloads shared
+//! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
+//! ([`task`]), and the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]).
 //!
 //! ```
@@ -29,4 +30,5 @@ pub mod bench;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;
+pub mod task;
 pub mod workloads;

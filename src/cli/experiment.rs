@@ -22,6 +22,10 @@ pub enum Which {
     /// Rules (TS) vs stored unique experiences (NN) in both worlds, and in
     /// the chain world again after the generalisation test.
     Compactness,
+    /// The task "reveal the prismatic joint" within 10 actions: the greedy
+    /// task-sensitive learner against the same learner planning with the
+    /// rules it has learned so far, and random.
+    Prismatic,
 }
 
 /// Relearn trigger of the rule agents.
@@ -256,6 +260,7 @@ pub fn run_experiment(a: &ExperimentArgs) -> CliResult {
         Which::Furniture => Suite::Furniture,
         Which::Generalize => Suite::Generalize,
         Which::Compactness => Suite::Compactness,
+        Which::Prismatic => Suite::Prismatic,
     };
     run_suite(which, &a.opts, &format!("experiment {:?}", a.which), false)
 }

@@ -1,6 +1,6 @@
 //! The paper's experiments as one suite (docs/experiments.md): the chain
-//! (Fig. 4) and furniture (Fig. 5) protocols, the generalisation test and
-//! the compactness comparison, with their records, `summary.json`, the
+//! (Fig. 4) and furniture (Fig. 5) protocols, the generalisation test,
+//! the compactness comparison and the planning task (§10), with their records, `summary.json`, the
 //! learning-curve figures, every rule agent's final rules and `REPORT.md`.
 //!
 //! `relkin experiment` and `relkin reproduce` are thin wrappers around
@@ -15,7 +15,10 @@
 
 mod compactness;
 mod generalize;
+mod task;
 mod world;
+
+pub use task::{TaskSummary, task_summary};
 
 use crate::experiment::{Backend, ExperimentError, Learner, Protocol};
 use crate::report::{EpisodeRecord, Figure};
@@ -37,6 +40,10 @@ pub enum Suite {
     /// Rules (TS) vs stored unique experiences (NN): needs every experiment,
     /// since the chain models are counted again after the generalisation test.
     Compactness,
+    /// The task "reveal the prismatic joint": the greedy task-sensitive
+    /// learner against the same learner planning with its rules (and
+    /// random), on the chain protocol's chains (docs/experiments.md §10).
+    Prismatic,
     /// Everything, one report (`relkin reproduce`).
     All,
 }
@@ -180,7 +187,8 @@ pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
 #[derive(Default)]
 #[non_exhaustive]
 pub struct Results {
-    /// Every episode record (chain, furniture, generalize, in that order).
+    /// Every episode record (chain, furniture, generalize, prismatic, in
+    /// that order).
     pub records: Vec<EpisodeRecord>,
     /// The summary (one key per experiment and table).
     pub summary: serde_json::Map<String, Json>,
@@ -309,7 +317,14 @@ pub fn run(
             let (p, mut out) = world::run_world(WorldKind::Chain, opts, &mut res, progress)?;
             generalize::run(&p, &mut out, opts, &mut res, progress)?;
         }
-        Suite::Compactness | Suite::All => every_experiment(opts, &mut res, progress)?,
+        Suite::Prismatic => {
+            task::run(opts, &mut res, progress)?;
+        }
+        Suite::Compactness => every_experiment(opts, &mut res, progress)?,
+        Suite::All => {
+            every_experiment(opts, &mut res, progress)?;
+            task::run(opts, &mut res, progress)?;
+        }
     }
     Ok(res)
 }
