@@ -35,7 +35,7 @@ fn main() {
     let seed = arg(3, 2014);
     println!("symbolic chains, seed {seed}, {runs} runs x {episodes} episodes, budget 10");
     println!(
-        "{:<10} {:>8} {:>14} {:>16} {:>10} {:>8}",
+        "{:<10} {:>8} {:>14} {:>16} {:>10} {:>8}  planned/fallback (illegal, errors)",
         "agent", "success", "final success", "actions to goal", "ms/call", "wall s"
     );
     let mut configs: Vec<(String, TaskAgent, PlanningConfig)> = vec![(
@@ -66,13 +66,18 @@ fn main() {
         let refs: Vec<&TaskRecord> = recs.iter().collect();
         let s = task_summary(&refs);
         println!(
-            "{name:<10} {:>8.2} {:>8.2} ± {:.2} {:>9.2} ± {:.2} {:>10.2} {secs:>8.1}",
+            "{name:<10} {:>8.2} {:>8.2} ± {:.2} {:>9.2} ± {:.2} {:>10.2} {secs:>8.1}  {}/{} ({}, {}) {}",
             s.success_rate,
             s.final_success_mean,
             s.final_success_sd,
             s.steps_to_goal_mean,
             s.steps_to_goal_sd,
             s.ms_per_plan_call,
+            s.planned,
+            s.fallbacks,
+            s.illegal,
+            s.plan_errors,
+            s.first_plan_error.as_deref().unwrap_or(""),
         );
     }
 }

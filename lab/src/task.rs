@@ -106,6 +106,15 @@ pub struct TaskRecord {
     pub planned: usize,
     /// Choices that fell back to the greedy rule choice.
     pub fallbacks: usize,
+    /// Fallbacks because the planner's action was not legal in the state.
+    #[serde(default)]
+    pub illegal: usize,
+    /// Fallbacks because planning failed.
+    #[serde(default)]
+    pub plan_errors: usize,
+    /// The first planning error of the episode, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_error: Option<String>,
     /// Seconds spent planning in the episode.
     pub plan_seconds: f64,
 }
@@ -233,6 +242,9 @@ pub fn run_task(
                     plan_calls: s.calls,
                     planned: s.planned,
                     fallbacks: s.fallbacks,
+                    illegal: s.illegal,
+                    plan_errors: s.errors,
+                    plan_error: s.first_error,
                     plan_seconds: s.seconds,
                 });
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);

@@ -109,6 +109,9 @@ pub struct Domain<'a> {
     action_symbols: Vec<SymbolId>,
     reward: Reward,
     semantics: Semantics,
+    /// The ground actions a planner may choose (`None`: every action a rule
+    /// explains).
+    allowed: Option<BTreeSet<GroundAtom>>,
 }
 
 impl<'a> Domain<'a> {
@@ -150,7 +153,22 @@ impl<'a> Domain<'a> {
             action_symbols: action_symbols.into_iter().collect(),
             reward,
             semantics,
+            allowed: None,
         })
+    }
+
+    /// Only `actions` may be chosen (e.g. the actions a world offers, when
+    /// learned rules generalise an action to argument tuples it does not):
+    /// [`Domain::applicable`] and every planner's grounding leave the others
+    /// out.
+    pub fn with_actions(mut self, actions: impl IntoIterator<Item = GroundAtom>) -> Domain<'a> {
+        self.allowed = Some(actions.into_iter().collect());
+        self
+    }
+
+    /// Whether a planner may choose `action` ([`Domain::with_actions`]).
+    pub fn allows(&self, action: &GroundAtom) -> bool {
+        self.allowed.as_ref().is_none_or(|a| a.contains(action))
     }
 
     /// The vocabulary.
@@ -235,7 +253,7 @@ impl<'a> Domain<'a> {
         );
         candidates
             .into_iter()
-            .filter(|a| self.explaining(state, a).is_some())
+            .filter(|a| self.allows(a) && self.explaining(state, a).is_some())
             .collect()
     }
 

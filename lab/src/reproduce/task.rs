@@ -38,6 +38,12 @@ pub struct TaskSummary {
     pub planned: usize,
     /// Choices that fell back to the greedy rule choice.
     pub fallbacks: usize,
+    /// Fallbacks because the planner's action was not legal.
+    pub illegal: usize,
+    /// Fallbacks because planning failed.
+    pub plan_errors: usize,
+    /// The first planning error, if any.
+    pub first_plan_error: Option<String>,
     /// Milliseconds per planning call (mean; 0 without calls).
     pub ms_per_plan_call: f64,
 }
@@ -85,6 +91,9 @@ pub fn task_summary(recs: &[&TaskRecord]) -> TaskSummary {
         plan_calls: calls,
         planned: recs.iter().map(|r| r.planned).sum(),
         fallbacks: recs.iter().map(|r| r.fallbacks).sum(),
+        illegal: recs.iter().map(|r| r.illegal).sum(),
+        plan_errors: recs.iter().map(|r| r.plan_errors).sum(),
+        first_plan_error: recs.iter().find_map(|r| r.plan_error.clone()),
         ms_per_plan_call: if calls == 0 {
             0.0
         } else {

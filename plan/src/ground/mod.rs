@@ -146,6 +146,11 @@ impl Grounding {
                 continue;
             };
             for b in substitutions(&cx, &r.context, r.num_vars(), &act_vars, &drefs) {
+                let action =
+                    GroundAtom::new(r.action.symbol, act_args.iter().map(|v| b[v.index()]));
+                if !domain.allows(&action) {
+                    continue;
+                }
                 let mut context = Vec::new();
                 let mut approximate = false;
                 let mut possible = true;
@@ -163,8 +168,6 @@ impl Grounding {
                 if !possible {
                     continue;
                 }
-                let action =
-                    GroundAtom::new(r.action.symbol, act_args.iter().map(|v| b[v.index()]));
                 let outcomes = r
                     .outcomes
                     .iter()
