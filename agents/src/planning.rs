@@ -43,8 +43,9 @@ pub enum PlannerKind {
     Uct,
     /// Determinised replanning (A* with `h_FF` over all-outcomes operators,
     /// PRADA when the search finds nothing). The default: on the chain task
-    /// it reaches the goal as often as PRADA and UCT at a fraction of the
-    /// time per call (docs/experiments.md §10).
+    /// it reaches the goal as often as PRADA (UCT: at most one episode in 45
+    /// more) at a fifth of PRADA's time per call and a twentieth of UCT's
+    /// (docs/experiments.md §10).
     #[default]
     Replan,
 }
@@ -264,7 +265,8 @@ impl PlanningAgent {
     }
 
     /// One planning call from `ctx.state` with the current rules, towards
-    /// the current goal, seeded by `seed` (what [`Agent::choose`] does before
+    /// the current goal, over the legal actions of `ctx` (the world's action
+    /// set is taken to be the same in the states ahead), seeded by `seed` (what [`Agent::choose`] does before
     /// it picks an action; also for diagnostics). Does not count in
     /// [`PlanningAgent::stats`].
     pub fn plan(&mut self, ctx: &Choice<'_>, seed: u64) -> Result<PlanReport, PlanError> {
@@ -273,7 +275,8 @@ impl PlanningAgent {
             self.learner.model().rules(),
             self.goal.as_ref(),
             self.config.semantics,
-        )?;
+        )?
+        .with_actions(ctx.actions.iter().cloned());
         let facts = domain.primitives(ctx.state);
         let request = Request::new(&facts, self.config.horizon, seed).without_evaluation();
         self.planner.plan(&domain, &request)

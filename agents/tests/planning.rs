@@ -79,6 +79,17 @@ impl Lock {
     /// One episode of at most `cap` actions from the locked door, learning
     /// from every step; the actions taken and whether the door opened.
     fn episode(&self, agent: &mut dyn Agent, seed: u64, cap: usize) -> (Vec<String>, bool) {
+        self.episode_with(agent, seed, cap, &self.actions)
+    }
+
+    /// [`Lock::episode`] where the world offers only `actions`.
+    fn episode_with(
+        &self,
+        agent: &mut dyn Agent,
+        seed: u64,
+        cap: usize,
+        actions: &[GroundAtom],
+    ) -> (Vec<String>, bool) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         agent.begin_episode(Some(&self.goal));
         let (mut locked, mut open) = (true, false);
@@ -88,11 +99,12 @@ impl Lock {
             let ctx = Choice {
                 vocab: &self.vocab,
                 state: pre.view(),
-                actions: &self.actions,
+                actions,
                 episode: 0,
                 episodes: 1,
             };
-            let i = agent.choose(&ctx, &mut rng);
+            let chosen = &actions[agent.choose(&ctx, &mut rng)];
+            let i = self.actions.iter().position(|a| a == chosen).unwrap();
             let reward = match i {
                 0 if locked => {
                     locked = false;
@@ -142,6 +154,24 @@ fn the_planning_agent_opens_the_lock_the_greedy_agent_does_not() {
             assert_eq!((s.calls, s.planned, s.fallbacks), (2, 2, 0), "{s:?}");
             assert_eq!(agent.name(), "ts+plan");
         }
+    }
+}
+
+/// A world that does not offer `unlock(1)`: the planners plan over the
+/// legal actions only, so they never propose it (no illegal fallback), and
+/// the door stays shut.
+#[test]
+fn the_planners_choose_among_the_legal_actions_only() {
+    let lock = Lock::new();
+    let offered = &lock.actions[1..];
+    for kind in PlannerKind::ALL {
+        let cfg = PlanningConfig::default().with_planner(kind);
+        let mut agent = PlanningAgent::new(lock.learner(8), cfg);
+        let (taken, open) = lock.episode_with(&mut agent, 8, 4, offered);
+        assert!(!open, "{}: {taken:?}", kind.name());
+        let s = agent.stats();
+        assert_eq!(s.illegal, 0, "{}: {s:?}", kind.name());
+        assert_eq!(s.calls, 4, "{s:?}");
     }
 }
 
