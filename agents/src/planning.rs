@@ -43,9 +43,9 @@ pub enum PlannerKind {
     Uct,
     /// Determinised replanning (A* with `h_FF` over all-outcomes operators,
     /// PRADA when the search finds nothing). The default: on the chain task
-    /// it reaches the goal as often as PRADA (UCT: at most one episode in 45
-    /// more) at a fifth of PRADA's time per call and a twentieth of UCT's
-    /// (docs/experiments.md §10).
+    /// it had the highest success of the four on both measured seeds, at a
+    /// few milliseconds per call like PRADA and a fifteenth of UCT's time or
+    /// less (docs/experiments.md §10).
     #[default]
     Replan,
 }
