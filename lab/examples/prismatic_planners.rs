@@ -8,7 +8,8 @@
 //! cargo run --release -p relkin-lab --example prismatic_planners -- [runs] [episodes] [seed]
 //! ```
 //!
-//! With `RELKIN_EXAMPLE_QUICK=1` (CI) it runs 1 run × 4 episodes.
+//! With `RELKIN_EXAMPLE_QUICK=1` (CI) it runs 1 run × 2 episodes, greedy
+//! and the default planner only.
 
 use relkin_agents::{PlannerKind, PlanningConfig};
 use relkin_lab::experiment::Backend;
@@ -28,7 +29,7 @@ fn main() {
         }
     };
     let (runs, episodes) = if quick {
-        (1, 4)
+        (1, 2)
     } else {
         (arg(1, 3), arg(2, 15))
     };
@@ -44,6 +45,9 @@ fn main() {
         PlanningConfig::default(),
     )];
     for k in PlannerKind::ALL {
+        if quick && k != PlannerKind::Replan {
+            continue;
+        }
         configs.push((
             k.name().into(),
             TaskAgent::Planning,
