@@ -195,36 +195,6 @@ impl Model {
         }
     }
 
-    /// Start from `rules` (e.g. read from a file) instead of no rules:
-    /// explanations, predictions and values use them at once, and an update
-    /// of an action warm-starts from its rules (with
-    /// [`UpdateMode::Incremental`]). The rules are kept grouped by action
-    /// symbol (in symbol order, each action's in their order in `rules`),
-    /// the order the model keeps them in after every update.
-    pub fn with_rules(mut self, rules: RuleSet) -> Model {
-        let mut per_action: BTreeMap<SymbolId, Vec<Rule>> = BTreeMap::new();
-        for r in rules.rules {
-            per_action.entry(r.action.symbol).or_default().push(r);
-        }
-        self.rules = RuleSet {
-            default: rules.default,
-            action_defaults: rules.action_defaults,
-            rules: per_action.values().flatten().cloned().collect(),
-            numbers: None,
-        };
-        self.per_action = per_action;
-        let n = self.rules.rules.len();
-        self.queries = self
-            .rules
-            .rules
-            .iter()
-            .map(|r| RuleQuery::new(r, false, &NoStats))
-            .collect();
-        self.explained = vec![Vec::new(); n];
-        self.stats = vec![RuleStats::default(); n];
-        self
-    }
-
     /// Set the update mode.
     pub fn with_mode(mut self, mode: UpdateMode) -> Model {
         self.mode = mode;
