@@ -89,7 +89,9 @@
 //! chain world with 10 boxes (closure, two counts, two conjunctions over
 //! counts and 21 pair conjunctions; ≈ 300 facts out), one derivation takes
 //! about 50 µs of CPU time on a loaded machine, about half of it in the
-//! matcher.
+//! matcher. Definitions can ask for `|C|^arity` tuples or exponentially many
+//! solutions; one derivation takes at most [`MAX_DERIVATION_WORK`] steps and
+//! fails with [`StateError::TooLarge`] beyond.
 //!
 //! # Input facts
 //!
@@ -111,6 +113,54 @@ use smallvec::SmallVec;
 /// Largest number of distinct variables (own plus free) a definition body may
 /// use.
 pub const MAX_DEFINITION_VARS: usize = 32;
+
+/// Most steps one derivation ([`Deriver::derive`]) may take, summed over its
+/// definitions: argument tuples enumerated (`|C|^arity` for counts, rewards
+/// and universal conjunctions), matcher solutions visited and facts produced.
+/// A state that needs more (say a universal conjunction of arity 8 over 30
+/// objects) is rejected with [`StateError::TooLarge`] instead of running for
+/// hours or exhausting memory. About 4 million: far above the states of the
+/// reference's worlds (hundreds of facts), and a fraction of a second and a
+/// few hundred MB at most.
+pub const MAX_DERIVATION_WORK: u64 = 1 << 22;
+
+/// The steps left to one derivation.
+struct Budget {
+    left: u64,
+}
+
+/// The derivation ran out of steps.
+struct Exhausted;
+
+impl Budget {
+    /// Take `k` steps; `false` (and nothing left) if fewer remain.
+    #[inline]
+    fn spend(&mut self, k: u64) -> bool {
+        match self.left.checked_sub(k) {
+            Some(l) => {
+                self.left = l;
+                true
+            }
+            None => {
+                self.left = 0;
+                false
+            }
+        }
+    }
+
+    /// Take the `n^k` steps of enumerating `C^k`.
+    fn spend_tuples(&mut self, n: usize, k: usize) -> Result<(), Exhausted> {
+        let t = u32::try_from(k)
+            .ok()
+            .and_then(|k| (n as u64).checked_pow(k))
+            .unwrap_or(u64::MAX);
+        if self.spend(t) {
+            Ok(())
+        } else {
+            Err(Exhausted)
+        }
+    }
+}
 
 /// Computes the derived facts of a state from its primitive facts.
 ///
@@ -378,7 +428,7 @@ impl Deriver {
             return Ok(facts);
         }
         let mut ws = WORKSPACE.with(|w| w.take()).unwrap_or_default();
-        let result = self.run(&mut ws, facts, previous);
+        let result = self.run(vocab, &mut ws, facts, previous);
         ws.recycle();
         WORKSPACE.with(|w| w.set(Some(ws)));
         result
@@ -386,6 +436,7 @@ impl Deriver {
 
     fn run(
         &self,
+        vocab: &Vocabulary,
         ws: &mut Workspace,
         mut prims: Vec<Fact>,
         previous: Option<StateView<'_>>,
@@ -413,6 +464,13 @@ impl Deriver {
         carriers.extend(objs.iter().map(|&o| Fact::pred(carrier, [o])));
         // Derived facts: one sorted, deduplicated span per symbol.
         span.resize(known, (0, 0));
+        let mut budget = Budget {
+            left: MAX_DERIVATION_WORK,
+        };
+        let too_large = |s: SymbolId| StateError::TooLarge {
+            symbol: vocab.symbol(s).name.clone(),
+            limit: MAX_DERIVATION_WORK,
+        };
         for level in &self.levels {
             buf.clear();
             for &s in &level.reads {
@@ -425,12 +483,14 @@ impl Deriver {
                 let start = out.len();
                 match unit {
                     Unit::Once(e) => {
-                        e.eval(view, previous, scratch, out);
+                        e.eval(view, previous, scratch, &mut budget, out)
+                            .map_err(|Exhausted| too_large(e.head))?;
                         sort_dedup_tail(out, start);
                         span[e.head.index()] = (start, out.len());
                     }
                     Unit::Fixpoint(rules) => {
-                        eval_fixpoint(rules, known, buf, view, scratch, out)?;
+                        eval_fixpoint(rules, known, buf, view, scratch, &mut budget, out)?
+                            .map_err(|Exhausted| too_large(rules[0].head))?;
                         sort_dedup_tail(out, start);
                         let mut i = start;
                         while i < out.len() {
@@ -1130,8 +1190,9 @@ fn tarjan(n: usize, nodes: &[usize], edges: &[Vec<usize>]) -> Vec<Vec<usize>> {
 // Evaluation.
 
 /// Call `f` with every tuple of `k` indices into `0..n` in lexicographic
-/// order (only pairwise distinct ones if `distinct`).
-fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize])) {
+/// order (only pairwise distinct ones if `distinct`), until it returns
+/// `false`.
+fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize]) -> bool) {
     if k == 0 {
         f(&[]);
         return;
@@ -1141,8 +1202,8 @@ fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize]
     }
     let mut idx: SmallVec<[usize; 8]> = SmallVec::from_elem(0, k);
     loop {
-        if !distinct || idx.iter().enumerate().all(|(i, a)| !idx[..i].contains(a)) {
-            f(&idx);
+        if (!distinct || idx.iter().enumerate().all(|(i, a)| !idx[..i].contains(a))) && !f(&idx) {
+            return;
         }
         let mut i = k;
         loop {
@@ -1190,11 +1251,22 @@ fn run_rule(
     q: &Query,
     view: StateView<'_>,
     binding: &mut [ObjectId],
+    budget: &mut Budget,
     out: &mut Vec<Fact>,
-) {
+) -> Result<(), Exhausted> {
     let objs = view.objects();
     let (head, arity) = (rule.head, rule.arity);
+    let mut result = Ok(());
     q.for_each(view, binding, |b| {
+        // One step for the solution, one per fact it gives.
+        if budget
+            .spend_tuples(objs.len(), rule.unbound_own.len())
+            .is_err()
+            || !budget.spend(1)
+        {
+            result = Err(Exhausted);
+            return false;
+        }
         if rule.unbound_own.is_empty() {
             out.push(Fact::pred(head, b[..arity].iter().copied()));
         } else {
@@ -1204,27 +1276,38 @@ fn run_rule(
                     args[v] = objs[i];
                 }
                 out.push(Fact::pred(head, args.iter().copied()));
+                true
             });
         }
         true
     });
+    result
 }
 
 impl Eval {
+    /// Evaluate into `out`, within `budget`.
     fn eval(
         &self,
         view: StateView<'_>,
         previous: Option<StateView<'_>>,
         scratch: &mut Scratch,
+        budget: &mut Budget,
         out: &mut Vec<Fact>,
-    ) {
+    ) -> Result<(), Exhausted> {
         let objs = view.objects();
         let n = objs.len();
         let head = self.head;
+        // Solutions of a query: one step each; `over` records running out.
+        let mut over = false;
+        let mut step = |budget: &mut Budget| {
+            let ok = budget.spend(1);
+            over |= !ok;
+            ok
+        };
         match &self.kind {
             Kind::Rules(rules) => {
                 for r in rules {
-                    run_rule(r, &r.query, view, scratch.binding(&r.query), out);
+                    run_rule(r, &r.query, view, scratch.binding(&r.query), budget, out)?;
                 }
             }
             Kind::Universal { checks, has_free } => {
@@ -1233,8 +1316,9 @@ impl Eval {
                     if self.arity == 0 {
                         out.push(Fact::pred(head, []));
                     }
-                    return;
+                    return Ok(());
                 }
+                budget.spend_tuples(n, self.arity)?;
                 let nv = checks.first().map_or(self.arity, |(q, _)| q.num_vars());
                 scratch.binding.clear();
                 scratch.binding.resize(nv, ObjectId::NONE);
@@ -1247,18 +1331,24 @@ impl Eval {
                         Check::NoneHolds => !q.exists(view, b),
                         Check::AllHold { free } => {
                             let need = n.checked_pow(free).unwrap_or(usize::MAX);
-                            q.count(view, b, need.saturating_add(1)) == need
+                            // Counting up to `need` solutions.
+                            over |= !budget.spend(need as u64);
+                            !over && q.count(view, b, need.saturating_add(1)) == need
                         }
                     });
                     if ok {
                         out.push(Fact::pred(head, b[..t.len()].iter().copied()));
                     }
+                    !over
                 });
+                if over {
+                    return Err(Exhausted);
+                }
             }
             Kind::Closure { base } => {
                 let t = view.tuples(*base, 2);
                 if t.is_empty() {
-                    return;
+                    return Ok(());
                 }
                 let mut seen = vec![usize::MAX; n];
                 let mut stack: Vec<ObjectId> = Vec::new();
@@ -1270,6 +1360,9 @@ impl Eval {
                     stack.clear();
                     stack.extend(first.map(|i| t.get(i)[1]));
                     while let Some(y) = stack.pop() {
+                        if !step(budget) {
+                            return Err(Exhausted);
+                        }
                         let Some(yi) = position(objs, y) else {
                             continue;
                         };
@@ -1283,28 +1376,38 @@ impl Eval {
                 }
             }
             Kind::Count(p) => {
-                let size = n.checked_pow(p.own.len() as u32).unwrap_or(0);
+                // Every tuple of C^arity gets a value; the own variables the
+                // body mentions are among them.
+                budget.spend_tuples(n, self.arity)?;
+                let size = n.pow(p.own.len() as u32);
                 let mut counts = vec![0u32; size];
                 p.query.for_each(view, scratch.binding(&p.query), |b| {
                     if let Some(i) = dense_index(objs, &p.own, b) {
                         counts[i] += 1;
                     }
-                    true
+                    step(budget)
                 });
+                if over {
+                    return Err(Exhausted);
+                }
                 emit_all(objs, self.arity, &p.own, head, out, |i| {
                     Value(counts[i] as f64)
                 });
             }
             Kind::Reward { value, body } => {
-                let size = n.checked_pow(body.own.len() as u32).unwrap_or(0);
+                budget.spend_tuples(n, self.arity)?;
+                let size = n.pow(body.own.len() as u32);
                 let mut holds = vec![false; size];
                 body.query
                     .for_each(view, scratch.binding(&body.query), |b| {
                         if let Some(i) = dense_index(objs, &body.own, b) {
                             holds[i] = true;
                         }
-                        true
+                        step(budget)
                     });
+                if over {
+                    return Err(Exhausted);
+                }
                 let value = *value;
                 emit_all(objs, self.arity, &body.own, head, out, |i| {
                     if holds[i] { value } else { Value(0.0) }
@@ -1316,6 +1419,9 @@ impl Eval {
                 op,
             } => {
                 let t = view.tuples(*base, *base_arity);
+                if !budget.spend(t.len() as u64) {
+                    return Err(Exhausted);
+                }
                 let vals = (0..t.len()).map(|i| t.value(i).0);
                 let v = match op {
                     AggOp::Sum => Some(vals.sum::<f64>()),
@@ -1334,6 +1440,9 @@ impl Eval {
                 let mut seen: HashSet<SmallVec<[ObjectId; 3]>> = HashSet::new();
                 let arity = self.arity;
                 query.for_each(view, scratch.binding(query), |b| {
+                    if !step(budget) {
+                        return false;
+                    }
                     let args: SmallVec<[ObjectId; 3]> = b[..arity].iter().copied().collect();
                     // The first substitution for an argument tuple wins.
                     if !seen.contains(&args) {
@@ -1348,9 +1457,15 @@ impl Eval {
                     }
                     true
                 });
+                if over {
+                    return Err(Exhausted);
+                }
             }
             Kind::Change { base } => {
                 let t = view.tuples(*base, self.arity);
+                if !budget.spend(t.len() as u64) {
+                    return Err(Exhausted);
+                }
                 for i in 0..t.len() {
                     let args = t.get(i);
                     let v = match previous.and_then(|p| p.value(*base, args)) {
@@ -1361,6 +1476,7 @@ impl Eval {
                 }
             }
         }
+        Ok(())
     }
 }
 
@@ -1378,19 +1494,22 @@ fn emit_all(
     for_each_tuple(n, arity, false, |t| {
         let idx = own.iter().fold(0, |acc, &v| acc * n + t[v]);
         out.push(Fact::func(head, t.iter().map(|&i| objs[i]), value(idx)));
+        true
     });
 }
 
 /// Evaluate a recursive component semi-naively on top of `base` (the sorted
-/// facts of the level, indexed in `view`).
+/// facts of the level, indexed in `view`), within `budget` (the outer error
+/// is one of building a round's state, the inner one running out of steps).
 fn eval_fixpoint(
     rules: &[Rule],
     shadow_base: usize,
     base: &[Fact],
     view: StateView<'_>,
     scratch: &mut Scratch,
+    budget: &mut Budget,
     out: &mut Vec<Fact>,
-) -> Result<(), StateError> {
+) -> Result<Result<(), Exhausted>, StateError> {
     let mut known: HashSet<GroundAtom> = HashSet::new();
     let mut total: Vec<Fact> = Vec::new();
     let mut cands = std::mem::take(&mut scratch.candidates);
@@ -1398,10 +1517,16 @@ fn eval_fixpoint(
     // Round 0: the rules that do not read the component.
     for r in rules.iter().filter(|r| r.deltas.is_empty()) {
         let b = scratch.binding(&r.query);
-        run_rule(r, &r.query, view, b, &mut cands);
+        if let Err(e) = run_rule(r, &r.query, view, b, budget, &mut cands) {
+            return Ok(Err(e));
+        }
     }
     let mut delta = take_new(&mut cands, &mut known, &mut total);
     while !delta.is_empty() {
+        // Building the round's state.
+        if !budget.spend((base.len() + total.len() + delta.len()) as u64) {
+            return Ok(Err(Exhausted));
+        }
         let mut facts: Vec<Fact> = Vec::with_capacity(base.len() + total.len() + delta.len());
         facts.extend_from_slice(base);
         facts.extend_from_slice(&total);
@@ -1419,14 +1544,16 @@ fn eval_fixpoint(
         for r in rules {
             for dq in &r.deltas {
                 let b = scratch.binding(dq);
-                run_rule(r, dq, round, b, &mut cands);
+                if let Err(e) = run_rule(r, dq, round, b, budget, &mut cands) {
+                    return Ok(Err(e));
+                }
             }
         }
         delta = take_new(&mut cands, &mut known, &mut total);
     }
     scratch.candidates = cands;
     out.append(&mut total);
-    Ok(())
+    Ok(Ok(()))
 }
 
 /// Move the candidates not derived before into `total`; returns them.

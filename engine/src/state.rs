@@ -37,6 +37,19 @@ pub enum StateError {
         /// The second value.
         b: Value,
     },
+    /// Deriving the state's facts would take more than
+    /// [`crate::derive::MAX_DERIVATION_WORK`] steps (its definitions range
+    /// over too many objects or solutions).
+    #[error(
+        "deriving `{symbol}` needs more than {limit} steps (argument tuples, solutions and \
+         facts): too many objects or solutions for its definition"
+    )]
+    TooLarge {
+        /// The derived symbol.
+        symbol: String,
+        /// The limit.
+        limit: u64,
+    },
 }
 
 #[derive(Clone, Copy, Debug, Default)]
