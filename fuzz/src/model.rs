@@ -366,6 +366,18 @@ pub fn generate(spec: &Spec) -> Option<Generated> {
         }
     }
     let all = format!("{doc}{rules}");
+    if std::env::var_os("RELKIN_FUZZ_SHOW").is_some() {
+        // For turning a finding into a regression case: the vocabulary and
+        // the document the checks run on.
+        eprintln!(
+            "--- vocabulary {}:\n{}--- document:\n{all}--- score {}, learn {}, seed {}",
+            spec.vocab as usize % fixtures.len(),
+            relkin_engine::io::write_symbols(v, Syntax::Native).unwrap_or_default(),
+            spec.score % 3,
+            spec.learn,
+            spec.seed
+        );
+    }
     let (vocab, rules) = relkin_rules::io::native::read_rules(&all, Some(v)).ok()?;
     Some(Generated { vocab, data, rules })
 }
