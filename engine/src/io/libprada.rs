@@ -1613,7 +1613,10 @@ pub fn read_goal(text: &str, vocab: &mut Vocabulary) -> Result<Goal, ParseError>
             Ok(Goal::Maximize(s))
         }
         _ => Err(ParseError::new(
-            Pos::new(n0, 1 + (l0.len() - l0.trim_start().len()) as u32),
+            Pos::new(
+                n0,
+                super::lexer::column_of(l0, l0.len() - l0.trim_start().len()),
+            ),
             super::lexer::token_at(l0, l0.len() - l0.trim_start().len()),
             format!(
                 "bad reward type `{}` (expected 0, 1 or 2)",
