@@ -116,13 +116,14 @@ pub const MAX_DEFINITION_VARS: usize = 32;
 
 /// Most steps one derivation ([`Deriver::derive`]) may take, summed over its
 /// definitions: argument tuples enumerated (`|C|^arity` for counts, rewards
-/// and universal conjunctions), matcher solutions visited and facts produced.
-/// A state that needs more (say a universal conjunction of arity 8 over 30
-/// objects) is rejected with [`StateError::TooLarge`] instead of running for
-/// hours or exhausting memory. About 4 million: far above the states of the
-/// reference's worlds (hundreds of facts), and a fraction of a second and a
-/// few hundred MB at most.
-pub const MAX_DERIVATION_WORK: u64 = 1 << 22;
+/// and universal conjunctions), matcher queries run and solutions visited,
+/// and facts produced. A state that needs more (say a universal conjunction
+/// of arity 8 over 30 objects) is rejected with [`StateError::TooLarge`]
+/// instead of running for hours or exhausting memory. About a million: far
+/// above the states of the reference's worlds (hundreds of facts), and about
+/// a quarter of a second and 100 MB at most (measured on the fuzzers'
+/// worst inputs).
+pub const MAX_DERIVATION_WORK: u64 = 1 << 20;
 
 /// The steps left to one derivation.
 struct Budget {
@@ -1327,15 +1328,18 @@ impl Eval {
                     for (j, &i) in t.iter().enumerate() {
                         b[j] = objs[i];
                     }
-                    let ok = checks.iter().all(|(q, c)| match *c {
-                        Check::NoneHolds => !q.exists(view, b),
-                        Check::AllHold { free } => {
-                            let need = n.checked_pow(free).unwrap_or(usize::MAX);
-                            // Counting up to `need` solutions.
-                            over |= !budget.spend(need as u64);
-                            !over && q.count(view, b, need.saturating_add(1)) == need
-                        }
-                    });
+                    // One step per check (a query).
+                    over |= !budget.spend(checks.len() as u64);
+                    let ok = !over
+                        && checks.iter().all(|(q, c)| match *c {
+                            Check::NoneHolds => !q.exists(view, b),
+                            Check::AllHold { free } => {
+                                let need = n.checked_pow(free).unwrap_or(usize::MAX);
+                                // Counting up to `need` solutions.
+                                over |= !budget.spend(need as u64);
+                                !over && q.count(view, b, need.saturating_add(1)) == need
+                            }
+                        });
                     if ok {
                         out.push(Fact::pred(head, b[..t.len()].iter().copied()));
                     }
