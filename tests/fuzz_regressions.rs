@@ -20,7 +20,8 @@ fn cases() -> Vec<PathBuf> {
     dirs
 }
 
-/// The case's input file: the one named state/data/rules/goal.
+/// The case's input file: the one named state/data/rules/goal (a case
+/// with a `learn` file holds data).
 fn input(dir: &Path) -> (PathBuf, String) {
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
@@ -114,5 +115,32 @@ fn every_fuzz_regression_loads_or_fails_cleanly() {
             Some(2) => assert_eq!(stderr.trim_end().lines().count(), 1, "{name}: {stderr}"),
             c => panic!("{name}: relkin check exited with {c:?}: {stderr}"),
         }
+        if dir.join("learn").exists() {
+            learn(&dir, &name, &file);
+        }
     }
+}
+
+/// A case with a `learn` file: `relkin learn` with its arguments on the
+/// case's data succeeds, and the rules it writes read back.
+fn learn(dir: &Path, name: &str, data: &Path) {
+    let args = std::fs::read_to_string(dir.join("learn")).unwrap();
+    let out = std::env::temp_dir().join(format!("relkin-fuzzreg-{}-{name}.rk", std::process::id()));
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_relkin"));
+    cmd.arg("learn").arg("--data").arg(data).arg("-o").arg(&out);
+    if let Some(s) = symbols(dir) {
+        cmd.arg("--symbols").arg(s);
+    }
+    let run = cmd
+        .args(args.split_whitespace())
+        .output()
+        .expect("run relkin learn");
+    assert!(
+        run.status.success(),
+        "{name}: relkin learn {args}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut v = Vocabulary::new();
+    rules_io::load_rules(&out, None, &mut v).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let _ = std::fs::remove_file(&out);
 }

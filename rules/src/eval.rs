@@ -75,8 +75,9 @@ impl RuleEval {
     /// The stored substitutions of a match.
     pub fn solutions(&self, m: &Match) -> impl Iterator<Item = &[ObjectId]> {
         let n = (m.count as usize).min(SOL_CAP);
-        let s = m.start as usize;
-        self.sols[s..s + n * self.nv].chunks(self.nv.max(1)).take(n)
+        let (s, nv) = (m.start as usize, self.nv);
+        // Rules without variables have empty substitutions, one per solution.
+        (0..n).map(move |i| &self.sols[s + i * nv..s + (i + 1) * nv])
     }
     /// The unique substitution of the `i`-th covered experience.
     pub fn binding(&self, i: usize) -> &[ObjectId] {
@@ -331,7 +332,8 @@ impl<'a> Evaluator<'a> {
                     }
                 }
                 n = total.min(SOL_CAP + 1) as u32;
-                for x in found.chunks(pre_nv).take(SOL_CAP) {
+                let kept = total.min(SOL_CAP);
+                for x in (0..kept).map(|i| &found[i * pre_nv..(i + 1) * pre_nv]) {
                     let base = sols.len();
                     sols.resize(base + nv, ObjectId::NONE);
                     for (v, &o) in x.iter().enumerate() {
