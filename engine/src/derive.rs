@@ -115,15 +115,16 @@ use smallvec::SmallVec;
 pub const MAX_DEFINITION_VARS: usize = 32;
 
 /// Most steps one derivation ([`Deriver::derive`]) may take, summed over its
-/// definitions: argument tuples enumerated (`|C|^arity` for counts, rewards
-/// and universal conjunctions), matcher queries run and solutions visited,
-/// and facts produced. A state that needs more (say a universal conjunction
-/// of arity 8 over 30 objects) is rejected with [`StateError::TooLarge`]
-/// instead of running for hours or exhausting memory. About a million: far
-/// above the states of the reference's worlds (hundreds of facts), and about
-/// a quarter of a second and 100 MB at most (measured on the fuzzers'
+/// definitions: each argument tuple enumerated (`|C|^arity` of them for
+/// counts, rewards and universal conjunctions) and each fact produced costs
+/// one step plus one per argument, each matcher query run or solution
+/// visited one step. A state that needs more (say a universal conjunction of
+/// arity 8 over 30 objects) is rejected with [`StateError::TooLarge`]
+/// instead of running for hours or exhausting memory. About two million:
+/// far above the states of the reference's worlds (hundreds of facts), and
+/// a few tenths of a second and 200 MB at most (measured on the fuzzers'
 /// worst inputs).
-pub const MAX_DERIVATION_WORK: u64 = 1 << 20;
+pub const MAX_DERIVATION_WORK: u64 = 1 << 21;
 
 /// The steps left to one derivation.
 struct Budget {
@@ -149,17 +150,23 @@ impl Budget {
         }
     }
 
-    /// Take the `n^k` steps of enumerating `C^k`.
-    fn spend_tuples(&mut self, n: usize, k: usize) -> Result<(), Exhausted> {
+    /// Take the steps of `n^k` tuples or facts of `width` arguments each.
+    fn spend_facts(&mut self, n: usize, k: usize, width: usize) -> Result<(), Exhausted> {
         let t = u32::try_from(k)
             .ok()
             .and_then(|k| (n as u64).checked_pow(k))
+            .and_then(|t| t.checked_mul(width as u64 + 1))
             .unwrap_or(u64::MAX);
         if self.spend(t) {
             Ok(())
         } else {
             Err(Exhausted)
         }
+    }
+
+    /// Take the steps of enumerating `C^k` (`n` objects).
+    fn spend_tuples(&mut self, n: usize, k: usize) -> Result<(), Exhausted> {
+        self.spend_facts(n, k, k)
     }
 }
 
@@ -1259,9 +1266,9 @@ fn run_rule(
     let (head, arity) = (rule.head, rule.arity);
     let mut result = Ok(());
     q.for_each(view, binding, |b| {
-        // One step for the solution, one per fact it gives.
+        // One step for the solution, and the facts it gives.
         if budget
-            .spend_tuples(objs.len(), rule.unbound_own.len())
+            .spend_facts(objs.len(), rule.unbound_own.len(), arity)
             .is_err()
             || !budget.spend(1)
         {
@@ -1298,13 +1305,8 @@ impl Eval {
         let objs = view.objects();
         let n = objs.len();
         let head = self.head;
-        // Solutions of a query: one step each; `over` records running out.
+        // Set when the budget runs out inside a matcher callback.
         let mut over = false;
-        let mut step = |budget: &mut Budget| {
-            let ok = budget.spend(1);
-            over |= !ok;
-            ok
-        };
         match &self.kind {
             Kind::Rules(rules) => {
                 for r in rules {
@@ -1364,7 +1366,8 @@ impl Eval {
                     stack.clear();
                     stack.extend(first.map(|i| t.get(i)[1]));
                     while let Some(y) = stack.pop() {
-                        if !step(budget) {
+                        // A step, and perhaps a fact of 2 arguments.
+                        if !budget.spend(3) {
                             return Err(Exhausted);
                         }
                         let Some(yi) = position(objs, y) else {
@@ -1389,7 +1392,8 @@ impl Eval {
                     if let Some(i) = dense_index(objs, &p.own, b) {
                         counts[i] += 1;
                     }
-                    step(budget)
+                    over |= !budget.spend(1);
+                    !over
                 });
                 if over {
                     return Err(Exhausted);
@@ -1407,7 +1411,8 @@ impl Eval {
                         if let Some(i) = dense_index(objs, &body.own, b) {
                             holds[i] = true;
                         }
-                        step(budget)
+                        over |= !budget.spend(1);
+                        !over
                     });
                 if over {
                     return Err(Exhausted);
@@ -1444,7 +1449,9 @@ impl Eval {
                 let mut seen: HashSet<SmallVec<[ObjectId; 3]>> = HashSet::new();
                 let arity = self.arity;
                 query.for_each(view, scratch.binding(query), |b| {
-                    if !step(budget) {
+                    // The solution, and perhaps a fact.
+                    over |= !budget.spend(1) || budget.spend_facts(1, 1, arity).is_err();
+                    if over {
                         return false;
                     }
                     let args: SmallVec<[ObjectId; 3]> = b[..arity].iter().copied().collect();
@@ -1467,9 +1474,7 @@ impl Eval {
             }
             Kind::Change { base } => {
                 let t = view.tuples(*base, self.arity);
-                if !budget.spend(t.len() as u64) {
-                    return Err(Exhausted);
-                }
+                budget.spend_facts(t.len(), 1, self.arity)?;
                 for i in 0..t.len() {
                     let args = t.get(i);
                     let v = match previous.and_then(|p| p.value(*base, args)) {

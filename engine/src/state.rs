@@ -41,11 +41,11 @@ pub enum StateError {
     /// [`crate::derive::MAX_DERIVATION_WORK`] steps (its definitions range
     /// over too many objects or solutions).
     #[error(
-        "deriving `{symbol}` needs more than {limit} steps (argument tuples, solutions and \
-         facts): too many objects or solutions for its definition"
+        "deriving the state takes more than {limit} steps (argument tuples, solutions and \
+         facts), at `{symbol}`: too many objects or solutions for the definitions"
     )]
     TooLarge {
-        /// The derived symbol.
+        /// The derived symbol being derived when the steps ran out.
         symbol: String,
         /// The limit.
         limit: u64,
