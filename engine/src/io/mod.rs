@@ -483,9 +483,13 @@ pub fn load_goal(
 /// Write `bytes` to `path` atomically: into a temporary file in the same
 /// directory, flushed to disk, then renamed over `path`. Readers never see a
 /// partly written file; on failure the temporary file is removed.
+///
+/// A writer that is killed (SIGKILL, power loss) cannot remove its
+/// temporary file. Every temporary file is therefore locked
+/// ([`std::fs::File::lock`]) while it is written, and after a successful
+/// write the temporary files of `path` that nobody holds locked — left by
+/// killed writers — are removed.
 pub fn write_atomic(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> std::io::Result<()> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
     let path = path.as_ref();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -494,26 +498,113 @@ pub fn write_atomic(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> std::io:
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}-{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
+    let prefix = temp_prefix(name);
+    // A sweep by another writer may remove a new temporary file before it is
+    // locked; then it is made again under another name.
+    for _ in 0..8 {
+        let (tmp, mut f) = create_temp(&dir, &prefix)?;
+        let result = (|| {
+            f.lock()?;
+            if !same_file(&f, &tmp) {
+                return Ok(false);
+            }
+            f.write_all(bytes.as_ref())?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)?;
+            Ok(true)
+        })();
+        drop(f);
+        match result {
+            Ok(true) => {
+                remove_stale_temps(&dir, &prefix);
+                return Ok(());
+            }
+            Ok(false) => continue,
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e);
+            }
+        }
+    }
+    Err(std::io::Error::other(format!(
+        "{}: temporary files keep disappearing",
+        path.display()
+    )))
+}
+
+/// The name prefix of `write_atomic`'s temporary files for `name`; the
+/// prefix is followed by `<pid>-<counter>`.
+fn temp_prefix(name: &std::ffi::OsStr) -> String {
+    format!(".{}.tmp", name.to_string_lossy())
+}
+
+/// A new temporary file `<prefix><pid>-<counter>` in `dir`.
+fn create_temp(dir: &Path, prefix: &str) -> std::io::Result<(PathBuf, std::fs::File)> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    loop {
+        let tmp = dir.join(format!(
+            "{prefix}{}-{}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        match std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
-            .open(&tmp)?;
-        f.write_all(bytes.as_ref())?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+            .open(&tmp)
+        {
+            Ok(f) => return Ok((tmp, f)),
+            // Left by a killed process with the same id.
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
     }
-    result
+}
+
+/// Does `path` still name the open file `f`?
+#[cfg(unix)]
+fn same_file(f: &std::fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (f.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Does `path` still name the open file `f`? (Elsewhere open files cannot
+/// be removed.)
+#[cfg(not(unix))]
+fn same_file(_: &std::fs::File, path: &Path) -> bool {
+    path.exists()
+}
+
+/// Remove the temporary files `<prefix><pid>-<counter>` in `dir` that no
+/// writer holds locked: their writers were killed.
+fn remove_stale_temps(dir: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(rest) = name.to_str().and_then(|n| n.strip_prefix(prefix)) else {
+            continue;
+        };
+        let ours = rest.split_once('-').is_some_and(|(a, b)| {
+            !a.is_empty()
+                && !b.is_empty()
+                && a.bytes().all(|c| c.is_ascii_digit())
+                && b.bytes().all(|c| c.is_ascii_digit())
+        });
+        if !ours {
+            continue;
+        }
+        let p = e.path();
+        if let Ok(f) = std::fs::File::open(&p)
+            && f.try_lock().is_ok()
+        {
+            let _ = std::fs::remove_file(&p);
+        }
+    }
 }
 
 #[cfg(test)]

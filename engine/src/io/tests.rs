@@ -191,3 +191,50 @@ fn write_atomic_replaces_and_cleans_up() {
     assert!(write_atomic(dir.join("missing/x.rk"), b"x").is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn write_atomic_removes_the_temporary_files_of_killed_writers() {
+    let dir = std::env::temp_dir().join(format!("relkin-atomic-stale-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("out.rk");
+    // Left by killed writers: nobody holds them locked.
+    std::fs::write(dir.join(".out.rk.tmp4242-0"), "partial").unwrap();
+    std::fs::write(dir.join(".out.rk.tmp4243-17"), "").unwrap();
+    // A writer at work holds its temporary file locked.
+    let live = dir.join(".out.rk.tmp4244-1");
+    let held = std::fs::File::create(&live).unwrap();
+    held.lock().unwrap();
+    // Other files, not temporary files of `out.rk`.
+    let others = [
+        ".out.rk.tmp",
+        ".out.rk.tmpx-1",
+        ".out.rk.tmp1-",
+        ".other.rk.tmp1-1",
+        "out.rk.tmp1-1",
+    ];
+    for o in others {
+        std::fs::write(dir.join(o), "keep").unwrap();
+    }
+    let names = || {
+        let mut n: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        n.sort();
+        n
+    };
+    write_atomic(&f, "new").unwrap();
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "new");
+    let mut want: Vec<String> = others.iter().map(|s| s.to_string()).collect();
+    want.extend([".out.rk.tmp4244-1".to_string(), "out.rk".to_string()]);
+    want.sort();
+    assert_eq!(names(), want);
+    // Once its writer is gone, its file goes at the next write.
+    drop(held);
+    write_atomic(&f, "newer").unwrap();
+    want.retain(|n| n != ".out.rk.tmp4244-1");
+    assert_eq!(names(), want);
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "newer");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
