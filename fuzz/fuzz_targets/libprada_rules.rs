@@ -8,10 +8,7 @@ use relkin_engine::io::Syntax;
 use relkin_rules::coverage::{NoStats, RuleQuery};
 
 fuzz_target!(|data: &[u8]| {
-    let Some((sel, text)) = relkin_fuzz::split(data) else {
-        return;
-    };
-    let Some((mut v, text)) = relkin_fuzz::with_vocab(sel, text) else {
+    let Some((_, mut v, text)) = relkin_fuzz::vocab_input(data) else {
         return;
     };
     match relkin_rules::io::read_rules(text, Syntax::LibPrada, &mut v, None) {

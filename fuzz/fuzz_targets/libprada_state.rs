@@ -6,10 +6,7 @@ use libfuzzer_sys::fuzz_target;
 use relkin_engine::io::{self, Syntax};
 
 fuzz_target!(|data: &[u8]| {
-    let Some((sel, text)) = relkin_fuzz::split(data) else {
-        return;
-    };
-    let Some((mut v, text)) = relkin_fuzz::with_vocab(sel, text) else {
+    let Some((_, mut v, text)) = relkin_fuzz::vocab_input(data) else {
         return;
     };
     let _ = io::detect_kind(text, Syntax::LibPrada, Some(&v));

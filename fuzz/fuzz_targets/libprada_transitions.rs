@@ -7,10 +7,7 @@ use libfuzzer_sys::fuzz_target;
 use relkin_engine::io::{self, DataLayout, Syntax};
 
 fuzz_target!(|data: &[u8]| {
-    let Some((sel, text)) = relkin_fuzz::split(data) else {
-        return;
-    };
-    let Some((mut v, text)) = relkin_fuzz::with_vocab(sel, text) else {
+    let Some((sel, mut v, text)) = relkin_fuzz::vocab_input(data) else {
         return;
     };
     let layout = [None, Some(DataLayout::SasSas), Some(DataLayout::Sasas)][(sel >> 4) as usize % 3];

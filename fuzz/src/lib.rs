@@ -95,6 +95,14 @@ pub fn with_vocab(selector: u8, text: &str) -> Option<(Vocabulary, &str)> {
     }
 }
 
+/// A reader target's input: the selector byte, the vocabulary it chooses
+/// ([`with_vocab`]) and the text to read.
+pub fn vocab_input(data: &[u8]) -> Option<(u8, Vocabulary, &str)> {
+    let (sel, text) = split(data)?;
+    let (v, text) = with_vocab(sel, text)?;
+    Some((sel, v, text))
+}
+
 /// Check an error's shape: a non-empty message on one line.
 pub fn check_error_shape(e: &ParseError) {
     let shown = e.to_string();
