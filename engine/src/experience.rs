@@ -139,7 +139,13 @@ pub enum ExperienceError {
     },
 }
 
-/// Experiences with their states stored in one [`StatePool`].
+/// Does `view` hold exactly `facts` (sorted)?
+fn same_facts(view: StateView<'_>, facts: &[Fact]) -> bool {
+    view.num_facts() == facts.len() && view.facts().zip(facts).all(|(a, b)| a == *b)
+}
+
+/// Experiences with their states stored in one [`StatePool`] (a state that
+/// repeats the previous one is stored once).
 #[derive(Clone, Debug, Default)]
 pub struct ExperienceSet {
     pool: StatePool,
@@ -181,13 +187,24 @@ impl ExperienceSet {
         let post = primitives(vocab, post)?;
         let change = Change::between(vocab, &pre, &post);
         let pre_all = deriver.derive(vocab, pre)?;
-        let pre_id = self.pool.push_sorted(&pre_all)?;
+        // States are stored once where they repeat: in a trajectory the
+        // pre-state is the previous post-state, and many actions change
+        // nothing. (Same facts, derived ones included: a post-state's
+        // `function_change` values may differ from its own as a pre-state.)
+        let pre_id = match self.experiences.last() {
+            Some(e) if same_facts(self.pool.view(e.post), &pre_all) => e.post,
+            _ => self.pool.push_sorted(&pre_all)?,
+        };
         let post_all = if deriver.needs_previous() {
             deriver.derive_with_previous(vocab, post, Some(self.pool.view(pre_id)))?
         } else {
             deriver.derive(vocab, post)?
         };
-        let post_id = self.pool.push_sorted(&post_all)?;
+        let post_id = if same_facts(self.pool.view(pre_id), &post_all) {
+            pre_id
+        } else {
+            self.pool.push_sorted(&post_all)?
+        };
         self.experiences.push(Experience {
             pre: pre_id,
             action,
