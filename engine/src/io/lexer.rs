@@ -16,6 +16,77 @@ pub fn lines(text: &str) -> impl Iterator<Item = (u32, &str)> {
     })
 }
 
+/// The physical lines of a text by number (the same lines as [`lines`]):
+/// line `i` counts from 0 and is line number `i + 1`. Nothing is stored per
+/// line (a `Vec` of [`lines`] costs 24 bytes a line, twice the text of a
+/// rules file): it remembers where the last line asked for starts and walks
+/// from there, so readers that move through a file line by line, now and
+/// then looking a line back, take linear time.
+pub struct LineIndex<'a> {
+    text: &'a str,
+    len: usize,
+    /// The last line asked for and the byte offset of its start.
+    at: std::cell::Cell<(usize, usize)>,
+}
+
+impl<'a> LineIndex<'a> {
+    /// Index the lines of `text`.
+    pub fn new(text: &'a str) -> LineIndex<'a> {
+        LineIndex {
+            text,
+            len: text.bytes().filter(|&b| b == b'\n').count() + 1,
+            at: std::cell::Cell::new((0, 0)),
+        }
+    }
+
+    /// Number of lines (at least 1).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always `false`: a text has at least one (possibly empty) line.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Line `i`: its number and its text (without `\n` and a trailing `\r`).
+    pub fn get(&self, i: usize) -> Option<(u32, &'a str)> {
+        if i >= self.len {
+            return None;
+        }
+        let t = self.text;
+        let (mut l, mut b) = self.at.get();
+        if i < l && l - i > i {
+            (l, b) = (0, 0);
+        }
+        while l < i {
+            b += t[b..].find('\n').expect("a next line") + 1;
+            l += 1;
+        }
+        while l > i {
+            b = t[..b - 1].rfind('\n').map_or(0, |k| k + 1);
+            l -= 1;
+        }
+        self.at.set((l, b));
+        let end = t[b..].find('\n').map_or(t.len(), |k| b + k);
+        let line = &t[b..end];
+        Some((
+            u32::try_from(i + 1).unwrap_or(u32::MAX),
+            line.strip_suffix('\r').unwrap_or(line),
+        ))
+    }
+
+    /// Line `i`; panics past the last line.
+    pub fn at(&self, i: usize) -> (u32, &'a str) {
+        self.get(i).expect("line index in range")
+    }
+
+    /// Every line, in order.
+    pub fn iter(&self) -> impl Iterator<Item = (u32, &'a str)> + '_ {
+        (0..self.len()).map(|i| self.at(i))
+    }
+}
+
 /// The column (1-based, in characters) of byte `offset` of `line`.
 pub fn column_of(line: &str, offset: usize) -> u32 {
     let mut off = offset.min(line.len());
@@ -359,128 +430,169 @@ fn is_name_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
 
-/// Split native-syntax text into tokens. `#` and `%` start comments that run
-/// to the end of the line. The last token is [`TokKind::Eof`].
-pub fn tokenize(text: &str) -> Result<Vec<Token<'_>>, ParseError> {
-    let mut toks = Vec::new();
-    let b = text.as_bytes();
-    let mut i = 0usize;
-    let mut line = 1u32;
-    // The column of byte `i`, counted on from the last position asked for on
-    // the same line (`mark`: its byte offset and column), so that a long
-    // line costs linear time, not quadratic.
-    let mut mark = (0usize, 1u32);
-    let col = |i: usize, mark: &mut (usize, u32)| -> u32 {
-        let n = u32::try_from(text[mark.0..i].chars().count()).unwrap_or(u32::MAX);
-        *mark = (i, mark.1.saturating_add(n));
-        mark.1
-    };
-    while i < b.len() {
-        let c = b[i];
-        if c == b'\n' {
-            i += 1;
-            line = line.saturating_add(1);
-            mark = (i, 1);
-            continue;
+/// A tokenizer of native-syntax text that produces the tokens one at a
+/// time ([`Lexer::next_token`]), so that a parser keeps only the tokens it
+/// still needs. `#` and `%` start comments that run to the end of the line.
+/// After the last token it returns the [`TokKind::Eof`] token, again and
+/// again.
+pub struct Lexer<'a> {
+    text: &'a str,
+    /// Byte offset of the next token or blank.
+    i: usize,
+    line: u32,
+    /// The column of a byte on the current line: its offset and column
+    /// (columns are counted on from there, so a long line costs linear time).
+    mark: (usize, u32),
+}
+
+impl<'a> Lexer<'a> {
+    /// A tokenizer at the start of `text`.
+    pub fn new(text: &'a str) -> Lexer<'a> {
+        Lexer {
+            text,
+            i: 0,
+            line: 1,
+            mark: (0, 1),
         }
-        if c == b' ' || c == b'\t' || c == b'\r' {
-            i += 1;
-            continue;
-        }
-        if c == b'#' || c == b'%' {
-            while i < b.len() && b[i] != b'\n' {
+    }
+
+    /// The column of byte `i` of the current line (not before the last
+    /// position asked for).
+    fn col(&mut self, i: usize) -> u32 {
+        let n = u32::try_from(self.text[self.mark.0..i].chars().count()).unwrap_or(u32::MAX);
+        self.mark = (i, self.mark.1.saturating_add(n));
+        self.mark.1
+    }
+
+    /// The next token, or the error of the text that is not one.
+    pub fn next_token(&mut self) -> Result<Token<'a>, ParseError> {
+        let text = self.text;
+        let b = text.as_bytes();
+        let mut i = self.i;
+        while i < b.len() {
+            let c = b[i];
+            if c == b'\n' {
                 i += 1;
+                self.line = self.line.saturating_add(1);
+                self.mark = (i, 1);
+                continue;
             }
-            continue;
-        }
-        let start = i;
-        let pos = Pos::new(line, col(i, &mut mark));
-        let kind;
-        if c.is_ascii_lowercase() {
-            i += 1;
-            loop {
-                while i < b.len() && is_name_char(b[i] as char) {
-                    i += 1;
-                }
-                if i + 1 < b.len() && b[i] == b'-' && is_name_char(b[i + 1] as char) {
-                    i += 1;
-                } else {
-                    break;
-                }
-            }
-            kind = TokKind::Ident;
-        } else if c.is_ascii_uppercase() || c == b'_' {
-            i += 1;
-            while i < b.len() && is_name_char(b[i] as char) {
+            if c == b' ' || c == b'\t' || c == b'\r' {
                 i += 1;
+                continue;
             }
-            kind = TokKind::Var;
-        } else if c.is_ascii_digit() {
-            let mut n = scan_number(&text[i..]).unwrap_or(1);
-            if text[i..i + n].ends_with('.') {
-                // `2.` ends a statement: the dot is not part of the number.
-                n -= 1;
-            }
-            i += n;
-            if i < b.len() && is_name_char(b[i] as char) {
-                while i < b.len() && is_name_char(b[i] as char) {
+            if c == b'#' || c == b'%' {
+                while i < b.len() && b[i] != b'\n' {
                     i += 1;
                 }
-                kind = TokKind::Word;
-            } else {
-                kind = TokKind::Number;
+                continue;
             }
-        } else if c == b'\'' {
-            i += 1;
-            loop {
-                if i >= b.len() || b[i] == b'\n' {
-                    return Err(ParseError::new(
-                        pos,
-                        &text[start..i],
-                        "unterminated quoted name (expected a closing `'` on the same line)",
-                    ));
-                }
-                if b[i] == b'\\' && i + 1 < b.len() && b[i + 1] != b'\n' {
-                    i += 2;
-                    // Keep `i` on a character boundary.
-                    while i < b.len() && !text.is_char_boundary(i) {
+            let start = i;
+            let pos = Pos::new(self.line, self.col(i));
+            let kind;
+            if c.is_ascii_lowercase() {
+                i += 1;
+                loop {
+                    while i < b.len() && is_name_char(b[i] as char) {
                         i += 1;
                     }
-                    continue;
+                    if i + 1 < b.len() && b[i] == b'-' && is_name_char(b[i + 1] as char) {
+                        i += 1;
+                    } else {
+                        break;
+                    }
                 }
-                if b[i] == b'\'' {
-                    i += 1;
-                    break;
-                }
+                kind = TokKind::Ident;
+            } else if c.is_ascii_uppercase() || c == b'_' {
                 i += 1;
+                while i < b.len() && is_name_char(b[i] as char) {
+                    i += 1;
+                }
+                kind = TokKind::Var;
+            } else if c.is_ascii_digit() {
+                let mut n = scan_number(&text[i..]).unwrap_or(1);
+                if text[i..i + n].ends_with('.') {
+                    // `2.` ends a statement: the dot is not part of the number.
+                    n -= 1;
+                }
+                i += n;
+                if i < b.len() && is_name_char(b[i] as char) {
+                    while i < b.len() && is_name_char(b[i] as char) {
+                        i += 1;
+                    }
+                    kind = TokKind::Word;
+                } else {
+                    kind = TokKind::Number;
+                }
+            } else if c == b'\'' {
+                i += 1;
+                loop {
+                    if i >= b.len() || b[i] == b'\n' {
+                        self.i = i;
+                        return Err(ParseError::new(
+                            pos,
+                            &text[start..i],
+                            "unterminated quoted name (expected a closing `'` on the same line)",
+                        ));
+                    }
+                    if b[i] == b'\\' && i + 1 < b.len() && b[i + 1] != b'\n' {
+                        i += 2;
+                        // Keep `i` on a character boundary.
+                        while i < b.len() && !text.is_char_boundary(i) {
+                            i += 1;
+                        }
+                        continue;
+                    }
+                    if b[i] == b'\'' {
+                        i += 1;
+                        break;
+                    }
+                    i += 1;
+                }
+                kind = TokKind::Quoted;
+            } else if let Some(p) = PUNCT2.iter().find(|p| text[i..].starts_with(**p)) {
+                i += p.len();
+                kind = TokKind::Punct;
+            } else if PUNCT1.as_bytes().contains(&c) {
+                i += 1;
+                kind = TokKind::Punct;
+            } else {
+                let ch = text[i..].chars().next().expect("char");
+                return Err(ParseError::new(
+                    pos,
+                    &ch.to_string(),
+                    format!("unexpected character `{}`", ch.escape_default()),
+                ));
             }
-            kind = TokKind::Quoted;
-        } else if let Some(p) = PUNCT2.iter().find(|p| text[i..].starts_with(**p)) {
-            i += p.len();
-            kind = TokKind::Punct;
-        } else if PUNCT1.as_bytes().contains(&c) {
-            i += 1;
-            kind = TokKind::Punct;
-        } else {
-            let ch = text[i..].chars().next().expect("char");
-            return Err(ParseError::new(
+            self.i = i;
+            return Ok(Token {
+                kind,
+                text: &text[start..i],
                 pos,
-                &ch.to_string(),
-                format!("unexpected character `{}`", ch.escape_default()),
-            ));
+            });
         }
-        toks.push(Token {
-            kind,
-            text: &text[start..i],
-            pos,
-        });
+        self.i = i;
+        Ok(Token {
+            kind: TokKind::Eof,
+            text: "",
+            pos: Pos::new(self.line, self.col(b.len())),
+        })
     }
-    toks.push(Token {
-        kind: TokKind::Eof,
-        text: "",
-        pos: Pos::new(line, col(b.len(), &mut mark)),
-    });
-    Ok(toks)
+}
+
+/// Split native-syntax text into tokens (see [`Lexer`]). The last token is
+/// [`TokKind::Eof`].
+pub fn tokenize(text: &str) -> Result<Vec<Token<'_>>, ParseError> {
+    let mut lexer = Lexer::new(text);
+    let mut toks = Vec::new();
+    loop {
+        let t = lexer.next_token()?;
+        let eof = t.kind == TokKind::Eof;
+        toks.push(t);
+        if eof {
+            return Ok(toks);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -549,6 +661,24 @@ mod tests {
         assert!(tokenize("p(@)").is_err());
         assert_eq!(tokenize("no-change").unwrap()[0].text, "no-change");
         assert_eq!(tokenize("2.").unwrap()[0].text, "2");
+    }
+
+    #[test]
+    fn line_index_has_the_lines_of_lines() {
+        for text in ["", "a", "a\n", "a\r\nb\n\nc", "\n\n", "é\r\n"] {
+            let idx = LineIndex::new(text);
+            let want: Vec<(u32, &str)> = lines(text).collect();
+            assert_eq!(idx.iter().collect::<Vec<_>>(), want, "{text:?}");
+            assert_eq!(idx.len(), want.len());
+            assert_eq!(idx.get(want.len()), None);
+            // Any order of access.
+            for k in (0..want.len())
+                .rev()
+                .chain([0, want.len() - 1, want.len() / 2])
+            {
+                assert_eq!(idx.at(k), want[k], "{text:?} line {k}");
+            }
+        }
     }
 
     /// Columns are counted on from the previous token: a long line takes

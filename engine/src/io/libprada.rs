@@ -1282,7 +1282,7 @@ pub fn read_transitions(
     let layout = layout.unwrap_or_else(|| detect_layout(text, vocab));
     let deriver =
         Deriver::new(vocab).map_err(|e| ParseError::whole_file(format!("vocabulary: {e}")))?;
-    let all: Vec<(u32, &str)> = lines(text).collect();
+    let all = super::lexer::LineIndex::new(text);
     let mut set = ExperienceSet::new();
     let push = |vocab: &Vocabulary,
                 set: &mut ExperienceSet,
@@ -1309,26 +1309,26 @@ pub fn read_transitions(
             let mut header: Option<&str> = None;
             loop {
                 // Pre-state.
-                while i < all.len() && (is_blank(all[i].1) || is_comment(all[i].1)) {
-                    if is_comment(all[i].1) {
-                        header = Some(all[i].1);
+                while i < all.len() && (is_blank(all.at(i).1) || is_comment(all.at(i).1)) {
+                    if is_comment(all.at(i).1) {
+                        header = Some(all.at(i).1);
                     }
                     i += 1;
                 }
                 if i >= all.len() {
                     break;
                 }
-                let (pre_n, pre_line) = all[i];
+                let (pre_n, pre_line) = all.at(i);
                 let (weight, rewards_override) = header.map_or((None, None), header_extras);
                 header = None;
                 let pre = parse_state_line(&mut LineCursor::new(pre_line, pre_n), vocab)?;
                 i += 1;
                 // Action.
-                while i < all.len() && (is_blank(all[i].1) || is_comment(all[i].1)) {
+                while i < all.len() && (is_blank(all.at(i).1) || is_comment(all.at(i).1)) {
                     i += 1;
                 }
                 if i >= all.len() {
-                    let last = all.last().expect("lines");
+                    let last = all.at(all.len() - 1);
                     return Err(ParseError::new(
                         Pos::new(last.0, last.1.chars().count() as u32 + 1),
                         "end of file",
@@ -1337,11 +1337,11 @@ pub fn read_transitions(
                         ),
                     ));
                 }
-                let (act_n, act_line) = all[i];
+                let (act_n, act_line) = all.at(i);
                 let action = parse_action_line(&mut LineCursor::new(act_line, act_n), vocab)?;
                 i += 1;
                 // Post-state: the next line that is not a comment (blank = empty state).
-                while i < all.len() && is_comment(all[i].1) {
+                while i < all.len() && is_comment(all.at(i).1) {
                     i += 1;
                 }
                 if i >= all.len() {
@@ -1353,17 +1353,17 @@ pub fn read_transitions(
                         ),
                     ));
                 }
-                let (post_n, post_line) = all[i];
+                let (post_n, post_line) = all.at(i);
                 let post = parse_state_line(&mut LineCursor::new(post_line, post_n), vocab)?;
                 i += 1;
                 // Optional reward.
                 let mut j = i;
-                while j < all.len() && (is_blank(all[j].1) || is_comment(all[j].1)) {
+                while j < all.len() && (is_blank(all.at(j).1) || is_comment(all.at(j).1)) {
                     j += 1;
                 }
                 let mut rewards = Vec::new();
                 if j < all.len()
-                    && let Some(r) = reward_of(all[j].1)
+                    && let Some(r) = reward_of(all.at(j).1)
                 {
                     rewards.push(r);
                     i = j + 1;
@@ -1386,7 +1386,6 @@ pub fn read_transitions(
         DataLayout::Sasas => {
             let content: Vec<(u32, &str)> = all
                 .iter()
-                .copied()
                 .filter(|(_, l)| !is_blank(l) && !is_comment(l))
                 .collect();
             if content.is_empty() {

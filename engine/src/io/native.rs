@@ -12,7 +12,7 @@ use super::common::{
     var_name,
 };
 use super::error::{ParseError, Pos};
-use super::lexer::{TokKind, Token, fmt_f64, quote, tokenize};
+use super::lexer::{Lexer, TokKind, Token, fmt_f64, quote};
 use crate::derive::Deriver;
 use crate::experience::ExperienceSet;
 use crate::ids::{ObjectId, SymbolId, VarId};
@@ -20,6 +20,7 @@ use crate::literal::{Args, Atom, Fact, GroundAtom, Literal, Term};
 use crate::value::{Cmp, Value};
 use crate::vocab::{Definition, Quantifier, Range, Symbol, SymbolKind, Vocabulary};
 use hashbrown::HashMap;
+use std::collections::VecDeque;
 use std::fmt::Write as _;
 
 /// The section keywords of the native format.
@@ -133,35 +134,93 @@ impl VarScope {
 
 /// A token cursor over a native file, owning the vocabulary being read. The
 /// rules crate parses its `rules:` section with it (see [`SectionHook`]).
+///
+/// Tokens are made as the parser moves on ([`Lexer`]) and forgotten once
+/// passed, so memory does not grow with the file: a few tokens ahead are
+/// kept for [`Parser::peek_at`], and everything from a [`Parser::hold`] on
+/// for [`Parser::seek`]. A text that is not a token is an error once the
+/// parser reaches it (see [`Parser::finish`]).
 pub struct Parser<'a> {
-    toks: Vec<Token<'a>>,
+    lexer: Lexer<'a>,
+    /// Tokens `base..`: behind the cursor only those held, then the cursor's
+    /// and [`LOOKAHEAD`] more (fewer at the end, the last being end-of-file).
+    toks: VecDeque<Token<'a>>,
+    /// Index of `toks[0]`.
+    base: usize,
+    /// Index of the current token.
     i: usize,
+    /// Tokens from this index on are kept (see [`Parser::hold`]).
+    held: Option<usize>,
+    /// The tokenizer's error: the tokens end there.
+    lex_error: Option<ParseError>,
     /// The vocabulary (symbols of the file or given, objects interned so far).
     pub vocab: Vocabulary,
 }
 
+/// Tokens kept ahead of the cursor: [`Parser::peek_at`] looks at most this
+/// far.
+const LOOKAHEAD: usize = 3;
+
 impl<'a> Parser<'a> {
-    /// Tokenize `text`.
+    /// A parser at the start of `text`. (Tokenizer errors come later, when
+    /// the parser reaches them; the `Result` is kept for compatibility.)
     pub fn new(text: &'a str, vocab: Vocabulary) -> Result<Parser<'a>, ParseError> {
-        Ok(Parser {
-            toks: tokenize(text)?,
+        let mut p = Parser {
+            lexer: Lexer::new(text),
+            toks: VecDeque::new(),
+            base: 0,
             i: 0,
+            held: None,
+            lex_error: None,
             vocab,
-        })
+        };
+        p.fill();
+        Ok(p)
+    }
+    /// Make tokens up to `LOOKAHEAD` past the cursor (or to the end).
+    fn fill(&mut self) {
+        while self.base + self.toks.len() <= self.i + LOOKAHEAD
+            && self.toks.back().is_none_or(|t| t.kind != TokKind::Eof)
+        {
+            match self.lexer.next_token() {
+                Ok(t) => self.toks.push_back(t),
+                Err(e) => {
+                    // The tokens end here; the error is reported by `finish`.
+                    self.toks.push_back(Token {
+                        kind: TokKind::Eof,
+                        text: "",
+                        pos: e.pos(),
+                    });
+                    self.lex_error = Some(e);
+                }
+            }
+        }
+    }
+    /// Forget the tokens behind the cursor that are not held.
+    fn forget(&mut self) {
+        let keep = self.held.unwrap_or(self.i).min(self.i);
+        if keep - self.base > 64 {
+            self.toks.drain(..keep - self.base);
+            self.base = keep;
+        }
     }
     /// The current token.
     pub fn peek(&self) -> &Token<'a> {
-        &self.toks[self.i]
+        &self.toks[self.i - self.base]
     }
-    /// The token `k` places ahead (the end-of-file token past the end).
+    /// The token `k` places ahead (the end-of-file token past the end);
+    /// `k` is at most [`LOOKAHEAD`].
     pub fn peek_at(&self, k: usize) -> &Token<'a> {
-        &self.toks[(self.i + k).min(self.toks.len() - 1)]
+        debug_assert!(k <= LOOKAHEAD, "peek_at({k}): at most {LOOKAHEAD} ahead");
+        &self.toks[(self.i - self.base + k).min(self.toks.len() - 1)]
     }
     /// Consume and return the current token (never moves past the end).
     pub fn bump(&mut self) -> Token<'a> {
-        let t = self.toks[self.i].clone();
-        if self.i + 1 < self.toks.len() {
+        let t = self.peek().clone();
+        if self.i + 1 < self.base + self.toks.len() {
             self.i += 1;
+            self.forget();
+            self.fill();
         }
         t
     }
@@ -169,9 +228,42 @@ impl<'a> Parser<'a> {
     pub fn index(&self) -> usize {
         self.i
     }
-    /// Move back (or forward) to token `i`.
+    /// Keep every token from the current one on (until [`Parser::release`]),
+    /// so that [`Parser::seek`] can move back to them.
+    pub fn hold(&mut self) {
+        self.held = Some(self.i);
+    }
+    /// Stop keeping the tokens behind the cursor.
+    pub fn release(&mut self) {
+        self.held = None;
+        self.forget();
+    }
+    /// Move back (to a held token) or forward to token `i`.
     pub fn seek(&mut self, i: usize) {
-        self.i = i.min(self.toks.len() - 1);
+        assert!(
+            i >= self.base,
+            "seek({i}) behind the tokens kept (from {}): hold them first",
+            self.base
+        );
+        while self.i < i && self.peek().kind != TokKind::Eof {
+            self.bump();
+        }
+        self.i = i.min(self.base + self.toks.len() - 1);
+        self.fill();
+    }
+    /// The result of a parse that ended here: a tokenizer error wins over
+    /// success and over a parse error further on (which it may have caused,
+    /// as the tokens end at it).
+    pub fn finish<T>(&mut self, result: Result<T, ParseError>) -> Result<T, ParseError> {
+        match (result, self.lex_error.take()) {
+            (r, None) => r,
+            (Ok(_), Some(le)) => Err(le),
+            (Err(pe), Some(le)) => Err(if pe.line == 0 || le.pos() <= pe.pos() {
+                le
+            } else {
+                pe
+            }),
+        }
     }
     /// Is the input exhausted?
     pub fn at_eof(&self) -> bool {
@@ -665,89 +757,94 @@ pub fn parse_document(
     };
     let mut symbols_done = have_vocab;
     let mut deriver: Option<Deriver> = None;
-    while !p.at_eof() {
-        if !p.at_section_header() {
-            return Err(p.expected("a section header (`symbols:`, `objects:`, `experiences:`, `state:`, `goal:` or `rules:`)"));
-        }
-        let header = p.bump();
-        let name = header.text;
-        doc.sections.push(name.to_string());
-        let needs_vocab = |symbols_done: bool, p: &Parser<'_>| -> Result<(), ParseError> {
-            if symbols_done {
-                Ok(())
-            } else {
-                Err(p.error_at(
+    let mut sections = || -> Result<(), ParseError> {
+        while !p.at_eof() {
+            if !p.at_section_header() {
+                return Err(p.expected("a section header (`symbols:`, `objects:`, `experiences:`, `state:`, `goal:` or `rules:`)"));
+            }
+            let header = p.bump();
+            let name = header.text;
+            doc.sections.push(name.to_string());
+            let needs_vocab = |symbols_done: bool, p: &Parser<'_>| -> Result<(), ParseError> {
+                if symbols_done {
+                    Ok(())
+                } else {
+                    Err(p.error_at(
                     &header,
                     format!("section `{name}` needs a vocabulary: add a `symbols:` section before it, or give a symbols file"),
                 ))
-            }
-        };
-        match name {
-            "objects" => {
-                p.expect_punct(":")?;
-                if !p.peek().is_punct(".") {
-                    loop {
-                        p.object()?;
-                        if !p.eat_punct(",") {
-                            break;
+                }
+            };
+            match name {
+                "objects" => {
+                    p.expect_punct(":")?;
+                    if !p.peek().is_punct(".") {
+                        loop {
+                            p.object()?;
+                            if !p.eat_punct(",") {
+                                break;
+                            }
                         }
                     }
+                    p.expect_punct(".")?;
                 }
-                p.expect_punct(".")?;
-            }
-            "symbols" => {
-                p.expect_punct(":")?;
-                if symbols_done {
-                    return Err(p.error_at(&header, "a second `symbols:` section (or one after data): a file has at most one, before its data"));
+                "symbols" => {
+                    p.expect_punct(":")?;
+                    if symbols_done {
+                        return Err(p.error_at(&header, "a second `symbols:` section (or one after data): a file has at most one, before its data"));
+                    }
+                    read_symbols_section(&mut p)?;
+                    symbols_done = true;
                 }
-                read_symbols_section(&mut p)?;
-                symbols_done = true;
-            }
-            "experiences" => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                if deriver.is_none() {
-                    deriver = Some(
-                        Deriver::new(&p.vocab)
-                            .map_err(|e| p.error_at(&header, format!("vocabulary: {e}")))?,
-                    );
+                "experiences" => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    if deriver.is_none() {
+                        deriver = Some(
+                            Deriver::new(&p.vocab)
+                                .map_err(|e| p.error_at(&header, format!("vocabulary: {e}")))?,
+                        );
+                    }
+                    let set = doc.experiences.get_or_insert_with(ExperienceSet::new);
+                    read_experiences_section(&mut p, set, deriver.as_ref().expect("deriver"))?;
                 }
-                let set = doc.experiences.get_or_insert_with(ExperienceSet::new);
-                read_experiences_section(&mut p, set, deriver.as_ref().expect("deriver"))?;
-            }
-            "state" => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                if doc.state.is_some() {
-                    return Err(p.error_at(
-                        &header,
-                        "a second `state:` statement (a file holds at most one state)",
-                    ));
-                }
-                doc.state = Some(p.state()?);
-            }
-            "goal" => {
-                needs_vocab(symbols_done, &p)?;
-                if doc.goal.is_some() {
-                    return Err(p.error_at(&header, "a second `goal` statement"));
-                }
-                doc.goal = Some(read_goal_statement(&mut p)?);
-            }
-            _ => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                match hook.as_deref_mut() {
-                    Some(h) if h.handles(name) => h.parse_section(name, &mut p)?,
-                    _ => {
+                "state" => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    if doc.state.is_some() {
                         return Err(p.error_at(
                             &header,
-                            format!("section `{name}` is not expected in this file"),
+                            "a second `state:` statement (a file holds at most one state)",
                         ));
+                    }
+                    doc.state = Some(p.state()?);
+                }
+                "goal" => {
+                    needs_vocab(symbols_done, &p)?;
+                    if doc.goal.is_some() {
+                        return Err(p.error_at(&header, "a second `goal` statement"));
+                    }
+                    doc.goal = Some(read_goal_statement(&mut p)?);
+                }
+                _ => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    match hook.as_deref_mut() {
+                        Some(h) if h.handles(name) => h.parse_section(name, &mut p)?,
+                        _ => {
+                            return Err(p.error_at(
+                                &header,
+                                format!("section `{name}` is not expected in this file"),
+                            ));
+                        }
                     }
                 }
             }
         }
-    }
+        Ok(())
+    };
+    let result = sections();
+    p.finish(result)?;
     doc.vocab = p.vocab;
     Ok(doc)
 }
@@ -858,7 +955,8 @@ struct Pending<'t> {
 fn read_symbols_section(p: &mut Parser<'_>) -> Result<(), ParseError> {
     let mut pending: Vec<Pending<'_>> = Vec::new();
     let mut forms: HashMap<SymbolId, (DefForm, usize)> = HashMap::new();
-    // Pass 1: declarations and heads.
+    // Pass 1: declarations and heads (their tokens are held for pass 2).
+    p.hold();
     while !p.at_eof() && !p.at_section_header() {
         let stmt = p.index();
         let first = p.peek().clone();
@@ -1066,6 +1164,7 @@ fn read_symbols_section(p: &mut Parser<'_>) -> Result<(), ParseError> {
         p.vocab.set_definition(id, Definition::Clauses(c));
     }
     p.seek(end);
+    p.release();
     if let Err((s, msg)) = check_definitions(&p.vocab) {
         let pos = first_head.get(&s).copied().unwrap_or_default();
         return Err(ParseError::new(pos, &p.vocab.symbol(s).name, msg));

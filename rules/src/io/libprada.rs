@@ -16,7 +16,7 @@ use super::{bound_vars, check_context_literal, check_outcome_literal, check_prob
 use crate::rule::{DefaultRule, Outcome, Rule, RuleSet};
 use relkin_engine::io::error::{ParseError, Pos, WriteError};
 use relkin_engine::io::lexer::{
-    LineCursor, fmt_f64, fmt_g, lines, parse_number, scan_number, token_at,
+    LineCursor, LineIndex, fmt_f64, fmt_g, parse_number, scan_number, token_at,
 };
 use relkin_engine::io::libprada::{parse_raw_list, resolve_abstract, write_literal};
 use relkin_engine::{Atom, Literal, SymbolId, SymbolKind, Vocabulary};
@@ -28,9 +28,29 @@ const DEFAULT_MARK: &str = "# relkin default rule:";
 /// Zero noise is replaced by this (libPRADA).
 pub const MIN_NOISE: f64 = 1e-6;
 
+#[derive(Clone, Copy)]
 struct Line<'a> {
     n: u32,
     text: &'a str,
+}
+
+/// The lines of a file, indexed (8 bytes per line, see [`LineIndex`]).
+struct Lines<'a>(LineIndex<'a>);
+
+impl<'a> Lines<'a> {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn get(&self, i: usize) -> Option<Line<'a>> {
+        self.0.get(i).map(|(n, text)| Line { n, text })
+    }
+    fn at(&self, i: usize) -> Line<'a> {
+        let (n, text) = self.0.at(i);
+        Line { n, text }
+    }
+    fn iter(&self) -> impl Iterator<Item = Line<'a>> + '_ {
+        (0..self.len()).map(|i| self.at(i))
+    }
 }
 
 impl<'a> Line<'a> {
@@ -225,7 +245,11 @@ fn assemble(
     context: Vec<Literal>,
     outs: Vec<(Line<'_>, OutLine)>,
 ) -> Result<Result<Rule, DefaultRule>, ParseError> {
-    let mut outcomes = Vec::new();
+    let noise_lines = outs
+        .iter()
+        .filter(|(_, o)| matches!(o, OutLine::Noise(..)))
+        .count();
+    let mut outcomes = Vec::with_capacity(outs.len() - noise_lines);
     let mut noise: Option<(f64, Option<f64>)> = None;
     for (line, o) in outs {
         if noise.is_some() {
@@ -348,19 +372,21 @@ fn is_reward_line(t: &str) -> bool {
 
 /// Read a libPRADA rules file (or a container dump) against `vocab`.
 pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError> {
-    let all: Vec<Line<'_>> = lines(text).map(|(n, text)| Line { n, text }).collect();
+    let all = Lines(LineIndex::new(text));
     let has_action = all.iter().any(|l| l.trimmed().starts_with("ACTION:"));
     if !has_action && all.iter().any(|l| l.trimmed().starts_with("CONTEXT:")) {
         return read_dump(&all, vocab);
     }
     let mut rs = RuleSet::default();
+    // One rule per `ACTION:` (reserved: a large file's rules are most of its memory).
+    rs.rules.reserve(text.matches("ACTION:").count());
     let mut have_default = false;
     let mut i = 0;
     let skip = |i: &mut usize, rs: &mut RuleSet| -> Result<(), ParseError> {
         while *i < all.len() {
-            let t = all[*i].trimmed();
+            let t = all.at(*i).trimmed();
             if t.starts_with(DEFAULT_MARK) {
-                let (a, d) = parse_default_comment(&all[*i], vocab)?;
+                let (a, d) = parse_default_comment(&all.at(*i), vocab)?;
                 rs.action_defaults.insert(a, d);
             } else if !(t.is_empty() || t.starts_with('#')) {
                 break;
@@ -374,7 +400,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
         if i >= all.len() {
             break;
         }
-        let header = &all[i];
+        let header = &all.at(i);
         let t = header.trimmed();
         if !t.starts_with("ACTION:") {
             return Err(header.error(format!(
@@ -390,7 +416,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
             let Some(l) = all.get(i) else {
                 return Err(header.error("unexpected end of file: `ACTION:` without an action"));
             };
-            parse_action(l, 0, vocab)?
+            parse_action(&l, 0, vocab)?
         } else {
             parse_action(header, after, vocab)?
         };
@@ -411,11 +437,11 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
                     i -= 1;
                     Vec::new()
                 }
-                Some(l) => parse_context(l, 0, vocab)?,
+                Some(l) => parse_context(&l, 0, vocab)?,
                 None => return Err(cl.error("unexpected end of file after `CONTEXT:`")),
             }
         } else {
-            parse_context(cl, after, vocab)?
+            parse_context(&cl, after, vocab)?
         };
         i += 1;
         skip(&mut i, &mut rs)?;
@@ -436,7 +462,7 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
                         n: l.n,
                         text: l.text,
                     },
-                    parse_outcome_line(l, vocab)?,
+                    parse_outcome_line(&l, vocab)?,
                 ));
             } else if is_reward_line(t) {
                 let num = t
@@ -476,14 +502,14 @@ pub fn read_rules(text: &str, vocab: &Vocabulary) -> Result<RuleSet, ParseError>
 /// `CONTEXT: …`, `OUT:` and outcome lines with `# [...]` comments; sections
 /// `# ====…` followed by an action name hold one action's rules and its own
 /// default rule).
-fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError> {
+fn read_dump(all: &Lines<'_>, vocab: &Vocabulary) -> Result<RuleSet, ParseError> {
     let mut rs = RuleSet::default();
     let mut section: Option<SymbolId> = None;
     let mut action: Option<Option<Atom>> = None;
     let mut i = 0;
     let mut expect_section_name = false;
     while i < all.len() {
-        let l = &all[i];
+        let l = &all.at(i);
         let t = l.trimmed();
         if t.starts_with("# ====") {
             expect_section_name = true;
@@ -533,7 +559,9 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
             text: l.text,
         };
         i += 1;
-        while i < all.len() && (all[i].trimmed().is_empty() || all[i].trimmed().starts_with('#')) {
+        while i < all.len()
+            && (all.at(i).trimmed().is_empty() || all.at(i).trimmed().starts_with('#'))
+        {
             i += 1;
         }
         match all.get(i) {
@@ -551,7 +579,7 @@ fn read_dump(all: &[Line<'_>], vocab: &Vocabulary) -> Result<RuleSet, ParseError
                     n: o.n,
                     text: o.text,
                 },
-                parse_outcome_line(o, vocab)?,
+                parse_outcome_line(&o, vocab)?,
             ));
             i += 1;
         }

@@ -192,17 +192,23 @@ impl RulesHook {
         let noise =
             noise.unwrap_or_else(|| (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0));
         let _ = kw;
-        self.rules.rules.push(Rule {
-            action: VarScope::remap_atom(&map, &action),
-            context: context.iter().map(|l| VarScope::remap(&map, l)).collect(),
-            outcomes: outcomes
+        // Exactly as many outcomes as read (collecting from `outcomes` would
+        // keep its larger allocation: a large file's rules are most of its
+        // memory).
+        let mut outs = Vec::with_capacity(outcomes.len());
+        outs.extend(
+            outcomes
                 .into_iter()
                 .map(|(lits, probability, reward)| Outcome {
                     literals: lits.iter().map(|(l, _)| VarScope::remap(&map, l)).collect(),
                     probability,
                     reward,
-                })
-                .collect(),
+                }),
+        );
+        self.rules.rules.push(Rule {
+            action: VarScope::remap_atom(&map, &action),
+            context: context.iter().map(|l| VarScope::remap(&map, l)).collect(),
+            outcomes: outs,
             noise,
             noise_reward,
         });
