@@ -8,9 +8,11 @@
 //! Each command alternates between two argument sets A and B with different
 //! outputs (another output syntax, input or seed), so that "previous" and
 //! "new" can be told apart (the experiment's timing fields are masked, see
-//! `support::comparable`). The kill moments are drawn from the measured
-//! duration of an uninterrupted run: half uniformly over the run, half near
-//! its end (85–110 %), where the outputs are written.
+//! `support::comparable`). The kill moments are drawn from the duration of
+//! an uninterrupted run: half uniformly over the run, half near its end
+//! (85–110 %), where the outputs are written. On a shared machine that
+//! duration drifts, so it is re-estimated from every run that ends before
+//! its kill.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -88,13 +90,13 @@ fn kill_test(s: &Subject<'_>, seed: u64) {
     assert!(temps.is_empty(), "{}: temporary files {temps:?}", s.name);
     assert_ne!(ref_a, ref_b, "{}: A and B must differ", s.name);
     let refs = [ref_a, ref_b];
-    let duration = ta.max(tb);
+    let mut duration = ta.max(tb);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut current = refs[1].clone();
     let mut target = 0;
     let (mut kills, mut completed, mut temp_seen, mut mixed) = (0, 0, 0, 0);
     let start = Instant::now();
-    for attempt in 0..KILLS * 4 {
+    for attempt in 0..KILLS * 10 {
         if kills >= KILLS {
             break;
         }
@@ -104,18 +106,34 @@ fn kill_test(s: &Subject<'_>, seed: u64) {
             rng.random_range(0.85..1.1)
         };
         let delay = duration.mul_f64(frac);
+        let spawned = Instant::now();
         let mut child = relkin()
             .args(args(target))
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
             .expect("spawn relkin");
-        std::thread::sleep(delay);
-        if child.try_wait().unwrap().is_none() {
+        // Wait for the kill moment in small steps, noting an early end.
+        let mut ended = None;
+        while spawned.elapsed() < delay {
+            if child.try_wait().unwrap().is_some() {
+                ended = Some(spawned.elapsed());
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        if ended.is_none() && child.try_wait().unwrap().is_none() {
             child.kill().unwrap();
             kills += 1;
         }
         child.wait().unwrap();
+        match ended {
+            // The run was shorter than thought: move the estimate halfway.
+            Some(d) => duration = (duration + d) / 2,
+            // Still running after the estimated end: longer than thought.
+            None if frac > 1.0 => duration = duration.mul_f64(1.1),
+            None => {}
+        }
         let (now, temps) = snapshot(&s.out_dir);
         temp_seen += usize::from(!temps.is_empty());
         check_files(s.name, attempt, &now, &current, &refs[target]);
@@ -142,10 +160,12 @@ fn kill_test(s: &Subject<'_>, seed: u64) {
         s.name
     );
     eprintln!(
-        "{}: {kills} kills in {:.1} s (uninterrupted run {:.0} ms); {completed} runs replaced every output, \
-         {mixed} some of them; temporary files seen after {temp_seen} kills",
+        "{}: {kills} kills in {:.1} s (an uninterrupted run {:.0} ms, finally estimated {:.0} ms); \
+         {completed} runs replaced every output, {mixed} some of them; temporary files seen after \
+         {temp_seen} kills",
         s.name,
         start.elapsed().as_secs_f64(),
+        ta.max(tb).as_secs_f64() * 1e3,
         duration.as_secs_f64() * 1e3
     );
 }
