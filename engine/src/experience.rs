@@ -139,17 +139,78 @@ pub enum ExperienceError {
     },
 }
 
-/// Does `view` hold exactly `facts` (sorted)?
-fn same_facts(view: StateView<'_>, facts: &[Fact]) -> bool {
-    view.num_facts() == facts.len() && view.facts().zip(facts).all(|(a, b)| a == *b)
-}
-
-/// Experiences with their states stored in one [`StatePool`] (a state that
-/// repeats the previous one is stored once).
+/// Experiences with their states stored in one [`StatePool`].
+///
+/// States are interned: experiences whose states have the same primitive
+/// facts (and, when the deriver reads the previous state for
+/// `function_change`, the same predecessor) share one [`StateId`], derived
+/// and indexed once. Exploration data repeat few states many times (10⁵
+/// generated chain experiences hold 486 distinct states), so this saves most
+/// of the derivation time and memory of loading them; every view of every
+/// experience is the same as without sharing.
 #[derive(Clone, Debug, Default)]
 pub struct ExperienceSet {
     pool: StatePool,
     experiences: Vec<Experience>,
+    index: StateIndex,
+}
+
+/// The interned states of an experience set, by hash of their primitive
+/// facts; valid for the deriver that derived them (see [`Deriver::id`]).
+#[derive(Clone, Debug, Default)]
+struct StateIndex {
+    deriver: u64,
+    hasher: hashbrown::DefaultHashBuilder,
+    table: hashbrown::HashTable<Interned>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Interned {
+    hash: u64,
+    id: StateId,
+    /// The state it was derived after (`function_change`), if any.
+    previous: Option<StateId>,
+}
+
+impl StateIndex {
+    fn hash(&self, prims: &[Fact], previous: Option<StateId>) -> u64 {
+        use std::hash::{BuildHasher, Hash, Hasher};
+        let mut h = self.hasher.build_hasher();
+        previous.hash(&mut h);
+        for f in prims {
+            f.atom.hash(&mut h);
+            f.value.0.to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+}
+
+/// Are the facts of `state` that `deriver` does not derive exactly `prims`
+/// (same atoms, same value bits)? Compares symbol by symbol against the
+/// state's tuples, without building facts.
+fn same_primitives(state: StateView<'_>, prims: &[Fact], deriver: &Deriver) -> bool {
+    let mut rest = prims;
+    for s in state.symbols().filter(|&s| !deriver.is_derived(s)) {
+        let n = state.count(s);
+        if rest.len() < n || rest[..n].iter().any(|f| f.atom.symbol != s) {
+            return false;
+        }
+        let (block, tail) = rest.split_at(n);
+        let arity = block[0].atom.args.len();
+        if state.arity(s) != Some(arity) {
+            return false;
+        }
+        let t = state.tuples(s, arity);
+        let same = t.len() == n
+            && block.iter().enumerate().all(|(k, f)| {
+                t.get(k) == f.atom.args.as_slice() && t.value(k).0.to_bits() == f.value.0.to_bits()
+            });
+        if !same {
+            return false;
+        }
+        rest = tail;
+    }
+    rest.is_empty()
 }
 
 impl ExperienceSet {
@@ -186,25 +247,9 @@ impl ExperienceSet {
         let pre = primitives(vocab, pre)?;
         let post = primitives(vocab, post)?;
         let change = Change::between(vocab, &pre, &post);
-        let pre_all = deriver.derive(vocab, pre)?;
-        // States are stored once where they repeat: in a trajectory the
-        // pre-state is the previous post-state, and many actions change
-        // nothing. (Same facts, derived ones included: a post-state's
-        // `function_change` values may differ from its own as a pre-state.)
-        let pre_id = match self.experiences.last() {
-            Some(e) if same_facts(self.pool.view(e.post), &pre_all) => e.post,
-            _ => self.pool.push_sorted(&pre_all)?,
-        };
-        let post_all = if deriver.needs_previous() {
-            deriver.derive_with_previous(vocab, post, Some(self.pool.view(pre_id)))?
-        } else {
-            deriver.derive(vocab, post)?
-        };
-        let post_id = if same_facts(self.pool.view(pre_id), &post_all) {
-            pre_id
-        } else {
-            self.pool.push_sorted(&post_all)?
-        };
+        let pre_id = self.intern(vocab, deriver, pre, None)?;
+        let previous = deriver.needs_previous().then_some(pre_id);
+        let post_id = self.intern(vocab, deriver, post, previous)?;
         self.experiences.push(Experience {
             pre: pre_id,
             action,
@@ -214,6 +259,43 @@ impl ExperienceSet {
             change,
         });
         Ok(self.experiences.len() - 1)
+    }
+
+    /// The state with these primitive facts (sorted, deduplicated), derived
+    /// after `previous` if given: the stored one if there is one, else
+    /// derived and stored.
+    fn intern(
+        &mut self,
+        vocab: &Vocabulary,
+        deriver: &Deriver,
+        prims: Vec<Fact>,
+        previous: Option<StateId>,
+    ) -> Result<StateId, StateError> {
+        if self.index.deriver != deriver.id() {
+            // States derived by another deriver may differ: start afresh.
+            self.index = StateIndex {
+                deriver: deriver.id(),
+                ..StateIndex::default()
+            };
+        }
+        let hash = self.index.hash(&prims, previous);
+        let pool = &self.pool;
+        let found = self.index.table.find(hash, |e| {
+            e.hash == hash
+                && e.previous == previous
+                && same_primitives(pool.view(e.id), &prims, deriver)
+        });
+        if let Some(e) = found {
+            return Ok(e.id);
+        }
+        let all = match previous {
+            Some(p) => deriver.derive_with_previous(vocab, prims, Some(self.pool.view(p)))?,
+            None => deriver.derive(vocab, prims)?,
+        };
+        let id = self.pool.push_sorted(&all)?;
+        let entry = Interned { hash, id, previous };
+        self.index.table.insert_unique(hash, entry, |e| e.hash);
+        Ok(id)
     }
 
     /// Number of experiences.
@@ -253,7 +335,7 @@ impl ExperienceSet {
         self.pool.view(self.experiences[i].post)
     }
 
-    /// The state pool.
+    /// The state pool (each distinct state once, see [`ExperienceSet`]).
     pub fn pool(&self) -> &StatePool {
         &self.pool
     }

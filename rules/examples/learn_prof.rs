@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p relkin-rules --example learn_prof -- N ts|pasula [ops]`
 
-use relkin_rules::fixtures::chain::Chain;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{LearnConfig, LogTarget, RoundLog, ScoreParams, learn, score_rules};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -24,15 +24,15 @@ fn main() {
     } else {
         ScoreParams::paper_pasula()
     };
-    let mut cfg = LearnConfig::with_score(score);
+    let mut cfg = LearnConfig::classic(score);
     cfg.threads = Some(1);
     cfg.seed = 1;
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));
     if ops || std::env::var("DUMP").is_ok() {
-        cfg.log = Some(RoundLog {
-            format: relkin_rules::LogFormat::Csv,
-            target: LogTarget::Writer(buf.clone()),
-        });
+        cfg.log = Some(RoundLog::new(
+            relkin_rules::LogFormat::Csv,
+            LogTarget::Writer(buf.clone()),
+        ));
     }
     let mut times = Vec::new();
     let mut last = None;

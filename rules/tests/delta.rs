@@ -9,10 +9,10 @@ use rand_chacha::ChaCha8Rng;
 use relkin_engine::{Deriver, ExperienceSet, Fact};
 use relkin_rules::data::ActionData;
 use relkin_rules::eval::Evaluator;
-use relkin_rules::fixtures::chain::Chain;
 use relkin_rules::operators::{ApproxState, GenCtx, OperatorKind, generate};
 use relkin_rules::search::{Cache, score_candidates};
 use relkin_rules::state::SearchState;
+use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{ScoreKind, ScoreParams, TsParams, Variance, score_rules};
 
 fn only_action(
@@ -129,10 +129,9 @@ fn score_for(kind: u8) -> ScoreParams {
             t.beta_negrew = 0.5;
             t.variance = Variance::Sample;
             t.weigh_nid_by_no_exp = true;
-            ScoreParams {
-                kind: ScoreKind::TaskSensitive(t),
-                ..ScoreParams::pasula(0.1, 1e-4).with_p_min_nid(1e-6)
-            }
+            ScoreParams::pasula(0.1, 1e-4)
+                .with_p_min_nid(1e-6)
+                .with_kind(ScoreKind::TaskSensitive(t))
         }
     }
 }

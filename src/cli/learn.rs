@@ -3,13 +3,16 @@
 
 use super::check::FormatArg;
 use super::{CliError, CliResult};
+use indicatif::{ProgressBar, ProgressStyle};
 use relkin::engine::io::{self, Syntax, write_atomic};
 use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
 use relkin::rules::io as rules_io;
 use relkin::rules::{
-    LearnConfig, RoundLog, RuleSet, ScoreParams, ScoreParts, cover, learn, score_rules,
+    Effects, ExportOptions, LearnConfig, Numbers, Progress, ProgressEvent, RoundLog, RuleSet,
+    ScoreParams, ScoreParts, cover, learn, score_rules,
 };
 use serde_json::json;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -124,12 +127,23 @@ pub struct LearnArgs {
     /// Score options.
     #[command(flatten)]
     pub score: ScoreOpts,
-    /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Independent restarts per action (in parallel; the best is kept).
+    /// Seed of every random choice: search run r of an action uses the
+    /// random stream of the single run with seed SEED + r.
     #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Search runs per action, the best kept per action. The default 8 runs
+    /// the searches of the single runs with seeds SEED … SEED+7, so the
+    /// result never scores below the best of them; it costs about 5× (TS) to
+    /// 8× (Pasula) CPU of one run, shared by the threads (measured on chain
+    /// data, 800 experiences: TS ≈ 0.3 s, Pasula ≈ 1.1 s of CPU). The single
+    /// run of earlier versions is `--restarts 1 --seed 0`.
+    #[arg(long, default_value_t = 8)]
     pub restarts: usize,
+    /// Perturbations of a local optimum per search run (a random rule
+    /// dropped, the search resumed, the better kept) before the run ends;
+    /// 0 (the default) ends at the first local optimum.
+    #[arg(long, default_value_t = 0)]
+    pub kicks: usize,
     /// Wall-time limit in seconds.
     #[arg(long)]
     pub time_limit: Option<f64>,
@@ -182,14 +196,34 @@ fn print_score(
     }
 }
 
+/// A terminal progress bar over the learner's search runs, and the
+/// [`Progress`] callback that drives it.
+fn progress_bar() -> (ProgressBar, Progress) {
+    let pb = ProgressBar::new(0);
+    pb.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let bar = pb.clone();
+    let p = Progress::new(move |e| match *e {
+        ProgressEvent::Started { runs } => bar.set_length(runs as u64),
+        ProgressEvent::Round {
+            action,
+            round,
+            score,
+            ..
+        } => bar.set_message(format!("{action}: round {round}, score {score:.5}")),
+        ProgressEvent::RunFinished { .. } => bar.inc(1),
+        _ => {}
+    });
+    (pb, p)
+}
+
 /// Run `relkin learn`.
 pub fn run_learn(a: &LearnArgs) -> CliResult {
     let mut v = vocab(&a.inputs)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
-    let mut cfg = LearnConfig::with_score(a.score.params()?);
-    cfg.seed = a.seed;
-    cfg.restarts = a.restarts.max(1);
-    cfg.time_limit = match a.time_limit {
+    let time_limit = match a.time_limit {
         Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
         Some(_) => {
             return Err(CliError::input(
@@ -198,11 +232,23 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
         }
         None => None,
     };
-    cfg.max_rounds = a.max_rounds;
-    cfg.threads = a.threads;
-    cfg.progress = !a.json;
-    cfg.log = a.log.as_ref().map(RoundLog::file);
-    let report = learn(&v, &d, &cfg).map_err(CliError::other)?;
+    let mut cfg = LearnConfig::with_score(a.score.params()?)
+        .with_seed(a.seed)
+        .with_restarts(a.restarts.max(1))
+        .with_kicks(a.kicks)
+        .with_time_limit(time_limit)
+        .with_max_rounds(a.max_rounds)
+        .with_threads(a.threads)
+        .with_log(a.log.as_ref().map(RoundLog::file));
+    let bar = (!a.json && std::io::stderr().is_terminal()).then(progress_bar);
+    if let Some((_, p)) = &bar {
+        cfg = cfg.with_progress(p.clone());
+    }
+    let report = learn(&v, &d, &cfg);
+    if let Some((pb, _)) = &bar {
+        pb.finish_and_clear();
+    }
+    let report = report.map_err(CliError::other)?;
     let syntax = syntax_for_output(&a.output, a.to);
     let text = rules_io::write_rules(&v, &report.rules, syntax).map_err(CliError::other)?;
     write_atomic(&a.output, text)
@@ -280,6 +326,14 @@ pub struct CoverArgs {
     pub json: bool,
 }
 
+/// `rule #N`, and for the default rule `rule #0 (default)`.
+fn rule_name(r: &RuleSet, rule: Option<usize>) -> String {
+    match rule {
+        Some(_) => format!("rule #{}", r.number(rule)),
+        None => format!("rule #{} (default)", r.number(None)),
+    }
+}
+
 fn action_text(v: &Vocabulary, a: &GroundAtom) -> String {
     let args: Vec<&str> = a.args.iter().map(|&o| v.object_name(o)).collect();
     format!("{}({})", v.symbol(a.symbol).name, args.join(" "))
@@ -295,27 +349,31 @@ pub fn run_cover(a: &CoverArgs) -> CliResult {
         let c = cover(&v, &r, d.pre(i), &e.action);
         let act = action_text(&v, &e.action);
         if a.json {
-            let covering: Vec<serde_json::Value> =
-                c.covering.iter().map(|&(ri, n)| json!([ri, n])).collect();
-            let by = match c.explained_by {
-                Some(ri) => json!(ri),
-                None => json!("default"),
-            };
+            let covering: Vec<serde_json::Value> = c
+                .covering
+                .iter()
+                .map(|&(ri, n)| json!([r.number(Some(ri)), n]))
+                .collect();
             out.push_str(
-                &json!({"experience": i, "action": act, "covering": covering, "explained_by": by})
-                    .to_string(),
+                &json!({
+                    "experience": i,
+                    "action": act,
+                    "covering": covering,
+                    "explained_by": r.number(c.explained_by),
+                    "default": c.explained_by.is_none(),
+                })
+                .to_string(),
             );
         } else {
             let covering: Vec<String> = c
                 .covering
                 .iter()
-                .map(|(ri, n)| format!("rule {ri} ({n})"))
+                .map(|&(ri, n)| format!("rule #{} ({n})", r.number(Some(ri))))
                 .collect();
             out.push_str(&format!(
                 "{i}: {act}: covered by [{}]; explained by {}",
                 covering.join(", "),
-                c.explained_by
-                    .map_or("default".to_string(), |x| format!("rule {x}"))
+                rule_name(&r, c.explained_by)
             ));
         }
         out.push('\n');
@@ -391,8 +449,15 @@ pub fn run_predict(a: &PredictArgs) -> CliResult {
             d.no_change * d.rewards.0.unwrap_or(0.0) + d.noise * d.rewards.1.unwrap_or(0.0)
         }
     };
+    // libPRADA's objects are numbers; other names (PDDL's) print natively.
     let write_facts = |f: &[relkin::engine::Fact]| {
-        io::write_state(&v, f, Syntax::LibPrada).map(|s| s.trim().to_string())
+        io::write_state(&v, f, Syntax::LibPrada)
+            .map(|s| s.trim().to_string())
+            .or_else(|_| {
+                let mut out = String::new();
+                io::native::write_facts(&v, f.iter().cloned(), &mut out);
+                Ok::<_, io::WriteError>(out)
+            })
     };
     if a.json {
         let outs: Vec<serde_json::Value> = p
@@ -406,14 +471,20 @@ pub fn run_predict(a: &PredictArgs) -> CliResult {
             .collect::<Result<_, _>>()?;
         println!(
             "{}",
-            json!({"action": a.action, "rule": p.rule.map_or(json!("default"), |i| json!(i)), "value": value, "outcomes": outs, "noise": p.noise})
+            json!({
+                "action": a.action,
+                "rule": r.number(p.rule),
+                "default": p.rule.is_none(),
+                "value": value,
+                "outcomes": outs,
+                "noise": p.noise,
+            })
         );
     } else {
         println!(
             "{}: explained by {}; value {value:.4}; noise {:.4}",
             a.action,
-            p.rule
-                .map_or("the default rule".to_string(), |i| format!("rule {i}")),
+            rule_name(&r, p.rule),
             p.noise
         );
         for (q, f) in &p.outcomes {
@@ -435,13 +506,32 @@ pub struct ExportArgs {
     /// Output file.
     #[arg(short = 'o', long)]
     pub output: PathBuf,
+    /// Write the all-outcomes FOND determinisation (`oneof` effects, no
+    /// probabilities) instead of PPDDL.
+    #[arg(long)]
+    pub fond: bool,
+    /// Write function literals as numeric fluents (default: as value
+    /// relations with numbers as constants, which every PDDL reader accepts).
+    #[arg(long)]
+    pub numeric_fluents: bool,
 }
 
 /// Run `relkin export`.
 pub fn run_export(a: &ExportArgs) -> CliResult {
     let mut v = vocab(&a.inputs)?;
     let r = rules(&a.inputs, &a.ppddl, &mut v)?;
-    let text = relkin::rules::to_ppddl(&v, &r);
+    let opts = ExportOptions::default()
+        .with_effects(if a.fond {
+            Effects::OneOf
+        } else {
+            Effects::Probabilistic
+        })
+        .with_numbers(if a.numeric_fluents {
+            Numbers::Fluents
+        } else {
+            Numbers::Relations
+        });
+    let text = relkin::rules::to_domain(&v, &r, opts);
     write_atomic(&a.output, text)
         .map_err(|e| CliError::other(format!("writing {}: {e}", a.output.display())))?;
     println!("wrote {} ({} rules)", a.output.display(), r.rules.len());
