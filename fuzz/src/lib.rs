@@ -7,6 +7,7 @@
 //! panic is what libFuzzer reports as a crash.
 
 pub mod model;
+pub mod pddl;
 pub mod roundtrip;
 
 use relkin_engine::io::{self, ParseError, Syntax};
