@@ -5,6 +5,7 @@
 
 use relkin::engine::io::{self, Syntax, vocabularies_equal};
 use relkin::engine::{Deriver, State, Vocabulary};
+use relkin::pddl;
 use relkin::rules::io as rules_io;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -20,17 +21,17 @@ fn cases() -> Vec<PathBuf> {
     dirs
 }
 
-/// The case's input file: the one named state/data/rules/goal (a case
-/// with a `learn` file holds data).
+/// The case's input file: the one named state/data/rules/goal/domain (a
+/// case with a `learn` file holds data).
 fn input(dir: &Path) -> (PathBuf, String) {
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
         let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-        if ["state", "data", "rules", "goal"].contains(&stem.as_str()) {
+        if ["state", "data", "rules", "goal", "domain"].contains(&stem.as_str()) {
             return (p, stem);
         }
     }
-    panic!("{}: no state/data/rules/goal file", dir.display());
+    panic!("{}: no state/data/rules/goal/domain file", dir.display());
 }
 
 fn symbols(dir: &Path) -> Option<PathBuf> {
@@ -79,6 +80,16 @@ fn replay(dir: &Path) -> Result<(), String> {
             let t = io::write_goal(&v, &g, nat).unwrap();
             let mut v2 = Vocabulary::new();
             assert_eq!(io::read_goal(&t, nat, &mut v2, None).unwrap(), g);
+        }
+        "domain" => {
+            // A PDDL domain: its syntax tree prints back to itself, and it
+            // resolves (with its exact rules or an `unsupported:` error).
+            let text = std::fs::read_to_string(&file).map_err(|e| err(&e))?;
+            let d = pddl::parse::parse_domain(&text).map_err(|e| err(&e))?;
+            let mut back = pddl::parse::parse_domain(&pddl::print::domain(&d)).unwrap();
+            back.notes.clone_from(&d.notes);
+            assert_eq!(back, d);
+            pddl::Domain::from_text(&text).map_err(|e| err(&e))?;
         }
         _ => unreachable!(),
     }

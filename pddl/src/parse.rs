@@ -61,9 +61,14 @@ fn is_var(s: &str) -> bool {
 
 fn name_atom<'a>(e: &'a SExpr, what: &str) -> Result<&'a str, PddlError> {
     match e.atom() {
-        Some(s) if !s.starts_with('?') && !s.starts_with(':') && s != "-" => Ok(s),
+        Some(s) if is_name(s) => Ok(s),
         _ => Err(syntax(e, format!("expected {what}"))),
     }
+}
+
+/// Is `s` a name (not a variable, keyword or `-`)?
+fn is_name(s: &str) -> bool {
+    !s.starts_with('?') && !s.starts_with(':') && s != "-"
 }
 
 /// A typed list `a b - t c - (either …) d`: names (variables if `vars`) with
@@ -81,7 +86,9 @@ fn typed_list(items: &[SExpr], vars: bool) -> Result<Vec<TypedName>, PddlError> 
             .filter(|t| !t.is_empty());
         if e.atom() == Some("-") || glued.is_some() {
             let (ty, step) = match glued {
-                Some(t) => (t, 1),
+                // The same names as after a separate `-`.
+                Some(t) if is_name(t) => (t, 1),
+                Some(_) => return Err(syntax(e, "expected a type name after `-`")),
                 None => {
                     let Some(t) = items.get(i + 1) else {
                         return Err(syntax(e, "expected a type after `-`"));
@@ -578,6 +585,21 @@ mod tests {
         assert!(err.to_string().contains("sum to"), "{err}");
         assert!(e("(probabilistic x (a))").is_err());
         assert!(e("(probabilistic 2 (a))").is_err());
+    }
+
+    #[test]
+    fn a_type_glued_to_its_dash_is_checked_like_a_separate_one() {
+        let typed = |s: &str| {
+            let d = sexpr::parse(s).unwrap();
+            typed_list(d.exprs[0].list().unwrap(), true)
+                .map(|t| t.into_iter().map(|x| x.ty).collect::<Vec<_>>())
+        };
+        assert_eq!(typed("(?a -t ?b - u)").unwrap(), vec!["t", "u"]);
+        // Found by the `pddl` fuzz target: `-:t` became the type `:t`.
+        for bad in ["(?a -:t)", "(?a -?t)", "(?a - :t)", "(?a - ?t)"] {
+            let e = typed(bad).unwrap_err();
+            assert!(e.to_string().contains("type name after `-`"), "{bad}: {e}");
+        }
     }
 
     #[test]

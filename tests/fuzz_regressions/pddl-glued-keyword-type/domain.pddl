@@ -1,0 +1,4 @@
+(define (domain d)
+  (:requirements :typing)
+  (:types location)
+  (:predicates (at ?l -:location)))
