@@ -70,6 +70,8 @@ fn replay(dir: &Path) -> Result<(), String> {
         }
         "rules" => {
             let rs = rules_io::load_rules(&file, None, &mut v).map_err(|e| err(&e))?;
+            // The PPDDL export of what loads terminates.
+            let _ = relkin::rules::to_ppddl(&v, &rs);
             let t = rules_io::write_rules(&v, &rs, nat).unwrap();
             let mut v2 = Vocabulary::new();
             let back = rules_io::read_rules(&t, nat, &mut v2, None).unwrap();

@@ -331,9 +331,16 @@ impl Writer<'_> {
 /// that reads back to the same `f64`), and the largest lowered one ulp at a
 /// time while their sum, added up left to right in floating point as a
 /// reader does, is above 1 (pddlgym asserts that it is not). A reader gets
-/// the learned probabilities back to within a few ulps.
+/// the learned probabilities back to within a few ulps. Probabilities that
+/// sum to clearly more than 1 (a rules file may say so: the readers check
+/// each probability, not their sum) are first divided by their sum, so that
+/// a few ulps are left to remove.
 fn branch_probabilities(ps: &[f64]) -> Vec<f64> {
     let mut out: Vec<f64> = ps.iter().map(|&p| p.clamp(0.0, 1.0)).collect();
+    let sum = out.iter().sum::<f64>();
+    if sum > 1.0 + 1e-12 {
+        out.iter_mut().for_each(|p| *p /= sum);
+    }
     while out.iter().sum::<f64>() > 1.0 {
         let Some(m) = out.iter_mut().max_by(|a, b| a.total_cmp(b)) else {
             break;
@@ -574,6 +581,22 @@ mod tests {
         assert_eq!(branch_probabilities(&[0.99999]), vec![0.99999]);
         let m = branch_probabilities(&[0.7, 0.1, 0.2]);
         assert!(read(&m) <= 1.0, "{m:?}");
+        // Found by the libprada_rules fuzz target: a sum of 1.024 took
+        // ~10^14 one-ulp steps. Sums well above 1 are scaled down first.
+        for ps in [
+            &[
+                0.320974, 0.143603, 0.143603, 0.0716948, 0.0507563, 0.156548, 0.0685819, 0.0685819,
+            ][..],
+            &[0.9; 8][..],
+            &[1.0, 1.0][..],
+        ] {
+            let m = branch_probabilities(ps);
+            assert!(read(&m) <= 1.0 && read(&m) > 1.0 - 1e-9, "{m:?}");
+            let s: f64 = ps.iter().sum();
+            for (a, b) in m.iter().zip(ps) {
+                assert!((a - b / s).abs() < 1e-12, "{m:?}");
+            }
+        }
     }
 
     #[test]
