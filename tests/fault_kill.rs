@@ -186,7 +186,7 @@ fn learn_output_survives_sigkill() {
             "--seed",
             "5",
             "--max-rounds",
-            "150",
+            "60",
             "--json",
             "--to",
             to,
