@@ -1,4 +1,4 @@
-//! The experiment harness (experiments.md §6): N episodes × R runs, a new
+//! The experiment harness (docs/experiments.md §7.1): N episodes × R runs, a new
 //! object per episode, the same object sequence for every learner, each
 //! learner ε-greedy with its own random stream; per-episode records.
 //!
@@ -217,10 +217,7 @@ pub fn make_sim(
         Backend::Symbolic => Box::new(SymbolicSim::new(object, options)),
         #[cfg(feature = "physics")]
         Backend::Physics => {
-            let cfg = relkin_sim::physics::PhysicsConfig {
-                options,
-                ..relkin_sim::physics::PhysicsConfig::with_seed(seed)
-            };
+            let cfg = relkin_sim::physics::PhysicsConfig::with_seed(seed).with_options(options);
             Box::new(relkin_sim::physics::PhysicsSim::new(object, cfg))
         }
         #[cfg(not(feature = "physics"))]
@@ -235,12 +232,9 @@ pub fn make_sim(
 /// feature except the chain world's `rightTC`, an auxiliary closure (it only
 /// defines `numLeft`/`numRight`) that is not among the paper's relations and
 /// would connect every pair of boxes, defeating the connected matching that
-/// experiments.md §5.2 prescribes (and making it exponential).
+/// docs/experiments.md §6.3 prescribes (and making it exponential).
 pub fn nn_config() -> NnConfig {
-    NnConfig {
-        exclude: vec!["rightTC".to_string()],
-        ..NnConfig::default()
-    }
+    NnConfig::default().with_exclude(["rightTC"])
 }
 
 /// A fresh agent (ε-greedy except the random one).
@@ -414,7 +408,7 @@ pub fn run_protocol(
     Ok(Outcome { records, trained })
 }
 
-/// The generalisation test (experiments.md §6 C): every trained chain agent
+/// The generalisation test (docs/experiments.md §7.3): every trained chain agent
 /// keeps learning on `per_run` new chains of length `lengths` (uniform), at
 /// its schedule's final ε (e⁻³ by default); one record per chain
 /// (`episode` = chain index).

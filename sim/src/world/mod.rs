@@ -11,7 +11,7 @@
 //!   (the engine vocabulary is built from them in [`crate::relational`]).
 //!
 //! # Frame convention
-//! One right-handed frame for everything, the robot frame of experiments.md §1.2:
+//! One right-handed frame for everything, the robot frame of docs/experiments.md §2.2:
 //! **x = right, y = forward (away from the robot, towards the object), z = up**.
 //! The physics worlds set rapier's gravity to `(0, 0, −9.81)` (rapier's own
 //! default is −Y), so no conversion is ever needed. Lengths are metres, angles radians.
@@ -233,8 +233,11 @@ impl Connection {
     }
 }
 
-/// Reward and argument-domain options (experiments.md §1.2, §1.4, §9).
+/// Reward and argument-domain options (docs/experiments.md §2.2, §2.3, §9).
+///
+/// Build it from [`WorldOptions::default`] with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct WorldOptions {
     /// Binary actions on every ordered pair of distinct parts instead of attached pairs only.
     pub all_pairs: bool,
@@ -258,6 +261,29 @@ impl Default for WorldOptions {
             step_cost: -0.1,
             chain_bonus: 5.0,
         }
+    }
+}
+
+impl WorldOptions {
+    /// Binary actions on every ordered pair of distinct parts.
+    pub fn with_all_pairs(mut self, on: bool) -> Self {
+        self.all_pairs = on;
+        self
+    }
+
+    /// Add the chain bonus to the reward of the completing experience.
+    pub fn with_bonus_in_experience(mut self, on: bool) -> Self {
+        self.bonus_in_experience = on;
+        self
+    }
+
+    /// The rewards: a newly detected joint, an action that detects nothing
+    /// new, and the chain bonus.
+    pub fn with_rewards(mut self, new_joint: f64, step_cost: f64, chain_bonus: f64) -> Self {
+        self.new_joint_reward = new_joint;
+        self.step_cost = step_cost;
+        self.chain_bonus = chain_bonus;
+        self
     }
 }
 
@@ -375,7 +401,7 @@ impl World {
         self.connection_between(x, y).is_some()
     }
 
-    /// **Local actuation** (experiments.md §2.3): the joints that an action whose
+    /// **Local actuation** (docs/experiments.md §3.3): the joints that an action whose
     /// first argument is `x` can move at all. Everything else is held by the
     /// robot's second hand during the action (the physics world makes those
     /// bodies fixed, see [`crate::physics`]); *which* of these joints actually
