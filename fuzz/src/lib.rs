@@ -27,14 +27,16 @@ const LIBPRADA_SYMBOLS: [&str; 5] = [
     include_str!("../../tests/fixtures/libprada/incremental/symbols.log"),
 ];
 
-/// `docs/format.md`, whose native example has Datalog clauses, `avg`/`max`
+/// `docs/formats.md`, whose native example (§9.1) has Datalog clauses, `avg`/`max`
 /// free kinds and every section.
-const FORMAT_DOC: &str = include_str!("../../docs/format.md");
+const FORMAT_DOC: &str = include_str!("../../docs/formats.md");
 
-/// The native example of `docs/format.md` (the first code block after
-/// `## Native syntax`).
+/// The native example of `docs/formats.md` (the first code block after
+/// `## 9. Native syntax`).
 pub fn native_example() -> &'static str {
-    let start = FORMAT_DOC.find("## Native syntax").expect("native section");
+    let start = FORMAT_DOC
+        .find("## 9. Native syntax")
+        .expect("native section");
     let block = &FORMAT_DOC[start..];
     let b = block.find("```\n").expect("code block") + 4;
     let e = block[b..].find("```").expect("end of code block");
