@@ -12,17 +12,15 @@ mod support;
 use support::{Scratch, chain_data, comparable, files_under, relkin};
 
 const PROCESSES: usize = 5;
+
+/// One run: its label, its stdout and its output files (masked).
+type Run = (String, Vec<u8>, BTreeMap<PathBuf, Vec<u8>>);
 const THREADS: [usize; 2] = [1, 2];
 
 /// Run `args` (with `{out}` replaced by a fresh output path per run) in
 /// separate processes with 1 and 2 threads (`--threads` when `flag`, and
 /// RAYON_NUM_THREADS always); returns stdout and the output files of each.
-fn runs(
-    dir: &Scratch,
-    name: &str,
-    args: &[&str],
-    flag: bool,
-) -> Vec<(String, Vec<u8>, BTreeMap<PathBuf, Vec<u8>>)> {
+fn runs(dir: &Scratch, name: &str, args: &[&str], flag: bool) -> Vec<Run> {
     let mut out = Vec::new();
     for t in THREADS {
         for p in 0..PROCESSES {
@@ -65,7 +63,7 @@ fn runs(
 }
 
 /// Every run's stdout and files equal the first run's.
-fn assert_identical(name: &str, runs: &[(String, Vec<u8>, BTreeMap<PathBuf, Vec<u8>>)]) {
+fn assert_identical(name: &str, runs: &[Run]) {
     let (first, out0, files0) = &runs[0];
     assert!(!files0.is_empty() || !out0.is_empty(), "{name}: no output");
     for (label, out, files) in &runs[1..] {
