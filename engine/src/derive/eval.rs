@@ -1,5 +1,6 @@
 //! Evaluation of the non-recursive units against a level's indexed state.
 
+use super::budget::{Budget, Exhausted};
 use super::plan::{AggOp, Check, Eval, Kind, Rule};
 use super::workspace::Scratch;
 use crate::ids::{ObjectId, SymbolId};
@@ -11,8 +12,9 @@ use hashbrown::HashSet;
 use smallvec::SmallVec;
 
 /// Call `f` with every tuple of `k` indices into `0..n` in lexicographic
-/// order (only pairwise distinct ones if `distinct`).
-fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize])) {
+/// order (only pairwise distinct ones if `distinct`), until it returns
+/// `false`.
+fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize]) -> bool) {
     if k == 0 {
         f(&[]);
         return;
@@ -22,8 +24,8 @@ fn for_each_tuple(n: usize, k: usize, distinct: bool, mut f: impl FnMut(&[usize]
     }
     let mut idx: SmallVec<[usize; 8]> = SmallVec::from_elem(0, k);
     loop {
-        if !distinct || idx.iter().enumerate().all(|(i, a)| !idx[..i].contains(a)) {
-            f(&idx);
+        if (!distinct || idx.iter().enumerate().all(|(i, a)| !idx[..i].contains(a))) && !f(&idx) {
+            return;
         }
         let mut i = k;
         loop {
@@ -66,16 +68,29 @@ fn ground(p: &[Term], b: &[ObjectId]) -> SmallVec<[ObjectId; 4]> {
         .collect()
 }
 
+/// Run one rule's query `q` and push the facts of its solutions to `out`,
+/// within `budget`.
 pub(super) fn run_rule(
     rule: &Rule,
     q: &Query,
     view: StateView<'_>,
     binding: &mut [ObjectId],
+    budget: &mut Budget,
     out: &mut Vec<Fact>,
-) {
+) -> Result<(), Exhausted> {
     let objs = view.objects();
     let (head, arity) = (rule.head, rule.arity);
+    let mut result = Ok(());
     q.for_each(view, binding, |b| {
+        // One step for the solution, and the facts it gives.
+        if budget
+            .spend_facts(objs.len(), rule.unbound_own.len(), arity)
+            .is_err()
+            || !budget.spend(1)
+        {
+            result = Err(Exhausted);
+            return false;
+        }
         if rule.unbound_own.is_empty() {
             out.push(Fact::pred(head, b[..arity].iter().copied()));
         } else {
@@ -85,27 +100,33 @@ pub(super) fn run_rule(
                     args[v] = objs[i];
                 }
                 out.push(Fact::pred(head, args.iter().copied()));
+                true
             });
         }
         true
     });
+    result
 }
 
 impl Eval {
+    /// Evaluate into `out`, within `budget`.
     pub(super) fn eval(
         &self,
         view: StateView<'_>,
         previous: Option<StateView<'_>>,
         scratch: &mut Scratch,
+        budget: &mut Budget,
         out: &mut Vec<Fact>,
-    ) {
+    ) -> Result<(), Exhausted> {
         let objs = view.objects();
         let n = objs.len();
         let head = self.head;
+        // Set when the budget runs out inside a matcher callback.
+        let mut over = false;
         match &self.kind {
             Kind::Rules(rules) => {
                 for r in rules {
-                    run_rule(r, &r.query, view, scratch.binding(&r.query), out);
+                    run_rule(r, &r.query, view, scratch.binding(&r.query), budget, out)?;
                 }
             }
             Kind::Universal { checks, has_free } => {
@@ -114,8 +135,9 @@ impl Eval {
                     if self.arity == 0 {
                         out.push(Fact::pred(head, []));
                     }
-                    return;
+                    return Ok(());
                 }
+                budget.spend_tuples(n, self.arity)?;
                 let nv = checks.first().map_or(self.arity, |(q, _)| q.num_vars());
                 scratch.binding.clear();
                 scratch.binding.resize(nv, ObjectId::NONE);
@@ -124,22 +146,31 @@ impl Eval {
                     for (j, &i) in t.iter().enumerate() {
                         b[j] = objs[i];
                     }
-                    let ok = checks.iter().all(|(q, c)| match *c {
-                        Check::NoneHolds => !q.exists(view, b),
-                        Check::AllHold { free } => {
-                            let need = n.checked_pow(free).unwrap_or(usize::MAX);
-                            q.count(view, b, need.saturating_add(1)) == need
-                        }
-                    });
+                    // One step per check (a query).
+                    over |= !budget.spend(checks.len() as u64);
+                    let ok = !over
+                        && checks.iter().all(|(q, c)| match *c {
+                            Check::NoneHolds => !q.exists(view, b),
+                            Check::AllHold { free } => {
+                                let need = n.checked_pow(free).unwrap_or(usize::MAX);
+                                // Counting up to `need` solutions.
+                                over |= !budget.spend(need as u64);
+                                !over && q.count(view, b, need.saturating_add(1)) == need
+                            }
+                        });
                     if ok {
                         out.push(Fact::pred(head, b[..t.len()].iter().copied()));
                     }
+                    !over
                 });
+                if over {
+                    return Err(Exhausted);
+                }
             }
             Kind::Closure { base } => {
                 let t = view.tuples(*base, 2);
                 if t.is_empty() {
-                    return;
+                    return Ok(());
                 }
                 let seen = &mut scratch.seen;
                 seen.clear();
@@ -153,6 +184,10 @@ impl Eval {
                     stack.clear();
                     stack.extend(first.map(|i| t.get(i)[1]));
                     while let Some(y) = stack.pop() {
+                        // A step, and perhaps a fact of 2 arguments.
+                        if !budget.spend(3) {
+                            return Err(Exhausted);
+                        }
                         let Some(yi) = position(objs, y) else {
                             continue;
                         };
@@ -166,7 +201,10 @@ impl Eval {
                 }
             }
             Kind::Count(p) => {
-                let size = n.checked_pow(p.own.len() as u32).unwrap_or(0);
+                // Every tuple of C^arity gets a value; the own variables the
+                // body mentions are among them.
+                budget.spend_tuples(n, self.arity)?;
+                let size = n.pow(p.own.len() as u32);
                 let mut counts = std::mem::take(&mut scratch.counts);
                 counts.clear();
                 counts.resize(size, 0);
@@ -174,15 +212,20 @@ impl Eval {
                     if let Some(i) = dense_index(objs, &p.own, b) {
                         counts[i] += 1;
                     }
-                    true
+                    over |= !budget.spend(1);
+                    !over
                 });
+                if over {
+                    return Err(Exhausted);
+                }
                 emit_all(objs, self.arity, &p.own, head, out, |i| {
                     Value(counts[i] as f64)
                 });
                 scratch.counts = counts;
             }
             Kind::Reward { value, body } => {
-                let size = n.checked_pow(body.own.len() as u32).unwrap_or(0);
+                budget.spend_tuples(n, self.arity)?;
+                let size = n.pow(body.own.len() as u32);
                 let mut holds = std::mem::take(&mut scratch.holds);
                 holds.clear();
                 holds.resize(size, false);
@@ -191,8 +234,12 @@ impl Eval {
                         if let Some(i) = dense_index(objs, &body.own, b) {
                             holds[i] = true;
                         }
-                        true
+                        over |= !budget.spend(1);
+                        !over
                     });
+                if over {
+                    return Err(Exhausted);
+                }
                 let value = *value;
                 emit_all(objs, self.arity, &body.own, head, out, |i| {
                     if holds[i] { value } else { Value(0.0) }
@@ -205,6 +252,9 @@ impl Eval {
                 op,
             } => {
                 let t = view.tuples(*base, *base_arity);
+                if !budget.spend(t.len() as u64) {
+                    return Err(Exhausted);
+                }
                 let vals = (0..t.len()).map(|i| t.value(i).0);
                 let v = match op {
                     AggOp::Sum => Some(vals.sum::<f64>()),
@@ -223,6 +273,11 @@ impl Eval {
                 let mut seen: HashSet<SmallVec<[ObjectId; 3]>> = HashSet::new();
                 let arity = self.arity;
                 query.for_each(view, scratch.binding(query), |b| {
+                    // The solution, and perhaps a fact.
+                    over |= !budget.spend(1) || budget.spend_facts(1, 1, arity).is_err();
+                    if over {
+                        return false;
+                    }
                     let args: SmallVec<[ObjectId; 3]> = b[..arity].iter().copied().collect();
                     // The first substitution for an argument tuple wins.
                     if !seen.contains(&args) {
@@ -237,9 +292,13 @@ impl Eval {
                     }
                     true
                 });
+                if over {
+                    return Err(Exhausted);
+                }
             }
             Kind::Change { base } => {
                 let t = view.tuples(*base, self.arity);
+                budget.spend_facts(t.len(), 1, self.arity)?;
                 for i in 0..t.len() {
                     let args = t.get(i);
                     let v = match previous.and_then(|p| p.value(*base, args)) {
@@ -250,6 +309,7 @@ impl Eval {
                 }
             }
         }
+        Ok(())
     }
 }
 
@@ -267,5 +327,6 @@ fn emit_all(
     for_each_tuple(n, arity, false, |t| {
         let idx = own.iter().fold(0, |acc, &v| acc * n + t[v]);
         out.push(Fact::func(head, t.iter().map(|&i| objs[i]), value(idx)));
+        true
     });
 }

@@ -90,7 +90,10 @@
 //! result. On the chain world with 10 boxes (closure, two counts, two
 //! conjunctions over counts and 21 pair conjunctions; ≈ 300 facts out), one
 //! derivation takes about 22 µs of CPU time (`derive` bench,
-//! `derive_allocations` example; docs/architecture.md).
+//! `derive_allocations` example; docs/architecture.md). Definitions can ask
+//! for `|C|^arity` tuples or exponentially many solutions; one derivation
+//! takes at most [`MAX_DERIVATION_WORK`] steps and fails with
+//! [`StateError::TooLarge`] beyond.
 //!
 //! # Input facts
 //!
@@ -100,6 +103,7 @@
 //! not contribute objects to C; build the deriver from the complete
 //! vocabulary.
 
+mod budget;
 mod compile;
 mod eval;
 mod fixpoint;
@@ -111,6 +115,7 @@ use crate::ids::SymbolId;
 use crate::literal::Fact;
 use crate::state::{StateError, StateView, normalize_facts};
 use crate::vocab::{SymbolKind, VocabError, Vocabulary};
+use budget::{Budget, Exhausted};
 use fixpoint::eval_fixpoint;
 use plan::{Level, Unit};
 use workspace::{WORKSPACE, Workspace, copy_fact, placeholder, sort_dedup_tail};
@@ -118,6 +123,18 @@ use workspace::{WORKSPACE, Workspace, copy_fact, placeholder, sort_dedup_tail};
 /// Largest number of distinct variables (own plus free) a definition body may
 /// use.
 pub const MAX_DEFINITION_VARS: usize = 32;
+
+/// Most steps one derivation ([`Deriver::derive`]) may take, summed over its
+/// definitions: each argument tuple enumerated (`|C|^arity` of them for
+/// counts, rewards and universal conjunctions) and each fact produced costs
+/// one step plus one per argument, each matcher query run or solution
+/// visited one step. A state that needs more (say a universal conjunction of
+/// arity 8 over 30 objects) is rejected with [`StateError::TooLarge`]
+/// instead of running for hours or exhausting memory. About two million:
+/// far above the states of the reference's worlds (hundreds of facts), and
+/// a few tenths of a second and 200 MB at most (measured on the fuzzers'
+/// worst inputs).
+pub const MAX_DERIVATION_WORK: u64 = 1 << 21;
 
 /// Computes the derived facts of a state from its primitive facts.
 ///
@@ -240,7 +257,7 @@ impl Deriver {
             return Ok(facts);
         }
         let mut ws = WORKSPACE.with(|w| w.take()).unwrap_or_default();
-        let result = self.run(&mut ws, facts, previous);
+        let result = self.run(vocab, &mut ws, facts, previous);
         ws.recycle();
         WORKSPACE.with(|w| w.set(Some(ws)));
         result
@@ -248,6 +265,7 @@ impl Deriver {
 
     fn run(
         &self,
+        vocab: &Vocabulary,
         ws: &mut Workspace,
         mut prims: Vec<Fact>,
         previous: Option<StateView<'_>>,
@@ -275,6 +293,11 @@ impl Deriver {
         carriers.extend(objs.iter().map(|&o| Fact::pred(carrier, [o])));
         // Derived facts: one sorted, deduplicated span per symbol.
         span.resize(known, (0, 0));
+        let mut budget = Budget::new(MAX_DERIVATION_WORK);
+        let too_large = |s: SymbolId| StateError::TooLarge {
+            symbol: vocab.symbol(s).name.clone(),
+            limit: MAX_DERIVATION_WORK,
+        };
         for level in &self.levels {
             buf.clear();
             for &s in &level.reads {
@@ -287,12 +310,14 @@ impl Deriver {
                 let start = out.len();
                 match unit {
                     Unit::Once(e) => {
-                        e.eval(view, previous, scratch, out);
+                        e.eval(view, previous, scratch, &mut budget, out)
+                            .map_err(|Exhausted| too_large(e.head))?;
                         sort_dedup_tail(out, start);
                         span[e.head.index()] = (start, out.len());
                     }
                     Unit::Fixpoint(rules) => {
-                        eval_fixpoint(rules, known, buf, view, scratch, out)?;
+                        eval_fixpoint(rules, known, buf, view, scratch, &mut budget, out)?
+                            .map_err(|Exhausted| too_large(rules[0].head))?;
                         sort_dedup_tail(out, start);
                         let mut i = start;
                         while i < out.len() {
