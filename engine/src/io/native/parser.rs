@@ -185,18 +185,13 @@ impl<'a> Parser<'a> {
     }
     /// Run `f` on a parser over `text` that works on `vocab` in place: the
     /// vocabulary (with the objects `f` interned) is given back whatever
-    /// `f` returns, and stays untouched when `text` does not tokenize.
+    /// `f` returns (lexical errors surface as `f`'s parse errors).
     pub fn borrowing<T>(
         text: &'a str,
         vocab: &mut Vocabulary,
         f: impl FnOnce(&mut Parser<'a>) -> Result<T, ParseError>,
     ) -> Result<T, ParseError> {
-        let toks = tokenize(text)?;
-        let mut p = Parser {
-            toks,
-            i: 0,
-            vocab: std::mem::take(vocab),
-        };
+        let mut p = Parser::new(text, std::mem::take(vocab))?;
         let r = f(&mut p);
         *vocab = std::mem::take(&mut p.vocab);
         r
