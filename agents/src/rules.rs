@@ -181,6 +181,17 @@ impl RuleAgent {
         self
     }
 
+    /// Learn with the score parameters `score` (α, p_min, β; the kind of
+    /// score included). Resets the model: call it before learning.
+    pub fn with_score(mut self, score: ScoreParams) -> RuleAgent {
+        let cfg = LearnConfig {
+            score,
+            ..self.model.config().clone()
+        };
+        self.model = Model::new(cfg);
+        self
+    }
+
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model

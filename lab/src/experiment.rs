@@ -15,6 +15,7 @@ use relkin_agents::{
     Ties, Transition,
 };
 use relkin_engine::GroundAtom;
+use relkin_rules::{ScoreKind, ScoreParams};
 use relkin_sim::Simulator;
 use relkin_sim::relational::{Relational, RelationalError};
 use relkin_sim::symbolic::SymbolicSim;
@@ -99,6 +100,8 @@ pub struct Protocol {
     pub restarts: usize,
     /// How the rule agents break ties between equally valued actions.
     pub ties: Ties,
+    /// Changes to the rule learners' score parameters (none: the paper's).
+    pub score: ScoreOverride,
     /// The learners to run.
     pub learners: Vec<Learner>,
     /// World options (rewards, action domain).
@@ -126,9 +129,42 @@ impl Protocol {
             relearn: Relearn::default(),
             restarts: 3,
             ties: Ties::default(),
+            score: ScoreOverride::default(),
             learners: Learner::ALL.to_vec(),
             options: WorldOptions::default(),
         }
+    }
+}
+
+/// Changes to the score parameters of the rule learners; `None` keeps the
+/// paper's value (α = 1e-5, p_min = 1e-7, β = 30; docs/algorithm.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ScoreOverride {
+    /// Penalty weight α of both rule learners.
+    pub alpha: Option<f64>,
+    /// Noise probability p_min of both rule learners (that of the default
+    /// rule too).
+    pub p_min: Option<f64>,
+    /// β of the task-sensitive learner (λ_NID = 100·β as in
+    /// [`relkin_rules::TsParams::new`]); Pasula's score has none.
+    pub beta: Option<f64>,
+}
+
+impl ScoreOverride {
+    /// `score` with these changes.
+    pub fn apply(&self, mut score: ScoreParams) -> ScoreParams {
+        if let Some(a) = self.alpha {
+            score.alpha = a;
+        }
+        if let Some(p) = self.p_min {
+            score.p_min = p;
+            score.p_min_nid = p;
+        }
+        if let (Some(b), ScoreKind::TaskSensitive(ts)) = (self.beta, &mut score.kind) {
+            ts.betas = vec![b];
+            ts.nid_factor = 100.0 * b;
+        }
+        score
     }
 }
 
@@ -248,18 +284,21 @@ pub fn make_agent(learner: Learner, rel: &Relational, seed: u64, p: &Protocol) -
     match learner {
         Learner::Random => Box::new(RandomAgent::new()),
         Learner::Nn => Box::new(EpsilonGreedy::new(NnAgent::new(nn_config()), p.epsilon)),
-        Learner::Default => Box::new(EpsilonGreedy::new(
-            RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn)
-                .with_restarts(p.restarts)
-                .with_ties(p.ties),
-            p.epsilon,
-        )),
-        Learner::Ts => Box::new(EpsilonGreedy::new(
-            RuleAgent::task_sensitive(rel.deriver().clone(), seed, p.relearn)
-                .with_restarts(p.restarts)
-                .with_ties(p.ties),
-            p.epsilon,
-        )),
+        Learner::Default | Learner::Ts => {
+            let agent = if learner == Learner::Default {
+                RuleAgent::pasula(rel.deriver().clone(), seed, p.relearn)
+            } else {
+                RuleAgent::task_sensitive(rel.deriver().clone(), seed, p.relearn)
+            };
+            let score = p.score.apply(agent.model().config().score.clone());
+            Box::new(EpsilonGreedy::new(
+                agent
+                    .with_score(score)
+                    .with_restarts(p.restarts)
+                    .with_ties(p.ties),
+                p.epsilon,
+            ))
+        }
     }
 }
 

@@ -17,7 +17,7 @@ mod compactness;
 mod generalize;
 mod world;
 
-use crate::experiment::{Backend, ExperimentError, Learner, Protocol};
+use crate::experiment::{Backend, ExperimentError, Learner, Protocol, ScoreOverride};
 use crate::report::{EpisodeRecord, Figure};
 use relkin_agents::{Relearn, Ties};
 use relkin_engine::io::write_atomic;
@@ -67,6 +67,8 @@ pub struct SuiteOptions {
     pub generalize_chains: usize,
     /// The learners (`None`: all four).
     pub learners: Option<Vec<Learner>>,
+    /// Changes to the rule learners' score parameters (none: the paper's).
+    pub score: ScoreOverride,
 }
 
 impl Default for SuiteOptions {
@@ -87,6 +89,7 @@ impl Default for SuiteOptions {
             action_cap: p.action_cap,
             generalize_chains: 20,
             learners: None,
+            score: ScoreOverride::default(),
         }
     }
 }
@@ -153,6 +156,12 @@ impl SuiteOptions {
         self
     }
 
+    /// Change the rule learners' score parameters.
+    pub fn score(mut self, s: ScoreOverride) -> Self {
+        self.score = s;
+        self
+    }
+
     /// The protocol of one world under these options.
     pub fn protocol(&self, world: WorldKind) -> Protocol {
         let mut p = Protocol::paper(world, self.seed);
@@ -162,6 +171,7 @@ impl SuiteOptions {
         p.relearn = self.relearn;
         p.restarts = self.restarts.max(1);
         p.ties = self.ties;
+        p.score = self.score;
         p.max_elements = self.max_elements;
         p.action_cap = self.action_cap;
         if let Some(l) = &self.learners {
@@ -234,7 +244,7 @@ impl Results {
     /// `REPORT.md`: a header with the options, then the sections.
     pub fn report_md(&self, opts: &SuiteOptions, title: &str) -> String {
         format!(
-            "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger `{}`, ties `{}`, {} search run(s) per re-learning. Files: `episodes.csv`, `summary.json`.\n\n{}",
+            "# relkin: {title}\n\nSeed {}, {} runs × {} episodes, {} simulator, relearn trigger `{}`, ties `{}`, {} search run(s) per re-learning{}. Files: `episodes.csv`, `summary.json`.\n\n{}",
             opts.seed,
             opts.runs,
             opts.episodes,
@@ -245,8 +255,22 @@ impl Results {
             relearn_name(opts.relearn),
             ties_name(opts.ties),
             opts.restarts.max(1),
+            score_note(&opts.score),
             self.report
         )
+    }
+}
+
+/// The score changes of a report header (empty for the paper's scores).
+fn score_note(s: &ScoreOverride) -> String {
+    let parts: Vec<String> = [("α", s.alpha), ("p_min", s.p_min), ("β", s.beta)]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| format!("{n} = {v}")))
+        .collect();
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(", score {}", parts.join(", "))
     }
 }
 
