@@ -39,6 +39,8 @@ enum Command {
     Reproduce(cli::experiment::ReproduceArgs),
     /// Time the benchmark workloads (coverage, learn, physics) once each.
     Bench(cli::bench::BenchArgs),
+    /// Grids of experiment cells, run locally or as a Slurm job array.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => cli::experiment::run_experiment(a),
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

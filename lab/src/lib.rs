@@ -3,7 +3,8 @@
 //! The paper's protocols on the worlds of `relkin-sim` with the agents of
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
-//! `REPORT.md` ([`reproduce`]), and the benchmark workloads shared
+//! `REPORT.md` ([`reproduce`]), sweeps over many cells run locally or on
+//! Slurm ([`sweep`]), and the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`bench`]).
 #![warn(missing_docs)]
 
@@ -11,4 +12,5 @@ pub mod bench;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;
+pub mod sweep;
 pub mod workloads;

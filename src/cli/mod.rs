@@ -7,6 +7,7 @@ pub mod convert;
 pub mod experiment;
 pub mod learn;
 pub mod sim;
+pub mod sweep;
 
 use std::fmt;
 
