@@ -31,6 +31,25 @@ learner = ["nn", "ts"]
 seed = { from = 1, to = 4 }
 "#;
 
+/// 8 symbolic cells for the kill test: chain and generalize, nearest
+/// neighbour and task-sensitive, 2 seeds. The last cell (generalize, ts,
+/// seed 2) is by far the longest (it learns on 4 long chains after the
+/// chain protocol: seconds where the others take a fraction of one), so the
+/// test has time to see it writing and cancel it.
+const KILL_SPEC: &str = r#"
+name = "slurm-kill-test"
+[fixed]
+backend = "symbolic"
+runs = 1
+episodes = 2
+restarts = 1
+generalize_chains = 4
+[grid]
+experiment = ["chain", "generalize"]
+learner = ["nn", "ts"]
+seed = { from = 1, to = 2 }
+"#;
+
 const DAEMONS: [&str; 4] = ["munged", "mungekey", "slurmctld", "slurmd"];
 const CLIENTS: [&str; 5] = ["sbatch", "scontrol", "squeue", "scancel", "sinfo"];
 
@@ -393,7 +412,7 @@ fn after_a_killed_array_task_a_resubmission_runs_only_the_missing_cell() {
         return;
     };
     let spec = c.dir.join("sweep.toml");
-    std::fs::write(&spec, SPEC).unwrap();
+    std::fs::write(&spec, KILL_SPEC).unwrap();
     let out = c.dir.join("out");
     let submit = || {
         c.relkin(&[
@@ -411,7 +430,8 @@ fn after_a_killed_array_task_a_resubmission_runs_only_the_missing_cell() {
     let array = job_id(&printed, "array job ");
     let collector = job_id(&printed, "collector job ");
 
-    // Kill the last task (ts, seed 4) once it is writing its cell.
+    // Kill the last task (generalize, ts, seed 2) once it is writing its
+    // cell.
     let plan = c.relkin(&["sweep", "plan", s(&spec), "--out", s(&out)]);
     let victim = plan
         .lines()
@@ -431,11 +451,18 @@ fn after_a_killed_array_task_a_resubmission_runs_only_the_missing_cell() {
             })
             .unwrap_or_default()
     };
+    let done = || out.join("cells").join(&victim).exists();
     wait_until("task 7 writing its cell", Duration::from_secs(100), || {
-        !staging().is_empty()
+        !staging().is_empty() || done()
     });
+    assert!(!done(), "cell 7 ended before the test saw it run");
     let o = c.cmd("scancel", &[&task]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        c.wait_job(&task, Duration::from_secs(30)),
+        "CANCELLED",
+        "task 7 ended before scancel reached it"
+    );
     assert_eq!(
         c.wait_job(&collector, Duration::from_secs(100)),
         "COMPLETED"

@@ -22,6 +22,46 @@
 //! makes the same choices. Learning ([`Agent::learn`]) is deterministic and
 //! takes no rng; an agent that needs randomness to learn (e.g. a seeded
 //! rule search) keeps its own seed.
+//!
+//! # Example
+//!
+//! A task-sensitive rule agent learns from two experiences that pushing a
+//! box opens it (reward 1) and that waiting does nothing (−0.1), and then
+//! pushes an unseen box:
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use relkin_agents::{Agent, Choice, Relearn, RuleAgent, Transition};
+//! use relkin_engine::{Deriver, Fact, GroundAtom, Range, State, SymbolKind, Vocabulary};
+//!
+//! let mut v = Vocabulary::new();
+//! let push = v.declare("push", 1, SymbolKind::Action, Range::Binary)?;
+//! let wait = v.declare("wait", 1, SymbolKind::Action, Range::Binary)?;
+//! let boxed = v.declare("box", 1, SymbolKind::Primitive, Range::Binary)?;
+//! let open = v.declare("open", 1, SymbolKind::Primitive, Range::Binary)?;
+//! let (a, b) = (v.intern_object("a"), v.intern_object("b"));
+//! let mut agent = RuleAgent::task_sensitive(Deriver::new(&v)?, 1, Relearn::Strict);
+//! let closed = |o| State::new(vec![Fact::pred(boxed, [o])]);
+//! let opened = |o| State::new(vec![Fact::pred(boxed, [o]), Fact::pred(open, [o])]);
+//! for (action, post, reward) in [(push, opened(a)?, 1.0), (wait, closed(a)?, -0.1)] {
+//!     let pre = closed(a)?;
+//!     let info = agent.learn(&Transition {
+//!         vocab: &v,
+//!         pre: pre.view(),
+//!         action: &GroundAtom::new(action, [a]),
+//!         post: post.view(),
+//!         reward,
+//!         episode: 0,
+//!     })?;
+//!     assert!(info.stored);
+//! }
+//! let state = closed(b)?;
+//! let actions = [GroundAtom::new(wait, [b]), GroundAtom::new(push, [b])];
+//! let ctx = Choice { vocab: &v, state: state.view(), actions: &actions, episode: 0, episodes: 1 };
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+//! assert_eq!(agent.choose(&ctx, &mut rng), 1, "push the unseen box");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use rand::{Rng, RngExt};
 use relkin_engine::{GroundAtom, StateView, Vocabulary};
@@ -83,6 +123,18 @@ pub struct LearnInfo {
     pub seconds: f64,
 }
 
+/// Why an agent could not learn from an experience.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// The experience does not fit the vocabulary (a rule agent could not
+    /// store it).
+    #[error("storing the experience: {0}")]
+    Experience(#[from] relkin_engine::ExperienceError),
+    /// Re-learning the rules failed; the previous rules are kept.
+    #[error("re-learning: {0}")]
+    Learn(#[from] relkin_rules::LearnError),
+}
+
 /// A learning agent.
 ///
 /// The protocol of one step: the runner calls [`choose`](Agent::choose) with
@@ -103,8 +155,9 @@ pub trait Agent: Send {
     /// May panic if `ctx.actions` is empty.
     fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize;
 
-    /// Learn from one experience.
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo;
+    /// Learn from one experience. An error leaves the agent usable (a rule
+    /// agent keeps its previous rules); the runner records it.
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError>;
 
     /// The size of the model: stored unique experiences (NN), rules (rule
     /// learners), 0 (random).
@@ -132,7 +185,7 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     fn choose(&mut self, ctx: &Choice<'_>, rng: &mut dyn Rng) -> usize {
         (**self).choose(ctx, rng)
     }
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         (**self).learn(t)
     }
     fn model_size(&self) -> usize {
@@ -255,7 +308,7 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
         }
     }
 
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         self.inner.learn(t)
     }
 

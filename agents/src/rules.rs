@@ -62,7 +62,7 @@
 //!   such big rules first on long chains, where the likely trigger stops the
 //!   repeat loop above.
 
-use super::{Agent, Choice, LearnInfo, Transition, argmax_ties};
+use super::{Agent, AgentError, Choice, LearnInfo, Transition, argmax_ties};
 use rand::Rng;
 use relkin_engine::{Deriver, ExperienceSet, StateView};
 use relkin_rules::{LearnConfig, Model, ScoreParams};
@@ -154,29 +154,20 @@ impl RuleAgent {
 
     /// The default (Pasula-score) learner with the paper's α and p_min.
     pub fn pasula(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig {
-            seed,
-            ..LearnConfig::with_score(ScoreParams::paper_pasula())
-        };
+        let cfg = LearnConfig::classic(ScoreParams::paper_pasula()).with_seed(seed);
         RuleAgent::new("default", cfg, deriver, trigger)
     }
 
     /// The task-sensitive learner with the paper's α, p_min and β.
     pub fn task_sensitive(deriver: Deriver, seed: u64, trigger: Relearn) -> RuleAgent {
-        let cfg = LearnConfig {
-            seed,
-            ..LearnConfig::with_score(ScoreParams::paper_ts())
-        };
+        let cfg = LearnConfig::classic(ScoreParams::paper_ts()).with_seed(seed);
         RuleAgent::new("ts", cfg, deriver, trigger)
     }
 
     /// Run `n` independent searches per re-learning and keep the best
     /// (`n` is at least 1). Resets the model: call it before learning.
     pub fn with_restarts(mut self, n: usize) -> RuleAgent {
-        let cfg = LearnConfig {
-            restarts: n.max(1),
-            ..self.model.config().clone()
-        };
+        let cfg = self.model.config().clone().with_restarts(n.max(1));
         self.model = Model::new(cfg);
         self
     }
@@ -184,10 +175,7 @@ impl RuleAgent {
     /// Learn with the score parameters `score` (α, p_min, β; the kind of
     /// score included). Resets the model: call it before learning.
     pub fn with_score(mut self, score: ScoreParams) -> RuleAgent {
-        let cfg = LearnConfig {
-            score,
-            ..self.model.config().clone()
-        };
+        let cfg = self.model.config().clone().with_score_params(score);
         self.model = Model::new(cfg);
         self
     }
@@ -252,9 +240,9 @@ impl Agent for RuleAgent {
         argmax_ties(&keys, rng)
     }
 
-    fn learn(&mut self, t: &Transition<'_>) -> LearnInfo {
+    fn learn(&mut self, t: &Transition<'_>) -> Result<LearnInfo, AgentError> {
         let start = Instant::now();
-        let pushed = self.data.push(
+        let i = self.data.push(
             t.vocab,
             &self.deriver,
             t.pre.facts().collect(),
@@ -262,24 +250,22 @@ impl Agent for RuleAgent {
             t.post.facts().collect(),
             [t.reward],
             1.0,
-        );
-        let Ok(i) = pushed else {
-            return LearnInfo::default();
-        };
+        )?;
         let mut relearned = false;
         if self.explained(t, i) {
             // Covered: keep the rules, refresh the explaining rule's outcome
-            // probabilities and values by counting (experiments.md §5.3).
+            // probabilities and values by counting (docs/experiments.md).
             self.model.refresh(t.vocab, &self.data, i);
-        } else if self.model.update(t.vocab, &self.data, i..i + 1).is_ok() {
+        } else {
+            self.model.update(t.vocab, &self.data, i..i + 1)?;
             relearned = true;
             self.relearns += 1;
         }
-        LearnInfo {
+        Ok(LearnInfo {
             stored: true,
             relearned,
             seconds: start.elapsed().as_secs_f64(),
-        }
+        })
     }
 
     fn model_size(&self) -> usize {
@@ -302,7 +288,6 @@ impl Agent for RuleAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-
     #[test]
     fn evidence_keys_order_records() {
         let k = |v, w| Ties::Evidence.key(v, w);

@@ -17,6 +17,9 @@ pub enum BenchTarget {
     Physics,
     /// The nearest-neighbour agent's greedy choice with a filled memory.
     Nn,
+    /// Planning on the planner demo and on 10-, 20- and 50-object blocks
+    /// worlds: time per planning call and online success rates.
+    Plan,
     /// All of them.
     All,
 }
@@ -142,6 +145,15 @@ pub fn run(a: &BenchArgs) -> CliResult {
         }
         nn = to_json(&rows);
     }
+    let mut plan = Value::Null;
+    if wants(BenchTarget::Plan) {
+        plan = bench::plan(a.quick, &mut |line| {
+            if text {
+                println!("{line}");
+            }
+        })
+        .map_err(failed("plan"))?;
+    }
     if a.json {
         println!(
             "{}",
@@ -153,6 +165,7 @@ pub fn run(a: &BenchArgs) -> CliResult {
                 "learn": learn,
                 "physics": physics,
                 "nn": nn,
+                "plan": plan,
             })
         );
     }

@@ -6,6 +6,8 @@ pub mod check;
 pub mod convert;
 pub mod experiment;
 pub mod learn;
+pub mod pddl;
+pub mod plan;
 pub mod sim;
 pub mod sweep;
 

@@ -122,10 +122,7 @@ mod tests {
         // end at the split `rigid(X,Y) → revolute` / `isRevolute(X) → ∅`,
         // which Pasula's score rates about the same (the likelihood is 1
         // either way), and there is nothing to count.
-        let mut cfg = LearnConfig {
-            seed: 1,
-            ..LearnConfig::with_score(relkin_rules::ScoreParams::paper_pasula())
-        };
+        let mut cfg = LearnConfig::classic(relkin_rules::ScoreParams::paper_pasula()).with_seed(1);
         cfg.weights.set(
             relkin_rules::operators::OperatorKind::SplitOnLiteralPartitions,
             0.0,
@@ -146,14 +143,16 @@ mod tests {
             let atom: GroundAtom = rel.action(&a).unwrap();
             let out = sim.step(&a).unwrap();
             let post = rel.observe(&sim).unwrap();
-            agent.learn(&Transition {
-                vocab: v,
-                pre: pre.view(),
-                action: &atom,
-                post: post.view(),
-                reward: out.reward,
-                episode: 0,
-            });
+            agent
+                .learn(&Transition {
+                    vocab: v,
+                    pre: pre.view(),
+                    action: &atom,
+                    post: post.view(),
+                    reward: out.reward,
+                    episode: 0,
+                })
+                .unwrap();
         }
         let s = rule_set_stats(v, &agent, -0.1);
         assert_eq!(s.experiences, 3);

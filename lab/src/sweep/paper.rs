@@ -150,6 +150,10 @@ impl ExperimentKind for PaperKind {
                 "rules (or stored experiences) at the end, mean over runs",
             ),
             ("capped_episodes", "episodes that hit the action cap"),
+            (
+                "learn_errors",
+                "experiences the learner could not learn from (it kept its previous model)",
+            ),
             ("long_actions", "generalize: mean actions per long chain"),
             (
                 "long_actions_sd",
@@ -237,6 +241,10 @@ fn output(records: &[EpisodeRecord], world: &str) -> CellOutput {
         m.insert("final_actions".into(), s.actions_mean);
         m.insert("model_size".into(), s.model_size_mean);
         m.insert("capped_episodes".into(), s.capped_episodes as f64);
+    }
+    if !own.is_empty() {
+        let errors: usize = own.iter().map(|r| r.learn_errors).sum();
+        m.insert("learn_errors".into(), errors as f64);
     }
     let long: Vec<&EpisodeRecord> = records
         .iter()
