@@ -1,5 +1,5 @@
 //! The agents through their public API only, on hand-made relational 4-box
-//! chains (experiments.md §2, with the 21 pair conjunctions) and the §2.3
+//! chains (docs/experiments.md §3.2, with the 21 pair conjunctions) and the §2.3
 //! mechanism, independent of the simulator.
 //!
 //! The NN agent's timing is a benchmark: `benches/nn.rs`, `relkin bench nn`.
@@ -95,10 +95,7 @@ fn agents_are_send_and_deterministic_across_threads() {
 #[test]
 fn positive_only_variant_learns_too() {
     let mut agent = EpsilonGreedy::new(
-        NnAgent::new(NnConfig {
-            positive_only: true,
-            ..NnConfig::default()
-        }),
+        NnAgent::new(NnConfig::default().with_positive_only(true)),
         Epsilon::default(),
     );
     let mut world = ChaCha8Rng::seed_from_u64(8);
