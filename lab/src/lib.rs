@@ -3,8 +3,9 @@
 //! The paper's protocols on the worlds of `relkin-sim` with the agents of
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
-//! `REPORT.md` ([`reproduce`]), sweeps over many cells run locally or on
-//! Slurm ([`sweep`]), and the benchmark workloads shared
+//! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
+//! ([`task`]), sweeps over many cells run locally or on Slurm ([`sweep`]),
+//! and the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]).
 //!
 //! ```
@@ -31,4 +32,5 @@ pub mod experiment;
 pub mod report;
 pub mod reproduce;
 pub mod sweep;
+pub mod task;
 pub mod workloads;

@@ -1,5 +1,6 @@
 //! Semi-naive evaluation of recursive components.
 
+use super::budget::{Budget, Exhausted};
 use super::eval::run_rule;
 use super::plan::Rule;
 use super::workspace::Scratch;
@@ -9,15 +10,17 @@ use crate::state::{StateError, StatePool, StateView};
 use hashbrown::HashSet;
 
 /// Evaluate a recursive component semi-naively on top of `base` (the sorted
-/// facts of the level, indexed in `view`).
+/// facts of the level, indexed in `view`), within `budget` (the outer error
+/// is one of building a round's state, the inner one running out of steps).
 pub(super) fn eval_fixpoint(
     rules: &[Rule],
     shadow_base: usize,
     base: &[Fact],
     view: StateView<'_>,
     scratch: &mut Scratch,
+    budget: &mut Budget,
     out: &mut Vec<Fact>,
-) -> Result<(), StateError> {
+) -> Result<Result<(), Exhausted>, StateError> {
     let mut known: HashSet<GroundAtom> = HashSet::new();
     let mut total: Vec<Fact> = Vec::new();
     let mut cands = std::mem::take(&mut scratch.candidates);
@@ -25,10 +28,16 @@ pub(super) fn eval_fixpoint(
     // Round 0: the rules that do not read the component.
     for r in rules.iter().filter(|r| r.deltas.is_empty()) {
         let b = scratch.binding(&r.query);
-        run_rule(r, &r.query, view, b, &mut cands);
+        if let Err(e) = run_rule(r, &r.query, view, b, budget, &mut cands) {
+            return Ok(Err(e));
+        }
     }
     let mut delta = take_new(&mut cands, &mut known, &mut total);
     while !delta.is_empty() {
+        // Building the round's state.
+        if !budget.spend((base.len() + total.len() + delta.len()) as u64) {
+            return Ok(Err(Exhausted));
+        }
         let mut facts: Vec<Fact> = Vec::with_capacity(base.len() + total.len() + delta.len());
         facts.extend_from_slice(base);
         facts.extend_from_slice(&total);
@@ -46,14 +55,16 @@ pub(super) fn eval_fixpoint(
         for r in rules {
             for dq in &r.deltas {
                 let b = scratch.binding(dq);
-                run_rule(r, dq, round, b, &mut cands);
+                if let Err(e) = run_rule(r, dq, round, b, budget, &mut cands) {
+                    return Ok(Err(e));
+                }
             }
         }
         delta = take_new(&mut cands, &mut known, &mut total);
     }
     scratch.candidates = cands;
     out.append(&mut total);
-    Ok(())
+    Ok(Ok(()))
 }
 
 /// Move the candidates not derived before into `total`; returns them.

@@ -44,6 +44,19 @@ pub enum StateError {
         /// The second value.
         b: Value,
     },
+    /// Deriving the state's facts would take more than
+    /// [`crate::derive::MAX_DERIVATION_WORK`] steps (its definitions range
+    /// over too many objects or solutions).
+    #[error(
+        "deriving the state takes more than {limit} steps (argument tuples, solutions and \
+         facts), at `{symbol}`: too many objects or solutions for the definitions"
+    )]
+    TooLarge {
+        /// The derived symbol being derived when the steps ran out.
+        symbol: String,
+        /// The limit.
+        limit: u64,
+    },
 }
 
 #[derive(Clone, Copy, Debug, Default)]
