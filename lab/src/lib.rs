@@ -4,7 +4,8 @@
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
 //! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
-//! ([`task`]), and the benchmark workloads shared
+//! ([`task`]), sweeps over many cells run locally or on Slurm ([`sweep`]),
+//! and the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]).
 //!
 //! ```
@@ -30,5 +31,6 @@ pub mod bench;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;
+pub mod sweep;
 pub mod task;
 pub mod workloads;

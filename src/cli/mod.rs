@@ -9,6 +9,7 @@ pub mod learn;
 pub mod pddl;
 pub mod plan;
 pub mod sim;
+pub mod sweep;
 
 use std::fmt;
 
