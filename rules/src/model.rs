@@ -93,6 +93,42 @@ pub struct Prediction {
     pub noise: f64,
 }
 
+impl Prediction {
+    /// Draw one successor with one uniform number from `rng`: the primitive
+    /// facts of a non-noise outcome, or `None` for the noise outcome (whose
+    /// successor the rules do not say).
+    ///
+    /// ```
+    /// use rand::SeedableRng;
+    /// use relkin_rules::Prediction;
+    ///
+    /// let p = Prediction { rule: None, outcomes: vec![(0.75, vec![]), (0.0, vec![])], noise: 0.25 };
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    /// let noise = (0..1000).filter(|_| p.sample(&mut rng).is_none()).count();
+    /// assert!((200..300).contains(&noise), "{noise}");
+    /// ```
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> Option<&[Fact]> {
+        let u: f64 = rand::RngExt::random(rng);
+        let mut acc = 0.0;
+        for (p, facts) in &self.outcomes {
+            acc += p;
+            if u < acc {
+                return Some(facts);
+            }
+        }
+        // Rounding: the last outcome of positive probability, unless noise
+        // is what is left.
+        if self.noise > 0.0 {
+            return None;
+        }
+        self.outcomes
+            .iter()
+            .rev()
+            .find(|(p, _)| *p > 0.0)
+            .map(|(_, f)| f.as_slice())
+    }
+}
+
 /// Per-rule statistics kept beside the rules.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RuleStats {
