@@ -7,7 +7,11 @@
 
 use relkin_engine::{Deriver, ExperienceSet, Fact, GroundAtom, Vocabulary};
 use relkin_pddl::explore::{self, GenConfig, Policy};
-use relkin_pddl::{ActionMode, Distribution, Domain, Instance, Predictor, State, total_variation};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use relkin_pddl::{
+    ActionMode, Distribution, Domain, Instance, Predictor, Simulator, State, total_variation,
+};
 use relkin_rules::model::predict;
 use relkin_rules::{LearnConfig, RuleSet, ScoreParams, learn, to_ppddl};
 use std::path::PathBuf;
@@ -41,11 +45,27 @@ fn translate(from: &Vocabulary, to: &Vocabulary, facts: &[Fact]) -> State {
 }
 
 /// Learn from `data`, export, read back, and compare the predictions on
-/// every state of `data` and every action with distinct arguments.
-fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
+/// every state of `data` and every action with distinct arguments, and
+/// with repeated ones where the data has such actions (then the learned
+/// rules must include one whose action repeats a variable). Returns the
+/// comparisons made and how many of them repeat an object.
+fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> (usize, usize) {
     let cfg = LearnConfig::with_score(ScoreParams::pasula(0.5, 1e-8));
     let learned: RuleSet = learn(vocab, data, &cfg).unwrap().rules;
     assert!(!learned.rules.is_empty());
+    let repeats = |args: &[relkin_engine::ObjectId]| {
+        let mut s = args.to_vec();
+        s.sort();
+        s.dedup();
+        s.len() != args.len()
+    };
+    let with_repeats = data.iter().any(|x| repeats(&x.action.args));
+    if with_repeats {
+        assert!(
+            learned.rules.iter().any(|r| r.action_vars().len() < r.action.args.len()),
+            "no learned rule repeats an action variable"
+        );
+    }
     let text = to_ppddl(vocab, &learned);
     let mut back = Domain::from_text(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
     assert_eq!(back.mode, ActionMode::RelkinExport);
@@ -76,6 +96,7 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
     let pred = Predictor::of(&back).unwrap();
     let deriver = Deriver::new(vocab).unwrap();
     let mut compared = 0;
+    let mut repeated = 0;
     for i in 0..data.len() {
         let facts: Vec<Fact> = data.pre(i).facts().collect();
         let state = translate(vocab, &back.vocab, &facts);
@@ -87,12 +108,7 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
                 tuples = tuples
                     .into_iter()
                     .flat_map(|t| objs.iter().map(move |&o| [t.clone(), vec![o]].concat()))
-                    .filter(|t| {
-                        let mut s = t.clone();
-                        s.sort();
-                        s.dedup();
-                        s.len() == t.len()
-                    })
+                    .filter(|t| with_repeats || !repeats(t))
                     .collect();
             }
             for args in tuples {
@@ -146,10 +162,11 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> usize {
                     "{action:?} in state {i}: tv {tv}\n{want:?}\n{got:?}\n{text}"
                 );
                 compared += 1;
+                repeated += usize::from(repeats(&args));
             }
         }
     }
-    compared
+    (compared, repeated)
 }
 
 #[test]
@@ -167,19 +184,35 @@ fn rules_learned_from_pddl_transitions_read_back_from_their_export() {
         };
         ts.extend(explore::generate(&d, &inst, &cfg).unwrap().0);
     }
-    // A rule learned from `stack(a, a)` has the action `stack(X, X)`, which
-    // the export writes with one parameter for two arguments (it cannot be
-    // read back): keep such actions out of the data.
-    ts.retain(|t| {
-        let mut a = t.action.args.to_vec();
-        a.sort();
-        a.dedup();
-        a.len() == t.action.args.len()
-    });
+    // Actions that repeat an object (`stack(a, a)`, a no-op here) in every
+    // third state: the rules learned from them have the action
+    // `stack(X, X)`, which the export writes with a fresh parameter equal
+    // to `X`.
+    let sim = Simulator::new(&d, &inst);
+    let stack = d.vocab.lookup("stack").unwrap();
+    let blocks: Vec<_> = (0..d.vocab.num_objects())
+        .map(relkin_engine::ObjectId::from)
+        .filter(|o| ["a", "b", "c"].contains(&d.vocab.object_name(*o)))
+        .collect();
+    assert_eq!(blocks.len(), 3);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let walk = ts.clone();
+    for (i, t) in walk.iter().enumerate().step_by(3) {
+        let o = blocks[i % blocks.len()];
+        let action = GroundAtom::new(stack, [o, o]);
+        let post = sim.sample(&t.pre, &action, &mut rng).unwrap();
+        ts.push(explore::Transition {
+            pre: t.pre.clone(),
+            action,
+            post,
+            reward: None,
+        });
+    }
     let data = explore::to_experiences(&d, &ts).unwrap();
-    let n = round_trip(&d.vocab, &data);
-    eprintln!("compared {n}");
+    let (n, repeated) = round_trip(&d.vocab, &data);
+    eprintln!("compared {n}, {repeated} with a repeated object");
     assert!(n > 1000, "{n}");
+    assert!(repeated > 100, "{repeated}");
 }
 
 #[test]
@@ -219,7 +252,7 @@ fn rules_learned_from_the_blocks_fixture_read_back_from_their_export() {
     .unwrap()
     .experiences;
     assert!(data.len() > 20);
-    let n = round_trip(&vocab, &data);
+    let (n, _) = round_trip(&vocab, &data);
     eprintln!("compared {n}");
     assert!(n > 100, "{n}");
 }

@@ -4,7 +4,10 @@
 //!
 //! Every non-default rule becomes an action `<symbol>__r<N>` (`N` the rule's
 //! number, [`RuleSet::number`]) whose parameters are the rule's variables
-//! (action arguments, then deictic references), whose precondition is the
+//! (action arguments, then deictic references; an argument that repeats a
+//! variable, as in `stack(X, X)`, gets a fresh parameter `?f` and the
+//! precondition `(= ?f ?x)`, so that the first parameters are always the
+//! action's arguments position by position), whose precondition is the
 //! context plus `(not (= ?d ?a))` for every deictic reference `?d` and
 //! action argument `?a` (REF's "drefs ≠ action objects"), and whose effect is
 //! `(probabilistic p1 e1 … pk ek)`.
@@ -474,6 +477,30 @@ fn write_rule(w: &Writer, rules: &RuleSet, i: usize, needs: &mut Needs, out: &mu
             }
         }
     }
+    // The first parameters are the action's arguments, position by position
+    // (the reader takes as many as `<a>__default` has): an argument that
+    // repeats a variable (`stack(X, X)`) or names an object gets a fresh
+    // parameter equal to it.
+    let mut params: Vec<String> = Vec::new();
+    let mut named: Vec<u32> = Vec::new();
+    for t in &r.action.args {
+        match t.as_var() {
+            Some(v) if !named.contains(&v.0) => {
+                named.push(v.0);
+                params.push(format!("?x{}", v.0));
+            }
+            _ => {
+                let f = format!("?x{nv}");
+                named.push(nv as u32);
+                nv += 1;
+                if t.as_obj().is_some() {
+                    needs.constants.insert(term(vocab, t));
+                }
+                pre.push(format!("(= {f} {})", term(vocab, t)));
+                params.push(f);
+            }
+        }
+    }
     let act = r.action_vars();
     for d in r.deictic_vars() {
         for a in &act {
@@ -520,7 +547,11 @@ fn write_rule(w: &Writer, rules: &RuleSet, i: usize, needs: &mut Needs, out: &mu
         }
         branches.push(format!("(and {})", lits.join(" ")));
     }
-    let params: Vec<String> = (0..nv).map(|v| format!("?x{v}")).collect();
+    params.extend(
+        (0..nv as u32)
+            .filter(|v| !named.contains(v))
+            .map(|v| format!("?x{v}")),
+    );
     let number = rules.number(Some(i));
     let _ = writeln!(out, "  ; rule #{number}: noise {}", r.noise);
     let _ = writeln!(
