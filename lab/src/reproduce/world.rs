@@ -103,6 +103,7 @@ fn learning_figure(
                 },
                 mean,
                 sd,
+                dashed: false,
             }
         })
         .collect();
@@ -115,6 +116,7 @@ fn learning_figure(
         y_label: "episode reward".into(),
         series,
         references,
+        ..Figure::default()
     }
 }
 
