@@ -41,6 +41,8 @@ enum Command {
     Reproduce(cli::experiment::ReproduceArgs),
     /// Time the benchmark workloads (coverage, learn, physics) once each.
     Bench(cli::bench::BenchArgs),
+    /// The PDDL benchmark: GLIB's protocol on pddlgym's domains (distances, planning, time).
+    BenchDomains(cli::bench_domains::BenchDomainsArgs),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => cli::experiment::run_experiment(a),
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::BenchDomains(a) => cli::bench_domains::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 //! (clap) and a `run` function.
 
 pub mod bench;
+pub mod bench_domains;
 pub mod check;
 pub mod convert;
 pub mod experiment;

@@ -1,0 +1,140 @@
+//! Planning success: a planner plans with a rule set (learned or true) and
+//! acts in the exact simulator of each test problem (GLIB tests its learned
+//! operators the same way, with FF-Replan on the probabilistic domains).
+
+use super::protocol::LoadedDomain;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use relkin_plan::online::mix_seed;
+use relkin_plan::{Domain as PlanDomain, Planner, Replan, ReplanConfig, Request, Semantics};
+use relkin_rules::RuleSet;
+
+/// How planning runs are done.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSettings {
+    /// Runs per test problem (outcomes are random).
+    pub runs: usize,
+    /// Expanded states per search of the replanner.
+    pub max_nodes: usize,
+}
+
+impl Default for PlanSettings {
+    /// 5 runs per problem, 10,000 expansions per search.
+    fn default() -> Self {
+        PlanSettings {
+            runs: 5,
+            max_nodes: 10_000,
+        }
+    }
+}
+
+/// What the planning runs achieved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlanOutcome {
+    /// Runs done (test problems with a conjunctive goal × runs).
+    pub runs: usize,
+    /// Runs that reached the goal within the horizon.
+    pub successes: usize,
+    /// Test problems left out: their goal is not a conjunction of literals.
+    pub skipped_problems: usize,
+    /// Runs ended by a planner error (counted as failures); the first
+    /// message.
+    pub errors: usize,
+    /// The first planner error.
+    pub first_error: Option<String>,
+}
+
+impl PlanOutcome {
+    /// The fraction of runs that reached the goal (NaN without runs).
+    pub fn rate(&self) -> f64 {
+        if self.runs == 0 {
+            f64::NAN
+        } else {
+            self.successes as f64 / self.runs as f64
+        }
+    }
+}
+
+/// The replanner used: determinised replanning (all outcomes, `−ln p`
+/// costs, A* with `h_FF`) within the steps left, no PRADA fallback — when
+/// the search finds no plan the run fails at once (waiting changes nothing
+/// and the search is deterministic, so every later call would find none
+/// either).
+pub fn planner(settings: &PlanSettings) -> Replan {
+    Replan::new(ReplanConfig {
+        max_nodes: settings.max_nodes,
+        fallback: None,
+        ..ReplanConfig::default()
+    })
+}
+
+/// Plan with `rules` on every test problem of `d`, `settings.runs` times
+/// each, acting in the exact simulator; a run succeeds if a goal state is
+/// reached within `d.settings.horizon` steps. Seeds: run `r` of problem `k`
+/// draws the simulator's outcomes and the planner's choices from `(seed, k,
+/// r)`.
+pub fn plan_success(
+    d: &LoadedDomain,
+    rules: &RuleSet,
+    settings: &PlanSettings,
+    seed: u64,
+) -> PlanOutcome {
+    let mut out = PlanOutcome::default();
+    let horizon = d.settings.horizon;
+    for (k, inst) in d.test.iter().enumerate() {
+        let Some(goal) = inst.goal.to_engine() else {
+            out.skipped_problems += 1;
+            continue;
+        };
+        let model = match PlanDomain::new(&d.domain.vocab, rules, Some(&goal), Semantics::default())
+        {
+            Ok(m) => m,
+            Err(e) => {
+                out.runs += settings.runs;
+                out.errors += settings.runs;
+                out.first_error.get_or_insert_with(|| e.to_string());
+                continue;
+            }
+        };
+        let sim = d.sim(true, k);
+        let mut replan = planner(settings);
+        for r in 0..settings.runs {
+            out.runs += 1;
+            replan.reset();
+            let run_seed = mix_seed(seed, k as u64, r as u64);
+            let mut rng = ChaCha8Rng::seed_from_u64(run_seed);
+            let mut state = inst.init.clone();
+            let mut reached = sim.goal_reached(&state);
+            for t in 0..horizon {
+                if reached {
+                    break;
+                }
+                let facts = state.facts();
+                let request = Request::new(&facts, horizon - t, mix_seed(run_seed, t as u64, 1))
+                    .without_evaluation();
+                let action = match replan.plan(&model, &request) {
+                    Ok(report) => report.first_action,
+                    Err(e) => {
+                        out.errors += 1;
+                        out.first_error.get_or_insert_with(|| e.to_string());
+                        None
+                    }
+                };
+                let Some(action) = action else {
+                    break;
+                };
+                match sim.sample(&state, &action, &mut rng) {
+                    Ok(next) => state = next,
+                    Err(e) => {
+                        out.errors += 1;
+                        out.first_error.get_or_insert_with(|| e.to_string());
+                        break;
+                    }
+                }
+                reached = sim.goal_reached(&state);
+            }
+            out.successes += usize::from(reached);
+        }
+    }
+    out
+}

@@ -1,0 +1,154 @@
+//! `relkin bench-domains`: the PDDL benchmark of [`relkin::lab::domains`]
+//! (GLIB's protocol on pddlgym's domains). Parses, runs, prints.
+
+use super::{CliError, CliResult};
+use relkin::lab::domains::{self, BenchConfig, BenchProgress, Learner};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// Arguments of `relkin bench-domains`.
+#[derive(clap::Args, Debug)]
+pub struct BenchDomainsArgs {
+    /// Domains (file stems, comma-separated); default: explodingblocks,
+    /// tireworld, river, blocks, gripper, ferry, hanoi, sokoban.
+    #[arg(long, value_delimiter = ',')]
+    pub domains: Vec<String>,
+    /// Training sizes (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "25,50,100,200,400")]
+    pub train: Vec<usize>,
+    /// Seeds per (domain, learner, size).
+    #[arg(long, default_value_t = 10)]
+    pub seeds: usize,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/bench-domains")]
+    pub out: PathBuf,
+    /// A folder of domains in pddlgym's layout (`<name>.pddl`, `<name>/`,
+    /// `<name>_test/`); default: the pddlgym installation of
+    /// $RELKIN_PYTHON, else of python3.
+    #[arg(long)]
+    pub domain_dir: Option<PathBuf>,
+    /// Learners (comma-separated): pasula, ts.
+    #[arg(long, value_delimiter = ',', default_value = "pasula,ts")]
+    pub learners: Vec<String>,
+    /// Held-out pairs per action symbol (GLIB: 100).
+    #[arg(long, default_value_t = 100)]
+    pub test_per_action: usize,
+    /// Planning runs per test problem.
+    #[arg(long, default_value_t = 5)]
+    pub plan_runs: usize,
+    /// Skip planning.
+    #[arg(long)]
+    pub no_planning: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// A progress bar on a terminal, nothing otherwise.
+struct Bar {
+    bar: Mutex<Option<(String, indicatif::ProgressBar)>>,
+    terminal: bool,
+}
+
+impl Bar {
+    fn update(&self, stage: &str, done: usize, total: usize) {
+        if !self.terminal {
+            return;
+        }
+        let Ok(mut cur) = self.bar.lock() else {
+            return;
+        };
+        if cur.as_ref().is_none_or(|(s, _)| s != stage) {
+            if let Some((_, b)) = cur.take() {
+                b.finish_and_clear();
+            }
+            let b = indicatif::ProgressBar::new(total as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len}, {elapsed}")
+                    .expect("template")
+                    .progress_chars("=> "),
+            );
+            b.set_message(stage.to_string());
+            *cur = Some((stage.to_string(), b));
+        }
+        if let Some((_, b)) = cur.as_ref() {
+            b.set_position(done as u64);
+        }
+    }
+
+    fn finish(&self) {
+        if let Ok(mut cur) = self.bar.lock()
+            && let Some((_, b)) = cur.take()
+        {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Run `relkin bench-domains`.
+pub fn run(a: &BenchDomainsArgs) -> CliResult {
+    let dir = match &a.domain_dir {
+        Some(d) => d.clone(),
+        None => domains::pddlgym_dir(None).map_err(CliError::input)?,
+    };
+    let mut cfg = BenchConfig::new(dir);
+    if !a.domains.is_empty() {
+        cfg.domains = a.domains.clone();
+    }
+    cfg.train = a.train.clone();
+    cfg.seeds = a.seeds;
+    cfg.first_seed = a.first_seed;
+    cfg.test_per_action = a.test_per_action;
+    cfg.plan.runs = a.plan_runs;
+    cfg.skip_planning = a.no_planning;
+    cfg.learners = a
+        .learners
+        .iter()
+        .map(|l| match l.as_str() {
+            "pasula" => Ok(Learner::pasula()),
+            "ts" => Ok(Learner::ts()),
+            x => Err(CliError::input(format!(
+                "unknown learner `{x}` (expected pasula or ts)"
+            ))),
+        })
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::other(format!("creating {}: {e}", a.out.display())))?;
+    let bar = Bar {
+        bar: Mutex::new(None),
+        terminal: std::io::stderr().is_terminal(),
+    };
+    let progress = |p: BenchProgress<'_>| match p {
+        BenchProgress::Domain { name, test_pairs } => {
+            if bar.terminal {
+                eprintln!("{name}: {test_pairs} test pairs");
+            }
+        }
+        BenchProgress::Learned { done, total } => bar.update("learning", done, total),
+        BenchProgress::Evaluated { done, total } => bar.update("evaluating", done, total),
+    };
+    let go = || domains::run(&cfg, &progress);
+    let res = match a.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(CliError::other)?
+            .install(go),
+        None => go(),
+    };
+    bar.finish();
+    let res = res.map_err(|e| match e {
+        domains::BenchError::Load(_)
+        | domains::BenchError::NoDomain { .. }
+        | domains::BenchError::Config(_) => CliError::input(e),
+        e => CliError::other(e),
+    })?;
+    res.write(&a.out).map_err(CliError::other)?;
+    println!("{}", res.report_md());
+    println!("outputs in {}", a.out.display());
+    Ok(())
+}
