@@ -76,7 +76,10 @@ impl RuleEval {
     pub fn solutions(&self, m: &Match) -> impl Iterator<Item = &[ObjectId]> {
         let n = (m.count as usize).min(SOL_CAP);
         let s = m.start as usize;
-        self.sols[s..s + n * self.nv].chunks(self.nv.max(1)).take(n)
+        // By index, not `chunks`: a rule without variables has `n` empty
+        // solutions.
+        let nv = self.nv;
+        (0..n).map(move |k| &self.sols[s + k * nv..s + (k + 1) * nv])
     }
     /// The unique substitution of the `i`-th covered experience.
     pub fn binding(&self, i: usize) -> &[ObjectId] {
@@ -327,7 +330,10 @@ impl<'a> Evaluator<'a> {
                     }
                 }
                 n = total.min(SOL_CAP + 1) as u32;
-                for x in found.chunks(pre_nv).take(SOL_CAP) {
+                // By index, not `chunks`: without variables (a 0-ary
+                // action, a ground context) the solutions are empty.
+                for k in 0..total.min(SOL_CAP) {
+                    let x = &found[k * pre_nv..(k + 1) * pre_nv];
                     let base = sols.len();
                     sols.resize(base + nv, ObjectId::NONE);
                     for (v, &o) in x.iter().enumerate() {
