@@ -10,15 +10,16 @@ use std::sync::Mutex;
 /// Arguments of `relkin bench-domains`.
 #[derive(clap::Args, Debug)]
 pub struct BenchDomainsArgs {
-    /// Domains (file stems, comma-separated); default: explodingblocks,
-    /// tireworld, river, blocks, gripper, ferry, hanoi, sokoban.
+    /// Domains (file stems, comma-separated); default: GLIB's
+    /// explodingblocks, tireworld, river (the full table of
+    /// docs/benchmarks.md adds blocks, gripper, ferry, hanoi).
     #[arg(long, value_delimiter = ',')]
     pub domains: Vec<String>,
-    /// Training sizes (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "25,50,100,200,400")]
+    /// Training sizes (comma-separated; the full table: 25,50,100,200,400).
+    #[arg(long, value_delimiter = ',', default_value = "25,100")]
     pub train: Vec<usize>,
-    /// Seeds per (domain, learner, size).
-    #[arg(long, default_value_t = 10)]
+    /// Seeds per (domain, learner, size) (the full table: 10).
+    #[arg(long, default_value_t = 3)]
     pub seeds: usize,
     /// The first seed.
     #[arg(long, default_value_t = 0)]
@@ -40,6 +41,9 @@ pub struct BenchDomainsArgs {
     /// Planning runs per test problem.
     #[arg(long, default_value_t = 5)]
     pub plan_runs: usize,
+    /// Expanded states per search of the replanner.
+    #[arg(long, default_value_t = 10_000)]
+    pub plan_nodes: usize,
     /// Skip planning.
     #[arg(long)]
     pub no_planning: bool,
@@ -68,9 +72,11 @@ impl Bar {
             }
             let b = indicatif::ProgressBar::new(total as u64);
             b.set_style(
-                indicatif::ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len}, {elapsed}")
-                    .expect("template")
-                    .progress_chars("=> "),
+                indicatif::ProgressStyle::with_template(
+                    "{msg:>10} [{bar:40}] {pos}/{len}, {elapsed}",
+                )
+                .expect("template")
+                .progress_chars("=> "),
             );
             b.set_message(stage.to_string());
             *cur = Some((stage.to_string(), b));
@@ -104,6 +110,7 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     cfg.first_seed = a.first_seed;
     cfg.test_per_action = a.test_per_action;
     cfg.plan.runs = a.plan_runs;
+    cfg.plan.max_nodes = a.plan_nodes;
     cfg.skip_planning = a.no_planning;
     cfg.learners = a
         .learners

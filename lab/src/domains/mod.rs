@@ -35,21 +35,18 @@ use relkin_plan::online::mix_seed;
 use relkin_rules::{LearnConfig, RuleSet, ScoreParams, learn};
 use std::path::{Path, PathBuf};
 
-/// The domains run by default: GLIB's three probabilistic ones and
-/// deterministic IPC domains pddlgym ships.
-pub const DEFAULT_DOMAINS: [&str; 8] = [
-    "explodingblocks",
-    "tireworld",
-    "river",
-    "blocks",
-    "gripper",
-    "ferry",
-    "hanoi",
-    "sokoban",
-];
+/// The domains run by default: GLIB's three probabilistic ones.
+pub const DEFAULT_DOMAINS: [&str; 3] = ["explodingblocks", "tireworld", "river"];
+
+/// Deterministic IPC domains pddlgym ships, run beside GLIB's for the full
+/// table of `docs/benchmarks.md` (there a perfect learner's distance is 0).
+pub const IPC_DOMAINS: [&str; 5] = ["blocks", "gripper", "ferry", "hanoi", "sokoban"];
+
+/// The training sizes of the full table (the default run uses 25 and 100).
+pub const FULL_TRAIN: [usize; 5] = [25, 50, 100, 200, 400];
 
 /// The training sizes run by default.
-pub const DEFAULT_TRAIN: [usize; 5] = [25, 50, 100, 200, 400];
+pub const DEFAULT_TRAIN: [usize; 2] = [25, 100];
 
 /// Errors of the benchmark.
 #[derive(Debug, thiserror::Error)]
@@ -109,9 +106,10 @@ impl Learner {
     }
 }
 
-/// What to run ([`BenchConfig::default`]: the default domains, sizes 25 …
-/// 400, 10 seeds, both learners, GLIB's 100 test pairs per action symbol, 5
-/// planning runs per test problem).
+/// What to run ([`BenchConfig::new`]: a modest run — GLIB's three domains,
+/// sizes 25 and 100, 3 seeds, both learners, GLIB's 100 test pairs per
+/// action symbol, 5 planning runs per test problem; the full table of
+/// `docs/benchmarks.md` adds [`IPC_DOMAINS`], [`FULL_TRAIN`] and 10 seeds).
 #[derive(Clone, Debug)]
 pub struct BenchConfig {
     /// The folder of domains in pddlgym's layout.
@@ -142,7 +140,7 @@ impl BenchConfig {
             domain_dir: domain_dir.into(),
             domains: DEFAULT_DOMAINS.iter().map(|s| s.to_string()).collect(),
             train: DEFAULT_TRAIN.to_vec(),
-            seeds: 10,
+            seeds: 3,
             first_seed: 0,
             learners: vec![Learner::pasula(), Learner::ts()],
             test_per_action: 100,
@@ -195,7 +193,7 @@ pub fn stream_seed(seed: u64, domain: &str, purpose: u64) -> u64 {
 fn files(cfg: &BenchConfig) -> Result<Vec<DomainFiles>, BenchError> {
     let dir = &cfg.domain_dir;
     if !dir.is_dir() {
-        return Err(BenchError::Io(format!(
+        return Err(BenchError::Config(format!(
             "the domain folder {} does not exist",
             dir.display()
         )));
@@ -303,8 +301,9 @@ pub fn run(
                     .map_err(|e| BenchError::Protocol(format!("{}: {e}", p.d.name)))?;
                     let lc = l.config.clone().with_seed(seed);
                     let cpu0 = crate::bench::cpu_seconds();
-                    let report = learn(&p.d.domain.vocab, &data, &lc)
-                        .map_err(|e| BenchError::Learn(format!("{} ({}): {e}", p.d.name, l.name)))?;
+                    let report = learn(&p.d.domain.vocab, &data, &lc).map_err(|e| {
+                        BenchError::Learn(format!("{} ({}): {e}", p.d.name, l.name))
+                    })?;
                     learned.push(Learned {
                         domain: di,
                         seed: si,

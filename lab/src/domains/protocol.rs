@@ -65,9 +65,7 @@ impl DomainSettings {
     /// gripper variants of [`STATIC_OPERATOR_SPACES`]).
     pub fn glib(name: &str, domain: &Domain) -> DomainSettings {
         let action_space = match domain.mode {
-            ActionMode::Operators if !STATIC_OPERATOR_SPACES.contains(&name) => {
-                ActionSpace::Valid
-            }
+            ActionMode::Operators if !STATIC_OPERATOR_SPACES.contains(&name) => ActionSpace::Valid,
             _ => ActionSpace::All,
         };
         DomainSettings {
@@ -337,8 +335,8 @@ pub fn test_pairs(d: &LoadedDomain, per_action: usize, seed: u64) -> Result<Test
             let post = sim.sample(&state, &action, &mut rng)?;
             let a = index[&action.symbol];
             let null = post == state;
-            let keep = (!null || (no_op[a] as f64) < total[a] as f64 / 2.0 + 1.0)
-                && total[a] < per_action;
+            let keep =
+                (!null || (no_op[a] as f64) < total[a] as f64 / 2.0 + 1.0) && total[a] < per_action;
             if keep {
                 total[a] += 1;
                 no_op[a] += usize::from(null);

@@ -278,7 +278,11 @@ struct Group {
 
 fn group(rows: &[&Row]) -> Group {
     let ms = |f: &dyn Fn(&Row) -> f64| {
-        let xs: Vec<f64> = rows.iter().map(|r| f(r)).filter(|x| x.is_finite()).collect();
+        let xs: Vec<f64> = rows
+            .iter()
+            .map(|r| f(r))
+            .filter(|x| x.is_finite())
+            .collect();
         mean_sd(&xs)
     };
     Group {

@@ -130,9 +130,11 @@ fn draw_chart(
         fig.x.clone()
     };
     let tx = |x: f64| if fig.log_x { x.max(1e-300).log10() } else { x };
-    let (x_lo, x_hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-        (a.min(tx(x)), b.max(tx(x)))
-    });
+    let (x_lo, x_hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(tx(x)), b.max(tx(x)))
+        });
     let x_pad = if fig.x.is_empty() {
         0.5
     } else {
