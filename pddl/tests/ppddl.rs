@@ -5,10 +5,10 @@
 //! change" (PPDDL's meaning of the probability a `probabilistic` effect
 //! leaves over, which is how the export renders noise).
 
-use relkin_engine::{Deriver, ExperienceSet, Fact, GroundAtom, Vocabulary};
-use relkin_pddl::explore::{self, GenConfig, Policy};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use relkin_engine::{Deriver, ExperienceSet, Fact, GroundAtom, Vocabulary};
+use relkin_pddl::explore::{self, GenConfig, Policy};
 use relkin_pddl::{
     ActionMode, Distribution, Domain, Instance, Predictor, Simulator, State, total_variation,
 };
@@ -62,7 +62,10 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> (usize, usize) {
     let with_repeats = data.iter().any(|x| repeats(&x.action.args));
     if with_repeats {
         assert!(
-            learned.rules.iter().any(|r| r.action_vars().len() < r.action.args.len()),
+            learned
+                .rules
+                .iter()
+                .any(|r| r.action_vars().len() < r.action.args.len()),
             "no learned rule repeats an action variable"
         );
     }
