@@ -1,11 +1,10 @@
 //! `relkin bench-domains`: the PDDL benchmark of [`relkin::lab::domains`]
 //! (GLIB's protocol on pddlgym's domains). Parses, runs, prints.
 
+use super::experiment::Bars;
 use super::{CliError, CliResult};
 use relkin::lab::domains::{self, BenchConfig, BenchProgress, Learner};
-use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::Mutex;
 
 /// Arguments of `relkin bench-domains`.
 #[derive(clap::Args, Debug)]
@@ -52,49 +51,6 @@ pub struct BenchDomainsArgs {
     pub threads: Option<usize>,
 }
 
-/// A progress bar on a terminal, nothing otherwise.
-struct Bar {
-    bar: Mutex<Option<(String, indicatif::ProgressBar)>>,
-    terminal: bool,
-}
-
-impl Bar {
-    fn update(&self, stage: &str, done: usize, total: usize) {
-        if !self.terminal {
-            return;
-        }
-        let Ok(mut cur) = self.bar.lock() else {
-            return;
-        };
-        if cur.as_ref().is_none_or(|(s, _)| s != stage) {
-            if let Some((_, b)) = cur.take() {
-                b.finish_and_clear();
-            }
-            let b = indicatif::ProgressBar::new(total as u64);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{msg:>10} [{bar:40}] {pos}/{len}, {elapsed}",
-                )
-                .expect("template")
-                .progress_chars("=> "),
-            );
-            b.set_message(stage.to_string());
-            *cur = Some((stage.to_string(), b));
-        }
-        if let Some((_, b)) = cur.as_ref() {
-            b.set_position(done as u64);
-        }
-    }
-
-    fn finish(&self) {
-        if let Ok(mut cur) = self.bar.lock()
-            && let Some((_, b)) = cur.take()
-        {
-            b.finish_and_clear();
-        }
-    }
-}
-
 /// Run `relkin bench-domains`.
 pub fn run(a: &BenchDomainsArgs) -> CliResult {
     let dir = match &a.domain_dir {
@@ -125,18 +81,15 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
         .collect::<Result<_, _>>()?;
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::other(format!("creating {}: {e}", a.out.display())))?;
-    let bar = Bar {
-        bar: Mutex::new(None),
-        terminal: std::io::stderr().is_terminal(),
-    };
+    let bar = Bars::new("jobs");
     let progress = |p: BenchProgress<'_>| match p {
         BenchProgress::Domain { name, test_pairs } => {
             if bar.terminal {
                 eprintln!("{name}: {test_pairs} test pairs");
             }
         }
-        BenchProgress::Learned { done, total } => bar.update("learning", done, total),
-        BenchProgress::Evaluated { done, total } => bar.update("evaluating", done, total),
+        BenchProgress::Learned { done, total } => bar.tick("learning", done, total),
+        BenchProgress::Evaluated { done, total } => bar.tick("evaluating", done, total),
     };
     let go = || domains::run(&cfg, &progress);
     let res = match a.threads {

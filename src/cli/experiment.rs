@@ -167,21 +167,24 @@ impl Options {
     }
 }
 
-/// One progress bar per stage (experiment), drawn only on a terminal.
-struct Bars {
+/// One progress bar per stage (an experiment, a phase of a benchmark),
+/// counting `unit`s, drawn only on a terminal.
+pub(crate) struct Bars {
     current: Mutex<Option<(String, indicatif::ProgressBar)>>,
-    terminal: bool,
+    pub(crate) terminal: bool,
+    unit: &'static str,
 }
 
 impl Bars {
-    fn new() -> Bars {
+    pub(crate) fn new(unit: &'static str) -> Bars {
         Bars {
             current: Mutex::new(None),
             terminal: std::io::stderr().is_terminal(),
+            unit,
         }
     }
 
-    fn tick(&self, stage: &str, done: usize, total: usize) {
+    pub(crate) fn tick(&self, stage: &str, done: usize, total: usize) {
         if !self.terminal {
             return;
         }
@@ -194,9 +197,10 @@ impl Bars {
             }
             let b = indicatif::ProgressBar::new(total as u64);
             b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{msg:>12} [{bar:40}] {pos}/{len} episodes, {elapsed}",
-                )
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{{msg:>12}} [{{bar:40}}] {{pos}}/{{len}} {}, {{elapsed}}",
+                    self.unit
+                ))
                 .expect("template")
                 .progress_chars("=> "),
             );
@@ -209,7 +213,7 @@ impl Bars {
         }
     }
 
-    fn finish(&self) {
+    pub(crate) fn finish(&self) {
         if let Ok(mut cur) = self.current.lock()
             && let Some((_, b)) = cur.take()
         {
@@ -225,7 +229,7 @@ fn run_suite(which: Suite, o: &Options, title: &str, total_time: bool) -> CliRes
     // Fail before hours of work if the output folder cannot be made.
     std::fs::create_dir_all(&o.out)
         .map_err(|e| CliError::other(format!("creating {}: {e}", o.out.display())))?;
-    let bars = Bars::new();
+    let bars = Bars::new("episodes");
     let t = Instant::now();
     let run = || reproduce::run(which, &opts, &|s, d, n| bars.tick(s, d, n));
     let mut res = match o.threads {
