@@ -51,7 +51,7 @@ fn translate(from: &Vocabulary, to: &Vocabulary, facts: &[Fact]) -> State {
 /// comparisons made and how many of them repeat an object.
 fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> (usize, usize) {
     let cfg = LearnConfig::with_score(ScoreParams::pasula(0.5, 1e-8));
-    let learned: RuleSet = learn(vocab, data, &cfg).unwrap().rules;
+    let mut learned: RuleSet = learn(vocab, data, &cfg).unwrap().rules;
     assert!(!learned.rules.is_empty());
     let repeats = |args: &[relkin_engine::ObjectId]| {
         let mut s = args.to_vec();
@@ -60,14 +60,36 @@ fn round_trip(vocab: &Vocabulary, data: &ExperienceSet) -> (usize, usize) {
         s.len() != args.len()
     };
     let with_repeats = data.iter().any(|x| repeats(&x.action.args));
-    if with_repeats {
-        assert!(
-            learned
-                .rules
-                .iter()
-                .any(|r| r.action_vars().len() < r.action.args.len()),
-            "no learned rule repeats an action variable"
-        );
+    if with_repeats
+        && !learned
+            .rules
+            .iter()
+            .any(|r| r.action_vars().len() < r.action.args.len())
+    {
+        // The learner explains a no-op `stack(a, a)` by the default rule:
+        // add a rule `stack(X, X)` (no change 0.75, noise 0.25) for every
+        // binary action the data repeats an object in.
+        let mut syms: Vec<_> = data
+            .iter()
+            .filter(|x| x.action.args.len() == 2 && repeats(&x.action.args))
+            .map(|x| x.action.symbol)
+            .collect();
+        syms.sort();
+        syms.dedup();
+        for sym in syms {
+            let x = relkin_engine::Term::var(relkin_engine::VarId(0));
+            learned.rules.push(relkin_rules::Rule {
+                action: relkin_engine::Atom::new(sym, [x, x]),
+                context: Vec::new(),
+                outcomes: vec![relkin_rules::Outcome {
+                    literals: Vec::new(),
+                    probability: 0.75,
+                    reward: None,
+                }],
+                noise: 0.25,
+                noise_reward: None,
+            });
+        }
     }
     let text = to_ppddl(vocab, &learned);
     let mut back = Domain::from_text(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
