@@ -1,12 +1,14 @@
 //! Agents: observe a relational state, choose a ground action, learn from the
 //! experience.
 //!
-//! Every learner of the experiments (experiments.md §5) implements [`Agent`]:
+//! Every learner of the experiments (docs/experiments.md §6) implements [`Agent`]:
 //!
-//! * [`RandomAgent`] — uniform over the legal actions, no learning (§5.5);
+//! * [`RandomAgent`] — uniform over the legal actions, no learning (docs/experiments.md §6.2);
 //! * [`NnAgent`] — nearest neighbour by anchored subgraph isomorphism over
-//!   unique stored experiences (§5.2);
-//! * the rule learners (relkin-rules) — written on top of the same trait.
+//!   unique stored experiences (docs/experiments.md §6.3);
+//! * the rule learners (relkin-rules) — written on top of the same trait;
+//! * [`PlanningAgent`] — a rule learner that acts by planning towards the
+//!   episode's goal with the rules learned so far (relkin-plan).
 //!
 //! Exploration is a wrapper: [`EpsilonGreedy`] takes a random legal action
 //! with probability ε(n) ([`Epsilon`], default exp(−3n/N), n = 1..N) and asks
@@ -64,13 +66,16 @@
 //! ```
 
 use rand::{Rng, RngExt};
+use relkin_engine::io::Goal;
 use relkin_engine::{GroundAtom, StateView, Vocabulary};
 
 pub mod nn;
+pub mod planning;
 pub mod random;
 pub mod rules;
 
 pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
+pub use planning::{PlanStats, PlannerKind, PlanningAgent, PlanningConfig};
 pub use random::RandomAgent;
 pub use rules::{Relearn, RuleAgent, Ties};
 
@@ -101,7 +106,7 @@ pub struct Transition<'a> {
     pub action: &'a GroundAtom,
     /// The state after the action, derived facts included.
     pub post: StateView<'a>,
-    /// The reward of the step (experiments.md §1.4: +1 for a new joint,
+    /// The reward of the step (docs/experiments.md §2.3: +1 for a new joint,
     /// −0.1 otherwise; the chain bonus is not part of it unless the runner's
     /// `bonus_in_experience` flag says so).
     pub reward: f64,
@@ -176,6 +181,20 @@ pub trait Agent: Send {
     fn rule_agent(&self) -> Option<&RuleAgent> {
         None
     }
+
+    /// A new episode starts, with `goal` as its task (a conjunction of
+    /// ground literals to make true; `None`: the world's rewards alone).
+    /// Agents that do not plan ignore it; the runner of an experiment with
+    /// goals calls it before the episode's first choice.
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        let _ = goal;
+    }
+
+    /// The planning agent inside, if this is one (its planning statistics
+    /// are reported by the experiments); `None` for other agents.
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        None
+    }
 }
 
 impl<A: Agent + ?Sized> Agent for Box<A> {
@@ -197,10 +216,16 @@ impl<A: Agent + ?Sized> Agent for Box<A> {
     fn rule_agent(&self) -> Option<&RuleAgent> {
         (**self).rule_agent()
     }
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        (**self).begin_episode(goal)
+    }
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        (**self).planning_agent()
+    }
 }
 
-/// The exploration schedule ε(n) of the ε-greedy policy (experiments.md
-/// §1.6). ε depends only on the episode, so it is fixed within an episode.
+/// The exploration schedule ε(n) of the ε-greedy policy (docs/experiments.md
+/// §2.4). ε depends only on the episode, so it is fixed within an episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Epsilon {
     /// ε(n) = exp(−rate · n / N) with N the number of episodes and n the
@@ -322,6 +347,14 @@ impl<A: Agent> Agent for EpsilonGreedy<A> {
 
     fn rule_agent(&self) -> Option<&RuleAgent> {
         self.inner.rule_agent()
+    }
+
+    fn begin_episode(&mut self, goal: Option<&Goal>) {
+        self.inner.begin_episode(goal)
+    }
+
+    fn planning_agent(&self) -> Option<&PlanningAgent> {
+        self.inner.planning_agent()
     }
 }
 

@@ -3,7 +3,8 @@
 //! The paper's protocols on the worlds of `relkin-sim` with the agents of
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
-//! `REPORT.md` ([`reproduce`]), and the benchmark workloads shared
+//! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
+//! ([`task`]), the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]),
 //! and the benchmark on PDDL/PPDDL domains with GLIB's protocol
 //! ([`domains`], `relkin bench-domains`).
@@ -32,4 +33,5 @@ pub mod domains;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;
+pub mod task;
 pub mod workloads;

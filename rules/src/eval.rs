@@ -1,6 +1,6 @@
 //! Evaluating a candidate rule: its coverage (from scratch, or incrementally
 //! from a parent rule it refines), its outcomes and probabilities, and its
-//! score term (algorithm.md §5.0, §8.2).
+//! score term (docs/algorithm.md §7.1).
 //!
 //! A [`RuleEval`] is a pure function of the rule and the data, so it is
 //! cached by canonical rule ([`RuleKey`]) for the whole run. It stores, for
@@ -75,11 +75,9 @@ impl RuleEval {
     /// The stored substitutions of a match.
     pub fn solutions(&self, m: &Match) -> impl Iterator<Item = &[ObjectId]> {
         let n = (m.count as usize).min(SOL_CAP);
-        let s = m.start as usize;
-        // By index, not `chunks`: a rule without variables has `n` empty
-        // solutions.
-        let nv = self.nv;
-        (0..n).map(move |k| &self.sols[s + k * nv..s + (k + 1) * nv])
+        let (s, nv) = (m.start as usize, self.nv);
+        // Rules without variables have empty substitutions, one per solution.
+        (0..n).map(move |i| &self.sols[s + i * nv..s + (i + 1) * nv])
     }
     /// The unique substitution of the `i`-th covered experience.
     pub fn binding(&self, i: usize) -> &[ObjectId] {
@@ -189,7 +187,7 @@ pub struct Evaluator<'a> {
     pub params: ScoreParams,
     /// The score function.
     pub scorer: Arc<dyn Score>,
-    /// The §2.4 function-literal gate.
+    /// The function-literal gate (docs/algorithm.md §3.4).
     pub gate: bool,
     /// Outcome learning parameters.
     pub outcome: OutcomeParams,
@@ -330,10 +328,8 @@ impl<'a> Evaluator<'a> {
                     }
                 }
                 n = total.min(SOL_CAP + 1) as u32;
-                // By index, not `chunks`: without variables (a 0-ary
-                // action, a ground context) the solutions are empty.
-                for k in 0..total.min(SOL_CAP) {
-                    let x = &found[k * pre_nv..(k + 1) * pre_nv];
+                let kept = total.min(SOL_CAP);
+                for x in (0..kept).map(|i| &found[i * pre_nv..(i + 1) * pre_nv]) {
                     let base = sols.len();
                     sols.resize(base + nv, ObjectId::NONE);
                     for (v, &o) in x.iter().enumerate() {

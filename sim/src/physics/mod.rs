@@ -2,7 +2,7 @@
 //!
 //! # Scene
 //! * Parts joined by rigid connections are merged into **one rigid body with
-//!   several colliders** (physics.md §2: no fixed joints that could bend).
+//!   several colliders** (docs/experiments.md §5.2, docs/lab-notes.md §8.1: no fixed joints that could bend).
 //!   A chain is therefore three bodies (left group, middle group, end box), a
 //!   door one body per plane+rigid handle, plus one body per lever and key.
 //! * The non-rigid joints (prismatic / revolute) have
@@ -24,7 +24,7 @@
 //!   else: bodies on X's side of those joints are dynamic for the action, all
 //!   other bodies are made *fixed* (rapier body type) for its duration. This is
 //!   what makes, e.g., `pushLeft(L(k+2))` a no-op although `L(k+2)` is rigidly
-//!   fused with `L(k+1)` (experiments.md §2.3: "a joint moves only if the
+//!   fused with `L(k+1)` (docs/experiments.md §3.3: "a joint moves only if the
 //!   acted argument is one of the two bodies it connects"). Everything else is
 //!   physics: whether the hand motion drives the free joint or pushes against
 //!   its constraint or limit, whether a lock holds, how far the joint travels,
@@ -129,8 +129,10 @@ impl Default for Jitter {
     }
 }
 
-/// Configuration of a [`PhysicsSim`].
+/// Configuration of a [`PhysicsSim`]: [`PhysicsConfig::with_seed`] and the
+/// `with_*` builders.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct PhysicsConfig {
     /// Seed of all random choices (jitter).
     pub seed: u64,
@@ -178,6 +180,38 @@ impl PhysicsConfig {
             seed,
             ..Self::default()
         }
+    }
+
+    /// Reward and domain options.
+    pub fn with_options(mut self, options: WorldOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// Perturbations (`None` = exact, deterministic nominal physics).
+    pub fn with_jitter(mut self, jitter: Option<Jitter>) -> Self {
+        self.jitter = jitter;
+        self
+    }
+
+    /// Perception thresholds.
+    pub fn with_perception(mut self, perception: PerceptionConfig) -> Self {
+        self.perception = perception;
+        self
+    }
+
+    /// Steps (at 60 Hz) during which the hand acts, and after it let go.
+    pub fn with_steps(mut self, drive: usize, settle: usize) -> Self {
+        self.drive_steps = drive;
+        self.settle_steps = settle;
+        self
+    }
+
+    /// rapier solver iterations per step and PGS iterations per substep.
+    pub fn with_solver(mut self, solver_iterations: usize, pgs_iterations: usize) -> Self {
+        self.solver_iterations = solver_iterations;
+        self.pgs_iterations = pgs_iterations;
+        self
     }
 }
 

@@ -78,89 +78,94 @@ pub fn parse_document(
     };
     let mut symbols_done = have_vocab;
     let mut deriver: Option<Deriver> = None;
-    while !p.at_eof() {
-        if !p.at_section_header() {
-            return Err(p.expected("a section header (`symbols:`, `objects:`, `experiences:`, `state:`, `goal:` or `rules:`)"));
-        }
-        let header = p.bump();
-        let name = header.text;
-        doc.sections.push(name.to_string());
-        let needs_vocab = |symbols_done: bool, p: &Parser<'_>| -> Result<(), ParseError> {
-            if symbols_done {
-                Ok(())
-            } else {
-                Err(p.error_at(
+    let mut sections = || -> Result<(), ParseError> {
+        while !p.at_eof() {
+            if !p.at_section_header() {
+                return Err(p.expected("a section header (`symbols:`, `objects:`, `experiences:`, `state:`, `goal:` or `rules:`)"));
+            }
+            let header = p.bump();
+            let name = header.text;
+            doc.sections.push(name.to_string());
+            let needs_vocab = |symbols_done: bool, p: &Parser<'_>| -> Result<(), ParseError> {
+                if symbols_done {
+                    Ok(())
+                } else {
+                    Err(p.error_at(
                     &header,
                     format!("section `{name}` needs a vocabulary: add a `symbols:` section before it, or give a symbols file"),
                 ))
-            }
-        };
-        match name {
-            "objects" => {
-                p.expect_punct(":")?;
-                if !p.peek().is_punct(".") {
-                    loop {
-                        p.object()?;
-                        if !p.eat_punct(",") {
-                            break;
+                }
+            };
+            match name {
+                "objects" => {
+                    p.expect_punct(":")?;
+                    if !p.peek().is_punct(".") {
+                        loop {
+                            p.object()?;
+                            if !p.eat_punct(",") {
+                                break;
+                            }
                         }
                     }
+                    p.expect_punct(".")?;
                 }
-                p.expect_punct(".")?;
-            }
-            "symbols" => {
-                p.expect_punct(":")?;
-                if symbols_done {
-                    return Err(p.error_at(&header, "a second `symbols:` section (or one after data): a file has at most one, before its data"));
+                "symbols" => {
+                    p.expect_punct(":")?;
+                    if symbols_done {
+                        return Err(p.error_at(&header, "a second `symbols:` section (or one after data): a file has at most one, before its data"));
+                    }
+                    read_symbols_section(&mut p)?;
+                    symbols_done = true;
                 }
-                read_symbols_section(&mut p)?;
-                symbols_done = true;
-            }
-            "experiences" => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                if deriver.is_none() {
-                    deriver = Some(
-                        Deriver::new(&p.vocab)
-                            .map_err(|e| p.error_at(&header, format!("vocabulary: {e}")))?,
-                    );
+                "experiences" => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    if deriver.is_none() {
+                        deriver = Some(
+                            Deriver::new(&p.vocab)
+                                .map_err(|e| p.error_at(&header, format!("vocabulary: {e}")))?,
+                        );
+                    }
+                    let set = doc.experiences.get_or_insert_with(ExperienceSet::new);
+                    read_experiences_section(&mut p, set, deriver.as_ref().expect("deriver"))?;
                 }
-                let set = doc.experiences.get_or_insert_with(ExperienceSet::new);
-                read_experiences_section(&mut p, set, deriver.as_ref().expect("deriver"))?;
-            }
-            "state" => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                if doc.state.is_some() {
-                    return Err(p.error_at(
-                        &header,
-                        "a second `state:` statement (a file holds at most one state)",
-                    ));
-                }
-                doc.state = Some(p.state()?);
-            }
-            "goal" => {
-                needs_vocab(symbols_done, &p)?;
-                if doc.goal.is_some() {
-                    return Err(p.error_at(&header, "a second `goal` statement"));
-                }
-                doc.goal = Some(read_goal_statement(&mut p)?);
-            }
-            _ => {
-                p.expect_punct(":")?;
-                needs_vocab(symbols_done, &p)?;
-                match hook.as_deref_mut() {
-                    Some(h) if h.handles(name) => h.parse_section(name, &mut p)?,
-                    _ => {
+                "state" => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    if doc.state.is_some() {
                         return Err(p.error_at(
                             &header,
-                            format!("section `{name}` is not expected in this file"),
+                            "a second `state:` statement (a file holds at most one state)",
                         ));
+                    }
+                    doc.state = Some(p.state()?);
+                }
+                "goal" => {
+                    needs_vocab(symbols_done, &p)?;
+                    if doc.goal.is_some() {
+                        return Err(p.error_at(&header, "a second `goal` statement"));
+                    }
+                    doc.goal = Some(read_goal_statement(&mut p)?);
+                }
+                _ => {
+                    p.expect_punct(":")?;
+                    needs_vocab(symbols_done, &p)?;
+                    match hook.as_deref_mut() {
+                        Some(h) if h.handles(name) => h.parse_section(name, &mut p)?,
+                        _ => {
+                            return Err(p.error_at(
+                                &header,
+                                format!("section `{name}` is not expected in this file"),
+                            ));
+                        }
                     }
                 }
             }
         }
-    }
+        Ok(())
+    };
+    let result = sections();
+    p.finish(result)?;
     doc.vocab = p.vocab;
     Ok(doc)
 }

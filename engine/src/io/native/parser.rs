@@ -5,11 +5,12 @@ use super::SECTIONS;
 use crate::ids::{ObjectId, SymbolId, VarId};
 use crate::io::common::{MAX_VAR, RawCmp, build_literal, canonical_var};
 use crate::io::error::ParseError;
-use crate::io::lexer::{TokKind, Token, tokenize};
+use crate::io::lexer::{Lexer, TokKind, Token};
 use crate::literal::{Args, Atom, Fact, GroundAtom, Literal, Term};
 use crate::value::{Cmp, Value};
 use crate::vocab::{SymbolKind, Vocabulary};
 use hashbrown::HashMap;
+use std::collections::VecDeque;
 
 /// Which terms a literal may contain.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -112,35 +113,93 @@ impl VarScope {
 
 /// A token cursor over a native file, owning the vocabulary being read. The
 /// rules crate parses its `rules:` section with it (see [`SectionHook`](super::SectionHook)).
+///
+/// Tokens are made as the parser moves on ([`Lexer`]) and forgotten once
+/// passed, so memory does not grow with the file: a few tokens ahead are
+/// kept for [`Parser::peek_at`], and everything from a [`Parser::hold`] on
+/// for [`Parser::seek`]. A text that is not a token is an error once the
+/// parser reaches it (see [`Parser::finish`]).
 pub struct Parser<'a> {
-    toks: Vec<Token<'a>>,
+    lexer: Lexer<'a>,
+    /// Tokens `base..`: behind the cursor only those held, then the cursor's
+    /// and [`LOOKAHEAD`] more (fewer at the end, the last being end-of-file).
+    toks: VecDeque<Token<'a>>,
+    /// Index of `toks[0]`.
+    base: usize,
+    /// Index of the current token.
     i: usize,
+    /// Tokens from this index on are kept (see [`Parser::hold`]).
+    held: Option<usize>,
+    /// The tokenizer's error: the tokens end there.
+    lex_error: Option<ParseError>,
     /// The vocabulary (symbols of the file or given, objects interned so far).
     pub vocab: Vocabulary,
 }
 
+/// Tokens kept ahead of the cursor: [`Parser::peek_at`] looks at most this
+/// far.
+const LOOKAHEAD: usize = 3;
+
 impl<'a> Parser<'a> {
-    /// Tokenize `text`.
+    /// A parser at the start of `text`. (Tokenizer errors come later, when
+    /// the parser reaches them; the `Result` is kept for compatibility.)
     pub fn new(text: &'a str, vocab: Vocabulary) -> Result<Parser<'a>, ParseError> {
-        Ok(Parser {
-            toks: tokenize(text)?,
+        let mut p = Parser {
+            lexer: Lexer::new(text),
+            toks: VecDeque::new(),
+            base: 0,
             i: 0,
+            held: None,
+            lex_error: None,
             vocab,
-        })
+        };
+        p.fill();
+        Ok(p)
+    }
+    /// Make tokens up to `LOOKAHEAD` past the cursor (or to the end).
+    fn fill(&mut self) {
+        while self.base + self.toks.len() <= self.i + LOOKAHEAD
+            && self.toks.back().is_none_or(|t| t.kind != TokKind::Eof)
+        {
+            match self.lexer.next_token() {
+                Ok(t) => self.toks.push_back(t),
+                Err(e) => {
+                    // The tokens end here; the error is reported by `finish`.
+                    self.toks.push_back(Token {
+                        kind: TokKind::Eof,
+                        text: "",
+                        pos: e.pos(),
+                    });
+                    self.lex_error = Some(e);
+                }
+            }
+        }
+    }
+    /// Forget the tokens behind the cursor that are not held.
+    fn forget(&mut self) {
+        let keep = self.held.unwrap_or(self.i).min(self.i);
+        if keep - self.base > 64 {
+            self.toks.drain(..keep - self.base);
+            self.base = keep;
+        }
     }
     /// The current token.
     pub fn peek(&self) -> &Token<'a> {
-        &self.toks[self.i]
+        &self.toks[self.i - self.base]
     }
-    /// The token `k` places ahead (the end-of-file token past the end).
+    /// The token `k` places ahead (the end-of-file token past the end);
+    /// `k` is at most [`LOOKAHEAD`].
     pub fn peek_at(&self, k: usize) -> &Token<'a> {
-        &self.toks[(self.i + k).min(self.toks.len() - 1)]
+        debug_assert!(k <= LOOKAHEAD, "peek_at({k}): at most {LOOKAHEAD} ahead");
+        &self.toks[(self.i - self.base + k).min(self.toks.len() - 1)]
     }
     /// Consume and return the current token (never moves past the end).
     pub fn bump(&mut self) -> Token<'a> {
-        let t = self.toks[self.i].clone();
-        if self.i + 1 < self.toks.len() {
+        let t = self.peek().clone();
+        if self.i + 1 < self.base + self.toks.len() {
             self.i += 1;
+            self.forget();
+            self.fill();
         }
         t
     }
@@ -148,9 +207,42 @@ impl<'a> Parser<'a> {
     pub fn index(&self) -> usize {
         self.i
     }
-    /// Move back (or forward) to token `i`.
+    /// Keep every token from the current one on (until [`Parser::release`]),
+    /// so that [`Parser::seek`] can move back to them.
+    pub fn hold(&mut self) {
+        self.held = Some(self.i);
+    }
+    /// Stop keeping the tokens behind the cursor.
+    pub fn release(&mut self) {
+        self.held = None;
+        self.forget();
+    }
+    /// Move back (to a held token) or forward to token `i`.
     pub fn seek(&mut self, i: usize) {
-        self.i = i.min(self.toks.len() - 1);
+        assert!(
+            i >= self.base,
+            "seek({i}) behind the tokens kept (from {}): hold them first",
+            self.base
+        );
+        while self.i < i && self.peek().kind != TokKind::Eof {
+            self.bump();
+        }
+        self.i = i.min(self.base + self.toks.len() - 1);
+        self.fill();
+    }
+    /// The result of a parse that ended here: a tokenizer error wins over
+    /// success and over a parse error further on (which it may have caused,
+    /// as the tokens end at it).
+    pub fn finish<T>(&mut self, result: Result<T, ParseError>) -> Result<T, ParseError> {
+        match (result, self.lex_error.take()) {
+            (r, None) => r,
+            (Ok(_), Some(le)) => Err(le),
+            (Err(pe), Some(le)) => Err(if pe.line == 0 || le.pos() <= pe.pos() {
+                le
+            } else {
+                pe
+            }),
+        }
     }
     /// Is the input exhausted?
     pub fn at_eof(&self) -> bool {

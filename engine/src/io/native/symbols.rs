@@ -76,7 +76,8 @@ struct Pending<'t> {
 pub(super) fn read_symbols_section(p: &mut Parser<'_>) -> Result<(), ParseError> {
     let mut pending: Vec<Pending<'_>> = Vec::new();
     let mut forms: HashMap<SymbolId, (DefForm, usize)> = HashMap::new();
-    // Pass 1: declarations and heads.
+    // Pass 1: declarations and heads (their tokens are held for pass 2).
+    p.hold();
     while !p.at_eof() && !p.at_section_header() {
         let stmt = p.index();
         let first = p.peek().clone();
@@ -284,6 +285,7 @@ pub(super) fn read_symbols_section(p: &mut Parser<'_>) -> Result<(), ParseError>
         p.vocab.set_definition(id, Definition::Clauses(c));
     }
     p.seek(end);
+    p.release();
     if let Err((s, msg)) = check_definitions(&p.vocab) {
         let pos = first_head.get(&s).copied().unwrap_or_default();
         return Err(ParseError::new(pos, &p.vocab.symbol(s).name, msg));
