@@ -123,6 +123,7 @@ fn success_figure(name: &str, budget: usize, by: &BTreeMap<&str, Vec<&TaskRecord
                 },
                 mean,
                 sd,
+                dashed: false,
             }
         })
         .collect();
@@ -131,6 +132,7 @@ fn success_figure(name: &str, budget: usize, by: &BTreeMap<&str, Vec<&TaskRecord
         y_label: "success rate (mean ± σ over runs)".into(),
         series,
         references: vec![("always".to_string(), 1.0)],
+        ..Figure::default()
     }
 }
 
