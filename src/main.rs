@@ -20,8 +20,10 @@ enum Command {
     /// Convert between the native and the libPRADA syntax.
     Convert(cli::convert::ConvertArgs),
     /// Learn NID rules from experiences.
+    #[command(long_about = relkin::rules::options::LEARN_SUMMARY)]
     Learn(cli::learn::LearnArgs),
     /// Score a rule set on experiences.
+    #[command(long_about = relkin::rules::options::SCORE_SUMMARY)]
     Score(cli::learn::ScoreArgs),
     /// Show which rules cover and explain each experience.
     Cover(cli::learn::CoverArgs),
@@ -43,6 +45,8 @@ enum Command {
     Bench(cli::bench::BenchArgs),
     /// The PDDL benchmark: GLIB's protocol on pddlgym's domains (distances, planning, time).
     BenchDomains(cli::bench_domains::BenchDomainsArgs),
+    /// Grids of experiment cells, run locally or as a Slurm job array.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +66,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
         Command::Bench(a) => cli::bench::run(a),
         Command::BenchDomains(a) => cli::bench_domains::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -140,6 +140,14 @@ impl RuleAgent {
         self
     }
 
+    /// Learn with the score parameters `score` (α, p_min, β; the kind of
+    /// score included). Resets the model: call it before learning.
+    pub fn with_score(mut self, score: ScoreParams) -> RuleAgent {
+        let cfg = self.model.config().clone().with_score_params(score);
+        self.model = Model::new(cfg);
+        self
+    }
+
     /// Start from `rules` (hand-written or loaded background knowledge)
     /// instead of no rules ([`Model::with_rules`]); learning goes on from
     /// them. Call it after [`RuleAgent::with_restarts`], which resets the

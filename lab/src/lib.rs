@@ -4,7 +4,8 @@
 //! `relkin-agents` ([`experiment`]), their per-episode records, summaries and
 //! learning-curve figures ([`report`]), the paper's suite with its
 //! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
-//! ([`task`]), the benchmark workloads shared
+//! ([`task`]), sweeps over many cells run locally or on Slurm ([`sweep`]),
+//! the benchmark workloads shared
 //! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]),
 //! and the benchmark on PDDL/PPDDL domains with GLIB's protocol
 //! ([`domains`], `relkin bench-domains`).
@@ -33,5 +34,6 @@ pub mod domains;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;
+pub mod sweep;
 pub mod task;
 pub mod workloads;

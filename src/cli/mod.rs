@@ -10,6 +10,7 @@ pub mod learn;
 pub mod pddl;
 pub mod plan;
 pub mod sim;
+pub mod sweep;
 
 use std::fmt;
 

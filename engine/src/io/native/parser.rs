@@ -183,6 +183,20 @@ impl<'a> Parser<'a> {
             self.base = keep;
         }
     }
+    /// Run `f` on a parser over `text` that works on `vocab` in place: the
+    /// vocabulary (with the objects `f` interned) is given back whatever
+    /// `f` returns (lexical errors surface as `f`'s parse errors).
+    pub fn borrowing<T>(
+        text: &'a str,
+        vocab: &mut Vocabulary,
+        f: impl FnOnce(&mut Parser<'a>) -> Result<T, ParseError>,
+    ) -> Result<T, ParseError> {
+        let mut p = Parser::new(text, std::mem::take(vocab))?;
+        let r = f(&mut p);
+        *vocab = std::mem::take(&mut p.vocab);
+        r
+    }
+
     /// The current token.
     pub fn peek(&self) -> &Token<'a> {
         &self.toks[self.i - self.base]
