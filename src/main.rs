@@ -43,6 +43,8 @@ enum Command {
     Reproduce(cli::experiment::ReproduceArgs),
     /// Time the benchmark workloads (coverage, learn, physics) once each.
     Bench(cli::bench::BenchArgs),
+    /// The PDDL benchmark: GLIB's protocol on pddlgym's domains (distances, planning, time).
+    BenchDomains(cli::bench_domains::BenchDomainsArgs),
     /// Grids of experiment cells, run locally or as a Slurm job array.
     Sweep(cli::sweep::SweepArgs),
 }
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => cli::experiment::run_experiment(a),
         Command::Reproduce(a) => cli::experiment::run_reproduce(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::BenchDomains(a) => cli::bench_domains::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
     };
     match result {

@@ -5,8 +5,10 @@
 //! learning-curve figures ([`report`]), the paper's suite with its
 //! `REPORT.md` ([`reproduce`]), task experiments with a planning agent
 //! ([`task`]), sweeps over many cells run locally or on Slurm ([`sweep`]),
-//! and the benchmark workloads shared
-//! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]).
+//! the benchmark workloads shared
+//! by `benches/` and `relkin bench` ([`workloads`], timed by [`mod@bench`]),
+//! and the benchmark on PDDL/PPDDL domains with GLIB's protocol
+//! ([`domains`], `relkin bench-domains`).
 //!
 //! ```
 //! use relkin_lab::experiment::{Backend, Learner, Protocol, run_protocol};
@@ -28,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod domains;
 pub mod experiment;
 pub mod report;
 pub mod reproduce;

@@ -1,0 +1,114 @@
+//! `relkin bench-domains`: the PDDL benchmark of [`relkin::lab::domains`]
+//! (GLIB's protocol on pddlgym's domains). Parses, runs, prints.
+
+use super::experiment::Bars;
+use super::{CliError, CliResult};
+use relkin::lab::domains::{self, BenchConfig, BenchProgress, Learner};
+use std::path::PathBuf;
+
+/// Arguments of `relkin bench-domains`.
+#[derive(clap::Args, Debug)]
+pub struct BenchDomainsArgs {
+    /// Domains (file stems, comma-separated); default: GLIB's
+    /// explodingblocks, tireworld, river (the full table of
+    /// docs/benchmarks.md adds blocks, gripper, ferry, hanoi).
+    #[arg(long, value_delimiter = ',')]
+    pub domains: Vec<String>,
+    /// Training sizes (comma-separated; the full table: 25,50,100,200,400).
+    #[arg(long, value_delimiter = ',', default_value = "25,100")]
+    pub train: Vec<usize>,
+    /// Seeds per (domain, learner, size) (the full table: 10).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: usize,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/bench-domains")]
+    pub out: PathBuf,
+    /// A folder of domains in pddlgym's layout (`<name>.pddl`, `<name>/`,
+    /// `<name>_test/`); default: the pddlgym installation of
+    /// $RELKIN_PYTHON, else of python3.
+    #[arg(long)]
+    pub domain_dir: Option<PathBuf>,
+    /// Learners (comma-separated): pasula, ts.
+    #[arg(long, value_delimiter = ',', default_value = "pasula,ts")]
+    pub learners: Vec<String>,
+    /// Held-out pairs per action symbol (GLIB: 100).
+    #[arg(long, default_value_t = 100)]
+    pub test_per_action: usize,
+    /// Planning runs per test problem.
+    #[arg(long, default_value_t = 5)]
+    pub plan_runs: usize,
+    /// Expanded states per search of the replanner.
+    #[arg(long, default_value_t = 10_000)]
+    pub plan_nodes: usize,
+    /// Skip planning.
+    #[arg(long)]
+    pub no_planning: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Run `relkin bench-domains`.
+pub fn run(a: &BenchDomainsArgs) -> CliResult {
+    let dir = match &a.domain_dir {
+        Some(d) => d.clone(),
+        None => domains::pddlgym_dir(None).map_err(CliError::input)?,
+    };
+    let mut cfg = BenchConfig::new(dir);
+    if !a.domains.is_empty() {
+        cfg.domains = a.domains.clone();
+    }
+    cfg.train = a.train.clone();
+    cfg.seeds = a.seeds;
+    cfg.first_seed = a.first_seed;
+    cfg.test_per_action = a.test_per_action;
+    cfg.plan.runs = a.plan_runs;
+    cfg.plan.max_nodes = a.plan_nodes;
+    cfg.skip_planning = a.no_planning;
+    cfg.learners = a
+        .learners
+        .iter()
+        .map(|l| match l.as_str() {
+            "pasula" => Ok(Learner::pasula()),
+            "ts" => Ok(Learner::ts()),
+            x => Err(CliError::input(format!(
+                "unknown learner `{x}` (expected pasula or ts)"
+            ))),
+        })
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::other(format!("creating {}: {e}", a.out.display())))?;
+    let bar = Bars::new("jobs");
+    let progress = |p: BenchProgress<'_>| match p {
+        BenchProgress::Domain { name, test_pairs } => {
+            if bar.terminal {
+                eprintln!("{name}: {test_pairs} test pairs");
+            }
+        }
+        BenchProgress::Learned { done, total } => bar.tick("learning", done, total),
+        BenchProgress::Evaluated { done, total } => bar.tick("evaluating", done, total),
+    };
+    let go = || domains::run(&cfg, &progress);
+    let res = match a.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(CliError::other)?
+            .install(go),
+        None => go(),
+    };
+    bar.finish();
+    let res = res.map_err(|e| match e {
+        domains::BenchError::Load(_)
+        | domains::BenchError::NoDomain { .. }
+        | domains::BenchError::Config(_) => CliError::input(e),
+        e => CliError::other(e),
+    })?;
+    res.write(&a.out).map_err(CliError::other)?;
+    println!("{}", res.report_md());
+    println!("outputs in {}", a.out.display());
+    Ok(())
+}
