@@ -46,7 +46,7 @@ pub enum StopReason {
     RoundLimit,
     /// The time limit was reached.
     TimeLimit,
-    /// The run was cancelled ([`Cancel`](crate::Cancel)), e.g. by a
+    /// The run was cancelled ([`Cancel`]), e.g. by a
     /// keyboard interrupt.
     Interrupted,
 }

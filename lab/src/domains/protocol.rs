@@ -62,7 +62,7 @@ impl DomainSettings {
     /// all ground actions for domains with action predicates (pddlgym's
     /// default), the valid ones for domains whose operators are the actions
     /// (pddlgym registers those with a dynamic action space, except the four
-    /// gripper variants of [`STATIC_OPERATOR_SPACES`]).
+    /// gripper variants of `STATIC_OPERATOR_SPACES`).
     pub fn glib(name: &str, domain: &Domain) -> DomainSettings {
         let action_space = match domain.mode {
             ActionMode::Operators if !STATIC_OPERATOR_SPACES.contains(&name) => ActionSpace::Valid,

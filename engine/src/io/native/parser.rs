@@ -122,7 +122,7 @@ impl VarScope {
 pub struct Parser<'a> {
     lexer: Lexer<'a>,
     /// Tokens `base..`: behind the cursor only those held, then the cursor's
-    /// and [`LOOKAHEAD`] more (fewer at the end, the last being end-of-file).
+    /// and `LOOKAHEAD` more (fewer at the end, the last being end-of-file).
     toks: VecDeque<Token<'a>>,
     /// Index of `toks[0]`.
     base: usize,
@@ -202,7 +202,7 @@ impl<'a> Parser<'a> {
         &self.toks[self.i - self.base]
     }
     /// The token `k` places ahead (the end-of-file token past the end);
-    /// `k` is at most [`LOOKAHEAD`].
+    /// `k` is at most `LOOKAHEAD` (3).
     pub fn peek_at(&self, k: usize) -> &Token<'a> {
         debug_assert!(k <= LOOKAHEAD, "peek_at({k}): at most {LOOKAHEAD} ahead");
         &self.toks[(self.i - self.base + k).min(self.toks.len() - 1)]
