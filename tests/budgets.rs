@@ -32,7 +32,7 @@ fn learn(data: &str, syms: &str, out: &str, limit: f64) -> (Value, f64) {
         "--seed",
         "1",
         "--restarts",
-        "2",
+        "64",
         "--time-limit",
         &limit.to_string(),
         "--json",
@@ -49,8 +49,10 @@ fn learn(data: &str, syms: &str, out: &str, limit: f64) -> (Value, f64) {
 #[test]
 fn time_limit_is_honoured_and_the_rules_at_the_limit_are_valid() {
     let d = Scratch::new("budget");
-    // 30 episodes of random exploration of 4-box chains: a few hundred
-    // experiences, which take far longer than 10 L to learn.
+    // 30 episodes of random exploration of 4-box chains, 64 search runs per
+    // action: one run of 2 took 1.5 s on 2 idle cores, so the 64 need about
+    // 50 s of CPU, far more than 10 L even on a fast machine (with 2 runs
+    // the long run finished before 10 L on an idle machine).
     let (data, syms) = chain_data(&d, 30, 4);
     // It needs more than 10 L: at 10 L the search is still running.
     let (long, long_wall) = learn(&data, &syms, &d.path("long.rk"), 10.0 * LIMIT);
