@@ -132,7 +132,7 @@ fn render(
 /// // The domain's exact rules, rendered back.
 /// let text = deterministic_domain(&d, d.rules.as_ref().unwrap()).unwrap();
 /// assert!(text.contains(":precondition (and (p ?x))"), "{text}");
-/// assert!(text.contains(":effect (and (q ?x) (not (p ?x)))"), "{text}");
+/// assert!(text.contains(":effect (and (not (p ?x)) (q ?x))"), "{text}");
 /// # Ok::<(), relkin_pddl::PddlError>(())
 /// ```
 pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, String> {
