@@ -204,16 +204,22 @@ def test_keyboard_interrupt_stops_learning_with_the_report_so_far():
     d, vocab, data = _load("relational_learn")
     # Long enough to be interrupted: many restarts; the interrupt is sent
     # once learning has started (the first progress of the GIL-free call).
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt) as e:
-            relkin.learn(vocab, data, restarts=20000, threads=1, time_limit=120)
-    finally:
-        timer.cancel()
-    r = e.value.report
-    assert r.stop_reason == relkin.StopReason.INTERRUPTED
-    assert isinstance(r.rules, relkin.RuleSet)
+    # In the full suite on an idle machine the interrupt was once missed
+    # (learn ran to its end); alone it always arrives. Up to three attempts,
+    # so a learner that never honours Ctrl-C still fails.
+    for _attempt in range(3):
+        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        timer.start()
+        try:
+            relkin.learn(vocab, data, restarts=20000, threads=1, time_limit=30)
+        except KeyboardInterrupt as e:
+            r = e.report
+            assert r.stop_reason == relkin.StopReason.INTERRUPTED
+            assert isinstance(r.rules, relkin.RuleSet)
+            return
+        finally:
+            timer.cancel()
+    pytest.fail("three learns ran to their end despite a SIGINT each")
 
 
 def test_learning_releases_the_gil():
