@@ -174,7 +174,10 @@ fn native_rules(v: &Vocabulary, rs: &RuleSet) {
     let mut v2 = Vocabulary::new();
     let back = rules_io::read_rules(&t, Syntax::Native, &mut v2, None)
         .unwrap_or_else(|e| reread_failed("rules", Syntax::Native, &t, e));
-    assert!(same(&back, rs), "native rules:\n{t}");
+    assert!(
+        same(&back, rs),
+        "native rules {rs:?} read back as {back:?}:\n{t}"
+    );
     assert!(vocabularies_equal(v, &v2), "native rules vocabulary:\n{t}");
     assert_eq!(
         rules_io::write_rules(&v2, &back, Syntax::Native).unwrap(),

@@ -13,8 +13,9 @@
 //!
 //! Rules are numbered as in libPRADA files: the default rules are rule 0,
 //! the `rule` blocks 1, 2, … in file order. A block may state its number
-//! (`rule 3 grab(X):`), as the writer does for rule sets read from files that
-//! numbered them otherwise ([`RuleSet::number`]).
+//! (`rule 3 grab(X):`), and so may the global default rule (`default 5:`),
+//! as the writer does for rule sets read from files that numbered them
+//! otherwise ([`RuleSet::number`]).
 //!
 //! Printing is exact: `parse(print(rules)) == rules`.
 
@@ -39,6 +40,22 @@ pub struct RulesHook {
     have_default: bool,
     /// The number each `rule` block states, if any.
     numbers: Vec<Option<u32>>,
+    /// The number the global default rule states, if any.
+    default_number: Option<u32>,
+}
+
+/// The optional number after `rule` or `default` (`rule 3 grab(X):`,
+/// `default 5:`).
+fn rule_number(p: &mut Parser<'_>) -> Result<Option<u32>, ParseError> {
+    if p.peek().kind != TokKind::Number {
+        return Ok(None);
+    }
+    let at = p.peek().clone();
+    let v = p.number()?;
+    if !(v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64) {
+        return Err(p.error_at(&at, "a rule number must be a whole number ≥ 0"));
+    }
+    Ok(Some(v as u32))
 }
 
 fn prob(p: &mut Parser<'_>) -> Result<f64, ParseError> {
@@ -63,7 +80,9 @@ fn at_rule_end(p: &Parser<'_>) -> bool {
 impl RulesHook {
     fn default_rule(&mut self, p: &mut Parser<'_>) -> Result<(), ParseError> {
         let kw = p.bump();
-        let action = if p.peek().is_punct(":") {
+        // Only the global default rule has a number (`default 5:`).
+        let number = rule_number(p)?;
+        let action = if p.peek().is_punct(":") || number.is_some() {
             None
         } else {
             let at = p.peek().clone();
@@ -93,6 +112,7 @@ impl RulesHook {
                     return Err(p.error_at(&kw, "a second global default rule"));
                 }
                 self.have_default = true;
+                self.default_number = number;
                 self.rules.default = d;
             }
             Some(a) => {
@@ -109,16 +129,7 @@ impl RulesHook {
 
     fn rule(&mut self, p: &mut Parser<'_>) -> Result<(), ParseError> {
         let kw = p.bump();
-        let number = if p.peek().kind == TokKind::Number {
-            let at = p.peek().clone();
-            let v = p.number()?;
-            if !(v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64) {
-                return Err(p.error_at(&at, "a rule number must be a whole number ≥ 0"));
-            }
-            Some(v as u32)
-        } else {
-            None
-        };
+        let number = rule_number(p)?;
         self.numbers.push(number);
         let mut scope = VarScope::new();
         let at = p.peek().clone();
@@ -270,16 +281,19 @@ pub fn read_rules(
     let numbers: Vec<Option<u32>> = (hook.numbers.iter().zip(1..))
         .map(|(n, k)| Some(n.unwrap_or(k)))
         .collect();
-    hook.rules.numbers = RuleNumbers::from_file(None, &numbers);
+    hook.rules.numbers = RuleNumbers::from_file(hook.default_number, &numbers);
     Ok((doc.vocab, hook.rules))
 }
 
-fn write_default(vocab: &Vocabulary, action: Option<&str>, d: &DefaultRule, out: &mut String) {
-    let _ = vocab;
+/// Write a default rule: the global one (`action` `None`) with its `number`
+/// if it has one other than 0, or an action's.
+fn write_default(action: Option<&str>, number: u32, d: &DefaultRule, out: &mut String) {
     out.push_str("  default");
     if let Some(a) = action {
         out.push(' ');
         out.push_str(a);
+    } else if number != 0 {
+        let _ = write!(out, " {number}");
     }
     let _ = write!(out, ": {} no-change", fmt_f64(d.no_change));
     if let Some(r) = d.rewards.0 {
@@ -339,9 +353,9 @@ pub fn write_rule(vocab: &Vocabulary, r: &Rule, number: Option<u32>, out: &mut S
 /// Write the `rules:` section.
 pub fn write_rules_section(vocab: &Vocabulary, rs: &RuleSet, out: &mut String) {
     out.push_str("rules:\n");
-    write_default(vocab, None, &rs.default, out);
+    write_default(None, rs.number(None), &rs.default, out);
     for (a, d) in &rs.action_defaults {
-        write_default(vocab, Some(&vocab.symbol(*a).name), d, out);
+        write_default(Some(&vocab.symbol(*a).name), 0, d, out);
     }
     for (k, r) in rs.rules.iter().enumerate() {
         let number = rs.numbers.is_some().then(|| rs.number(Some(k)));

@@ -145,3 +145,56 @@ fn per_action_container_dumps_give_per_action_default_rules() {
     let back = read_rules(&text, Syntax::LibPrada, &mut v, None).unwrap();
     assert_eq!(back.action_defaults, rs.action_defaults);
 }
+
+/// Found by the `roundtrip_libprada` fuzz target: a dump whose default rule
+/// is numbered `# 5` (with no outcomes: all noise) lost that number in the
+/// native syntax, so parse∘print was not the identity (and `relkin cover`
+/// would have printed the converted file's default rule as #0). The global
+/// default rule now states its number natively, `default 5:`.
+#[test]
+fn a_numbered_default_rule_keeps_its_number_in_every_syntax() {
+    let dump = "# *** RULES ***\n##### default()\n# 5    (0%, 0/29)\nCONTEXT: \nOUT:\n \n";
+    let mut v = load_symbols(&fixture("relational_learn/symbols.dat"), None).unwrap();
+    let rs = read_rules(dump, Syntax::LibPrada, &mut v, None).unwrap();
+    assert_eq!(rs.number(None), 5);
+    assert_eq!((rs.default.no_change, rs.default.noise), (0.0, 1.0));
+    let text = write_rules(&v, &rs, Syntax::Native).unwrap();
+    assert!(
+        text.contains("  default 5: 0 no-change, 1 noise.\n"),
+        "{text}"
+    );
+    let mut v2 = Vocabulary::new();
+    assert_eq!(
+        read_rules(&text, Syntax::Native, &mut v2, None).unwrap(),
+        rs
+    );
+    let lp = write_rules(&v, &rs, Syntax::LibPrada).unwrap();
+    assert_eq!(
+        read_rules(&lp, Syntax::LibPrada, &mut v, None)
+            .unwrap()
+            .number(None),
+        5
+    );
+
+    // `default 0:` is the usual numbering; only the global default rule has
+    // a number.
+    let head = "symbols:\n  action grab/1.\n  primitive on/2.\nrules:\n";
+    let mut v3 = Vocabulary::new();
+    let usual = read_rules(
+        &format!("{head}  default 0: 0.5 no-change, 0.5 noise.\n"),
+        Syntax::Native,
+        &mut v3,
+        None,
+    )
+    .unwrap();
+    assert_eq!(usual.numbers, None);
+    let mut v4 = Vocabulary::new();
+    let e = read_rules(
+        &format!("{head}  default 5 grab: 0.5 no-change, 0.5 noise.\n"),
+        Syntax::Native,
+        &mut v4,
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("expected `:`"), "{e}");
+}
