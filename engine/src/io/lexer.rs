@@ -582,10 +582,14 @@ impl<'a> Lexer<'a> {
             });
         }
         self.i = i;
+        // The end of the last line, without a final `\r` (a line ending, as
+        // `lines` and `ParseError::at_end` count it; once the end-of-file
+        // token stood one column past the line, a fuzz finding).
+        let end = b.len() - usize::from(text.ends_with('\r'));
         Ok(Token {
             kind: TokKind::Eof,
             text: "",
-            pos: Pos::new(self.line, self.col(b.len())),
+            pos: Pos::new(self.line, self.col(end.max(self.mark.0))),
         })
     }
 }
@@ -671,6 +675,26 @@ mod tests {
         assert!(tokenize("p(@)").is_err());
         assert_eq!(tokenize("no-change").unwrap()[0].text, "no-change");
         assert_eq!(tokenize("2.").unwrap()[0].text, "2");
+    }
+
+    /// The end-of-file token is on the last line as [`lines`] has it (a
+    /// final `\r` ends that line) and where `ParseError::at_end` puts it;
+    /// after `t\r` it stood at column 3 of a 1-character line (found by the
+    /// `native` fuzz target, `tests/fuzz_regressions/native-eof-after-cr`).
+    #[test]
+    fn end_of_file_is_on_the_last_line() {
+        for text in ["a t\r", "a t", "a\r\nt\r", "a\n\r", "\r", "a\r\r", "'é'\r"] {
+            let eof = tokenize(text).unwrap().last().unwrap().pos;
+            let (n, last) = lines(text).last().unwrap();
+            assert_eq!(eof.line, n, "{text:?}");
+            assert!(eof.column as usize <= last.chars().count() + 1, "{text:?}");
+            let at_end = super::super::error::ParseError::at_end(text, "x").pos();
+            assert_eq!(
+                (eof.line, eof.column),
+                (at_end.line, at_end.column),
+                "{text:?}"
+            );
+        }
     }
 
     #[test]

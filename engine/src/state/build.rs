@@ -46,7 +46,7 @@ impl StatePool {
                     return Err(e);
                 }
             };
-            self.push_permutations(block, arity);
+            self.push_permutations(meta.objects as usize, n, block, arity);
             self.push_csr(meta.objects as usize, n, block, arity);
             at.csr += (arity * (n + 1)) as u32;
             self.push_bitset(&meta, n, block, arity, &mut at.bits);
@@ -162,13 +162,34 @@ impl StatePool {
     }
 
     /// Append, for every argument position after the first, the tuple
-    /// indices sorted by that argument (ties by index).
-    fn push_permutations(&mut self, block: &[Fact], arity: usize) {
-        let nt = block.len() as u32;
+    /// indices sorted by that argument (ties by index): a counting sort over
+    /// the `n` local objects (stable, so ties keep their index order), linear
+    /// in the tuples where a comparison sort of a 5-ary symbol's 10⁵ derived
+    /// facts took seconds (a fuzz finding, `derive-wide-facts-sort`).
+    fn push_permutations(&mut self, obj_start: usize, n: usize, block: &[Fact], arity: usize) {
+        if arity < 2 {
+            return;
+        }
+        let objs = &self.objects[obj_start..obj_start + n];
+        let mut locals: Vec<u32> = Vec::with_capacity(block.len());
+        let mut next: Vec<u32> = vec![0; n + 1];
         for p in 1..arity {
+            locals.clear();
+            locals.extend(block.iter().map(|f| local_of(objs, f.atom.args[p]) as u32));
+            next.fill(0);
+            for &l in &locals {
+                next[l as usize + 1] += 1;
+            }
+            for j in 0..n {
+                next[j + 1] += next[j];
+            }
             let base = self.perm.len();
-            self.perm.extend(0..nt);
-            self.perm[base..].sort_by_key(|&j| (block[j as usize].atom.args[p], j));
+            self.perm.resize(base + block.len(), 0);
+            for (j, &l) in locals.iter().enumerate() {
+                let at = &mut next[l as usize];
+                self.perm[base + *at as usize] = j as u32;
+                *at += 1;
+            }
         }
     }
 
