@@ -9,6 +9,7 @@
 //! restart index. The result is therefore identical for identical input and
 //! seed whatever the number of threads (round-log timings aside).
 
+use crate::budget::Budget;
 use crate::builder::with_setters;
 use crate::data::{ActionData, DataError, by_action};
 use crate::eval::{Evaluated, Evaluator, RuleEval, RuleSpec};
@@ -120,7 +121,9 @@ pub struct LearnConfig {
     /// `seed` … `seed + restarts − 1`, action by action); with `false`, runs
     /// `0 … restarts − 1` of seed `seed` (the classic streams).
     pub seed_streams: bool,
-    /// Wall-time limit for the whole call.
+    /// Wall-time limit for the whole call, shared fairly among the actions
+    /// ([`Budget`]: each gets its share of the time left when it starts, and
+    /// leaves what it does not use to the next).
     pub time_limit: Option<Duration>,
     /// Round limit per (action, restart) run (default 100 000, REF's cap).
     pub max_rounds: Option<usize>,
@@ -425,9 +428,12 @@ pub(crate) fn run_action(
     };
     let ev = Evaluator::new(first.data, &cfg.score, cfg.function_gate);
     let mut cache = search::Cache::default();
-    jobs.iter()
+    let results = jobs
+        .iter()
         .map(|j| run_job(j, &ev, &mut cache, cfg, deadline))
-        .collect()
+        .collect();
+    search::free_in_background(cache);
+    results
 }
 
 fn run_job(
@@ -615,9 +621,11 @@ pub(crate) fn learn_from(
         p.report(&ProgressEvent::Started { runs: jobs.len() });
     }
     let exec = || -> Vec<JobResult> {
+        // Each action gets a fair share of the time left when it starts.
+        let budget = Budget::new(deadline, ranges.len(), rayon::current_num_threads());
         let per_action: Vec<Vec<JobResult>> = ranges
             .par_iter()
-            .map(|r| run_action(&jobs[r.clone()], cfg, deadline))
+            .map(|r| run_action(&jobs[r.clone()], cfg, budget.start_action()))
             .collect();
         per_action.into_iter().flatten().collect()
     };

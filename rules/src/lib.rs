@@ -15,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod bits;
+pub mod budget;
 mod builder;
 pub mod canon;
 pub mod conservative;

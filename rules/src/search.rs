@@ -195,13 +195,24 @@ impl Cache {
                 e.matches.len() * 12 + e.sols.len() * 4 + e.covered.len() * 8
             });
         if self.bytes + sz > CACHE_BYTES {
-            self.map.clear();
-            self.pruned.clear();
-            self.bytes = 0;
+            free_in_background(std::mem::take(self));
         }
         self.bytes += sz;
         self.map.insert(k, v);
     }
+}
+
+/// Drop `x` on a thread of its own (inline if none can be started). Freeing
+/// a full [`Cache`] (up to 512 MiB of small allocations) took seconds on a
+/// loaded machine: at the end of a time-limited learn it came on top of the
+/// limit (a 20 s limit overshot by 4 s), and in a round it delayed the next
+/// deadline check.
+pub fn free_in_background<T: Send + 'static>(x: T) {
+    // When the thread cannot start, the closure, and `x` with it, is dropped
+    // here.
+    let _ = std::thread::Builder::new()
+        .name("relkin-free".into())
+        .spawn(move || drop(x));
 }
 
 /// The parent key of a refinement spec (0 for specs built from scratch).
@@ -221,6 +232,23 @@ pub fn score_candidates<C: Borrow<Candidate>>(
     cache: &mut Cache,
     parallel: bool,
 ) -> Vec<Plan> {
+    score_candidates_until(data, ev, state, cands, cache, parallel, None).expect("no deadline")
+}
+
+/// [`score_candidates`], given up (`None`) once `deadline` passes: the
+/// deadline is checked before each rule evaluation and each candidate's
+/// scoring, so that a round with many or costly candidates does not run far
+/// past a time limit (the rules evaluated so far stay in the cache).
+pub fn score_candidates_until<C: Borrow<Candidate>>(
+    data: &ActionData,
+    ev: &Evaluator,
+    state: &SearchState,
+    cands: &[C],
+    cache: &mut Cache,
+    parallel: bool,
+    deadline: Option<Instant>,
+) -> Option<Vec<Plan>> {
+    let past = || deadline.is_some_and(|d| Instant::now() >= d);
     let mut pending: Vec<&RuleSpec> = Vec::new();
     let mut pending_keys: hashbrown::HashSet<u128> = hashbrown::HashSet::new();
     let mut local: HashMap<u128, Option<Arc<RuleEval>>> = HashMap::new();
@@ -236,12 +264,18 @@ pub fn score_candidates<C: Borrow<Candidate>>(
             }
         }
     }
-    let results: Vec<Evaluated> = if parallel && pending.len() > 1 {
-        pending.par_iter().map(|s| ev.evaluate(s)).collect()
+    let eval = |s: &&RuleSpec| (!past()).then(|| ev.evaluate(s));
+    let results: Vec<Option<Evaluated>> = if parallel && pending.len() > 1 {
+        pending.par_iter().map(eval).collect()
     } else {
-        pending.iter().map(|s| ev.evaluate(s)).collect()
+        pending.iter().map(eval).collect()
     };
+    let mut late = false;
     for (s, r) in pending.iter().zip(results) {
+        let Some(r) = r else {
+            late = true;
+            continue;
+        };
         match r {
             Evaluated::Rule(e) => {
                 local.insert(s.fp, Some(e.clone()));
@@ -257,6 +291,9 @@ pub fn score_candidates<C: Borrow<Candidate>>(
             }
         }
     }
+    if late {
+        return None;
+    }
     let lookup = |k: u128| -> Option<Arc<RuleEval>> {
         match local.get(&k) {
             Some(v) => v.clone(),
@@ -266,6 +303,9 @@ pub fn score_candidates<C: Borrow<Candidate>>(
     let mut out = Vec::new();
     let mut seen: hashbrown::HashSet<(Vec<RuleIdx>, Vec<u128>)> = hashbrown::HashSet::new();
     for c in cands {
+        if past() {
+            return None;
+        }
         let c: &Candidate = c.borrow();
         let mut add: Vec<Arc<RuleEval>> = c.add.iter().filter_map(|s| lookup(s.fp)).collect();
         if c.reject_ambiguous && add.iter().any(|e| e.ambiguous) {
@@ -324,7 +364,7 @@ pub fn score_candidates<C: Borrow<Candidate>>(
         }
         out.push(state.score_diff(data, &ev.params, ev.scorer.as_ref(), &diff, &add));
     }
-    out
+    Some(out)
 }
 
 /// Candidates of the operators that depend on single rules or pairs of rules
@@ -687,7 +727,17 @@ fn climb(
             break StopReason::LocalOptimum;
         };
         log.rounds += 1;
-        let plans = score_candidates(data, ev, &state, &round.cands, cache, settings.parallel);
+        let Some(plans) = score_candidates_until(
+            data,
+            ev,
+            &state,
+            &round.cands,
+            cache,
+            settings.parallel,
+            settings.deadline,
+        ) else {
+            break StopReason::TimeLimit;
+        };
         // The first of the best candidates.
         let mut best: Option<&Plan> = None;
         for p in &plans {
