@@ -569,12 +569,32 @@ impl Domain {
         }
         used.sort();
         for o in used {
-            let name = fresh_name(&self.vocab, &format!("is-{}", self.vocab.object_name(o)));
-            let sym = self
-                .vocab
-                .declare(&name, 1, SymbolKind::Primitive, Range::Binary)
-                .expect("fresh name");
-            self.constant_guards.push((o, sym));
+            self.guard_constant(o);
+        }
+    }
+
+    /// Declare the guard `is-<c>` of constant `o` (if it has none yet).
+    fn guard_constant(&mut self, o: ObjectId) {
+        if self.constant_guards.iter().any(|&(c, _)| c == o) {
+            return;
+        }
+        let name = fresh_name(&self.vocab, &format!("is-{}", self.vocab.object_name(o)));
+        let sym = self
+            .vocab
+            .declare(&name, 1, SymbolKind::Primitive, Range::Binary)
+            .expect("fresh name");
+        self.constant_guards.push((o, sym));
+    }
+
+    /// Give every constant of the domain a guard `is-<c>`, also those no
+    /// schema uses (declared at load: only the used ones), so that rules
+    /// learned over the domain can name any constant through a deictic
+    /// variable `Y` with `is-<c>(Y)` (AMLGym's input domains have empty
+    /// schemas). States resolved afterwards hold the new guard facts.
+    pub fn guard_all_constants(&mut self) {
+        let all: Vec<ObjectId> = self.constants.iter().map(|&(o, _)| o).collect();
+        for o in all {
+            self.guard_constant(o);
         }
     }
 

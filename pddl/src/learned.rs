@@ -12,8 +12,10 @@
 //! * **precondition**: the rule's context literals over the action's
 //!   arguments, negated ones as `(not …)`; literals with a deictic reference
 //!   (a variable that is no argument) are dropped (a flat STRIPS operator has
-//!   no quantifiers), and so are type literals (the parameters' types say
-//!   them), `X != Y` literals and symbols that are no predicate of the input;
+//!   no quantifiers) — except a variable `Y` with `is-c(Y)` in the context,
+//!   the guard of the domain's constant `c`, which is written `c` — and so
+//!   are type literals (the parameters' types say them), guards, `X != Y`
+//!   literals and symbols that are no predicate of the input;
 //! * **effect**: the most probable outcome's literals over the arguments,
 //!   negated ones as deletes (its other outcomes and the noise outcome are
 //!   dropped).
@@ -24,7 +26,7 @@
 use crate::ast::{self, At, AtomF, Effect, Formula, Term};
 use crate::domain::{ActionMode, Domain};
 use crate::print;
-use relkin_engine::{Literal, SymbolId, VarId, Vocabulary};
+use relkin_engine::{Literal, ObjectId, SymbolId, VarId, Vocabulary};
 use relkin_rules::{Rule, RuleSet};
 
 /// The predicate atom of `l` with the variables renamed by `names`, if
@@ -34,7 +36,7 @@ fn atom_of(
     vocab: &Vocabulary,
     input: &ast::Domain,
     skip: &[SymbolId],
-    names: &[Option<String>],
+    names: &[Option<Term>],
     l: &Literal,
 ) -> Option<(AtomF, bool)> {
     let Literal::Pred { atom, positive } = l else {
@@ -50,7 +52,7 @@ fn atom_of(
         .iter()
         .map(|t| {
             let v: VarId = t.as_var()?;
-            names.get(v.index())?.clone().map(Term::Var)
+            names.get(v.index())?.clone()
         })
         .collect::<Option<Vec<_>>>()?;
     Some((
@@ -63,21 +65,36 @@ fn atom_of(
     ))
 }
 
-/// The precondition and effect of `rule` over an operator's parameters.
+/// The precondition and effect of `rule` over an operator's parameters and
+/// the domain's constants (`guards`: each constant's guard predicate).
 fn render(
     vocab: &Vocabulary,
     input: &ast::Domain,
     skip: &[SymbolId],
+    guards: &[(ObjectId, SymbolId)],
     params: &[ast::TypedName],
     rule: &Rule,
 ) -> (Formula, Effect) {
-    // Variable → parameter name (the first argument a variable fills).
-    let mut names: Vec<Option<String>> = vec![None; rule.num_vars().max(params.len())];
+    // Variable → parameter (the first argument a variable fills), or the
+    // constant `c` of a deictic variable `Y` with `is-c(Y)` in the context.
+    let mut names: Vec<Option<Term>> = vec![None; rule.num_vars().max(params.len())];
     for (t, p) in rule.action.args.iter().zip(params) {
         if let Some(v) = t.as_var()
             && names[v.index()].is_none()
         {
-            names[v.index()] = Some(p.name.clone());
+            names[v.index()] = Some(Term::Var(p.name.clone()));
+        }
+    }
+    for l in &rule.context {
+        if let Literal::Pred {
+            atom,
+            positive: true,
+        } = l
+            && let Some(&(c, _)) = guards.iter().find(|g| g.1 == atom.symbol)
+            && let Some(v) = atom.args.first().and_then(|t| t.as_var())
+            && names[v.index()].is_none()
+        {
+            names[v.index()] = Some(Term::Name(vocab.object_name(c).to_string()));
         }
     }
     let pre: Vec<Formula> = rule
@@ -154,7 +171,14 @@ pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, 
             .and_then(|sym| rules.rules_for(sym).next())
             .map(|(_, r)| r);
         let (pre, eff) = match rule {
-            Some(r) => render(vocab, &domain.ast, &skip, &a.params, r),
+            Some(r) => render(
+                vocab,
+                &domain.ast,
+                &skip,
+                &domain.constant_guards,
+                &a.params,
+                r,
+            ),
             None => (
                 Formula::And(Vec::new(), At::default()),
                 Effect::And(Vec::new(), At::default()),

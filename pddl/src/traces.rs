@@ -190,13 +190,24 @@ fn object_types(domain: &Domain, trace: &Trace) -> Result<BTreeMap<String, TypeI
 /// operators ([`crate::ActionMode::Operators`], the case of AMLGym's input
 /// domains); objects are interned into `domain.vocab`. Each state is
 /// resolved as the initial state of a problem with the trace's objects, so
-/// that it holds the same static facts (types) as a problem's states.
+/// that it holds the same static facts (types) as a problem's states. Every
+/// constant of the domain gets its guard `is-<c>` first
+/// ([`Domain::guard_all_constants`]), so that learned rules can name it.
 pub fn transitions(domain: &mut Domain, traces: &[Trace]) -> Result<Vec<Transition>, PddlError> {
+    domain.guard_all_constants();
     let mut out = Vec::new();
     for trace in traces {
         let types = object_types(domain, trace)?;
         let objects: Vec<TypedName> = types
             .iter()
+            // The domain's constants are objects of every problem already,
+            // with their declared types.
+            .filter(|(name, _)| {
+                domain
+                    .vocab
+                    .lookup_object(name)
+                    .is_none_or(|o| domain.constant_type(o).is_none())
+            })
             .map(|(name, &t)| TypedName {
                 name: name.clone(),
                 ty: if t.index() == 0 {

@@ -7,7 +7,12 @@ How the rules are rendered (``relkin_pddl::learned``): per operator its
 first rule (the one explaining the most experiences) gives the
 precondition, its context literals over the operator's parameters
 (``(not …)`` for negated ones); literals with a deictic reference (a
-variable that is no parameter), type literals and ``X != Y`` are dropped.
+variable that is no parameter) are dropped — except the domain's
+constants: the conservative method names them through a deictic variable
+``Y`` with the guard ``is-c(Y)``, written ``c`` — and so are type literals
+and ``X != Y``. (AMLGym's own input domains, written by
+``amlgym.util.util.empty_domain``, drop the ``(:constants …)`` no schema
+uses, e.g. childsnack's ``kitchen``: then no learner can name it.)
 The effect is the rule's most probable outcome. Operators without
 experiences get ``(and)``.
 
@@ -51,5 +56,7 @@ class RelkinLearner:
 
         domain = _relkin.load_domain(str(domain_path))
         exps = domain.trace_experiences([str(p) for p in trajectory_paths])
-        self.report = _learn(domain.vocabulary, exps, method=self.method, **self.learn_options)
+        options = dict(self.learn_options)
+        options.setdefault("constants", domain.constants)
+        self.report = _learn(domain.vocabulary, exps, method=self.method, **options)
         return domain.deterministic_domain(self.report.rules)

@@ -288,6 +288,12 @@ pub fn learn_doc() -> String {
                 "experiences",
                 "A list of relkin.Experience (or of tuples (pre, action, post[, reward])).",
             ),
+            (
+                "constants",
+                "Objects the conservative method may name, as (object, guard) pairs: the guard \
+is a unary predicate true of that object alone (relkin.PddlDomain.constants). The search \
+ignores them.",
+            ),
         ],
         options::LEARN,
         "relkin.LearnReport: rules (relkin.RuleSet), score, log_likelihood, penalty, variance, \
@@ -317,8 +323,8 @@ pub fn score_doc() -> String {
 #[pyo3(
     signature = (vocab, experiences, *, score = None, alpha = 1e-5, p_min = 1e-7, p_min_nid = None,
                  beta = None, method = None, seed = 1, restarts = 8, kicks = 0, time_limit = None,
-                 max_rounds = None, threads = None, log = None),
-    text_signature = "(vocab, experiences, *, score='ts', alpha=1e-05, p_min=1e-07, p_min_nid=None, beta=30.0, method='search', seed=1, restarts=8, kicks=0, time_limit=None, max_rounds=None, threads=None, log=None)"
+                 max_rounds = None, threads = None, log = None, constants = None),
+    text_signature = "(vocab, experiences, *, score='ts', alpha=1e-05, p_min=1e-07, p_min_nid=None, beta=30.0, method='search', seed=1, restarts=8, kicks=0, time_limit=None, max_rounds=None, threads=None, log=None, constants=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn learn(
@@ -338,6 +344,7 @@ pub fn learn(
     max_rounds: Option<usize>,
     threads: Option<usize>,
     log: Option<PathBuf>,
+    constants: Option<Vec<(String, String)>>,
 ) -> PyResult<LearnReport> {
     let params = score_params(score.as_deref(), alpha, p_min, p_min_nid, beta)?;
     let conservative = match method.as_deref().unwrap_or("search") {
@@ -358,6 +365,17 @@ pub fn learn(
     )?
     .with_cancel(cancel.clone());
     let v = vocab.get().read().clone();
+    let mut cfg = cfg;
+    for (c, g) in constants.unwrap_or_default() {
+        let o = v
+            .lookup_object(&c)
+            .ok_or_else(|| value_error(format!("constants: unknown object `{c}`")))?;
+        let s = v
+            .lookup(&g)
+            .filter(|&s| v.symbol(s).arity == 1)
+            .ok_or_else(|| value_error(format!("constants: `{g}` is no unary predicate")))?;
+        cfg.constants.push((o, s));
+    }
     let (r, interrupt) = interruptible(py, &cancel, || {
         if conservative {
             learn_conservative(&v, &data, &cfg)

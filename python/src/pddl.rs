@@ -186,6 +186,26 @@ impl PddlDomain {
             .collect()
     }
 
+    /// The domain's constants with their guards, `[(constant, guard)]`:
+    /// the guard `is-<c>` is a unary predicate true of the constant alone in
+    /// every state (every constant gets one). What `relkin.learn(...,
+    /// constants=...)` takes, so that learned rules can name the constants.
+    #[getter]
+    fn constants(&self) -> Vec<(String, String)> {
+        self.with(|d| {
+            d.guard_all_constants();
+            d.constant_guards
+                .iter()
+                .map(|&(o, g)| {
+                    (
+                        d.vocab.object_name(o).to_string(),
+                        d.vocab.symbol(g).name.clone(),
+                    )
+                })
+                .collect()
+        })
+    }
+
     /// The domain's exact NID rules (one per operator, equality case and
     /// combination of `when` conditions; no noise). Raises
     /// `relkin.ParseError` if the domain has none (a construct the rules

@@ -46,8 +46,9 @@ def _domain(full):
 
 
 def _ground(lit, binding):
+    """A lifted literal `pred ?x c` grounded; a constant (no `?`) stays."""
     parts = lit.split()
-    return (parts[0], *[binding[a] for a in parts[1:]])
+    return (parts[0], *[binding.get(a, a) for a in parts[1:]])
 
 
 def _trace(rng, blocks, steps):
@@ -169,3 +170,95 @@ def test_bad_traces_are_located_errors(tmp_path):
     bad.write_text("(:trajectory (:state (handempty)) (:state (handempty)))")
     with pytest.raises(relkin.ParseError, match=r"1_bad_traj:1:\d+: two states in a row"):
         RelkinLearner().learn(str(tmp_path / "domain.pddl"), [str(bad)])
+
+
+# A domain with a constant (as childsnack's `kitchen`): the reference names
+# it in a precondition and in an effect. The input domain keeps
+# `(:constants …)`; the traces name `kitchen` like any other object.
+SNACK_HEAD = """(define (domain snack)
+  (:requirements :strips :typing)
+  (:types sandwich tray place)
+  (:constants kitchen - place)
+  (:predicates (at_kitchen_sandwich ?s - sandwich) (ontray ?s - sandwich ?t - tray)
+               (at ?t - tray ?p - place) (served ?s - sandwich ?p - place))
+"""
+
+# (operator, typed parameters, preconditions, adds, deletes).
+SNACK_OPS = {
+    "put_on_tray": ([("?s", "sandwich"), ("?t", "tray")], ["at_kitchen_sandwich ?s", "at ?t kitchen"],
+                    ["ontray ?s ?t"], ["at_kitchen_sandwich ?s"]),
+    "move_tray": ([("?t", "tray"), ("?p1", "place"), ("?p2", "place")], ["at ?t ?p1"],
+                  ["at ?t ?p2"], ["at ?t ?p1"]),
+    "return_tray": ([("?t", "tray"), ("?p", "place")], ["at ?t ?p"], ["at ?t kitchen"], ["at ?t ?p"]),
+    "serve": ([("?s", "sandwich"), ("?t", "tray"), ("?p", "place")], ["ontray ?s ?t", "at ?t ?p"],
+              ["served ?s ?p"], ["ontray ?s ?t"]),
+}
+
+
+def _snack_domain(full):
+    out = [SNACK_HEAD]
+    for name, (params, pre, add, dele) in SNACK_OPS.items():
+        ps = " ".join(f"{p} - {t}" for p, t in params)
+        p = " ".join(f"({x})" for x in pre) if full else ""
+        e = " ".join([f"({x})" for x in add] + [f"(not ({x}))" for x in dele]) if full else ""
+        out.append(f"  (:action {name} :parameters ({ps})\n    :precondition (and {p})\n    :effect (and {e}))\n")
+    out.append(")\n")
+    return "".join(out)
+
+
+def _snack_trace(rng, steps):
+    """A random walk of successful actions that change something: two
+    sandwiches in the kitchen, two trays, one at the kitchen, one at a
+    table."""
+    objects = {"sandwich": ["s1", "s2"], "tray": ["t1", "t2"], "place": ["kitchen", "table1", "table2"]}
+    state = {("at_kitchen_sandwich", "s1"), ("at_kitchen_sandwich", "s2"), ("at", "t1", "kitchen"),
+             ("at", "t2", "table1")}
+    states, actions = [set(state)], []
+    for _ in range(steps):
+        options = []
+        for name, (params, pre, add, dele) in SNACK_OPS.items():
+            combos = [[]]
+            for _, ty in params:
+                combos = [c + [o] for c in combos for o in objects[ty]]
+            for args in combos:
+                binding = dict(zip([p for p, _ in params], args))
+                changes = {_ground(a, binding) for a in add} ^ {_ground(d, binding) for d in dele}
+                # No no-op steps (a tray moved to where it is), as a planner's plans.
+                if all(_ground(x, binding) in state for x in pre) and changes:
+                    options.append((name, args, binding))
+        name, args, binding = rng.choice(sorted(options))
+        _, _, add, dele = SNACK_OPS[name]
+        state = (state - {_ground(d, binding) for d in dele}) | {_ground(a, binding) for a in add}
+        states.append(set(state))
+        actions.append((name, *args))
+    text = ["(:trajectory"]
+    for i, s in enumerate(states):
+        text.append("(:state " + " ".join("(" + " ".join(a) + ")" for a in sorted(s)) + ")")
+        if i < len(actions):
+            text.append("(:action (" + " ".join(actions[i]) + "))")
+    return "\n".join(text) + ")\n"
+
+
+def test_a_domain_constant_is_named_in_preconditions_and_effects(tmp_path):
+    (tmp_path / "domain.pddl").write_text(_snack_domain(False))
+    rng = random.Random(3)
+    paths = []
+    for i in range(8):
+        p = tmp_path / f"{i}_snack_traj"
+        p.write_text(_snack_trace(rng, 25))
+        paths.append(str(p))
+    text = RelkinLearner().learn(str(tmp_path / "domain.pddl"), paths)
+    assert "(:constants kitchen - place)" in text, text
+    got, ref = _operators(text), _operators(_snack_domain(True))
+    assert set(got) == set(ref)
+    for name, (params, pre, eff) in ref.items():
+        gparams, gpre, geff = got[name]
+        assert gparams == params, name
+        assert gpre == pre, (name, gpre)
+        assert geff == eff, (name, geff)
+    pddl = pytest.importorskip("pddl")
+    from pddl import parse_domain
+
+    out = tmp_path / "learned.pddl"
+    out.write_text(text)
+    assert sorted(a.name for a in parse_domain(str(out)).actions) == sorted(SNACK_OPS)

@@ -9,9 +9,10 @@
 //! sound: every precondition of the true action holds in every pre-state,
 //! so it is among the literals kept. It is also as specific as the data
 //! allows, where the search's simplicity bias drops every literal that no
-//! failed action contradicts. The context has no deictic references, so
-//! the rule covers every experience of its action exactly once and the
-//! default rule explains none.
+//! failed action contradicts. The context has no deictic references other
+//! than the guarded constants ([`LearnConfig::constants`], each bound to
+//! its one object), so the rule covers every experience of its action
+//! exactly once and the default rule explains none.
 //!
 //! ```
 //! use relkin_engine::io::{Syntax, read_experiences, read_symbols};
@@ -39,8 +40,8 @@ use crate::eval::Evaluator;
 use crate::learner::{
     ActionReport, LearnConfig, LearnError, LearnReport, check_params, warm_start,
 };
-use crate::rule::{Rule, RuleSet};
-use crate::score::ScoreParts;
+use crate::rule::{Outcome, Rule, RuleSet};
+use crate::score::{ScoreParts, score_rules_by_action};
 use crate::search::StopReason;
 use crate::state::SearchState;
 use relkin_engine::{
@@ -82,17 +83,32 @@ fn liftings(objects: &[ObjectId], args: &[ObjectId]) -> Vec<Vec<u32>> {
 /// `indices` of `data` (those of positive weight count): every positive
 /// literal of a primitive predicate over the action variables whose
 /// grounding held in every pre-state. Sorted; `None` without experiences.
+///
+/// `constants` are objects the context may name, each with its guard: a
+/// unary predicate true of that object alone (relkin-pddl's `is-<c>` of a
+/// domain's constants, [`LearnConfig::constants`]). Constant `k` of the
+/// list is the deictic variable numbered `arity + k`, so the literals over
+/// the action variables and the constants are kept, the guard `g(Y)` among
+/// them (it holds in every state), and the outcomes may mention the
+/// constants too.
 pub fn conservative_context(
     vocab: &Vocabulary,
     data: &ExperienceSet,
     indices: &[usize],
+    constants: &[(ObjectId, SymbolId)],
 ) -> Option<Vec<Literal>> {
     let mut live = indices
         .iter()
         .copied()
         .filter(|&i| data.get(i).weight > 0.0);
     let first = live.next()?;
-    let args = &data.get(first).action.args;
+    // The action's arguments, then the constants.
+    let terms = |i: usize| -> Vec<ObjectId> {
+        let mut t: Vec<ObjectId> = data.get(i).action.args.to_vec();
+        t.extend(constants.iter().map(|&(o, _)| o));
+        t
+    };
+    let args = &terms(first);
     let is_pred = |s: SymbolId| {
         s.index() < vocab.num_symbols() && {
             let sym = vocab.symbol(s);
@@ -107,7 +123,7 @@ pub fn conservative_context(
     }
     for i in live {
         let state = data.pre(i);
-        let args = &data.get(i).action.args;
+        let args = &terms(i);
         kept.retain(|(s, vars)| {
             let ground: Vec<ObjectId> = vars.iter().map(|&v| args[v as usize]).collect();
             state.contains(*s, &ground)
@@ -122,13 +138,108 @@ pub fn conservative_context(
     )
 }
 
+/// The conservative (SAM) effect of action symbol `action` on the
+/// experiences `indices` of `data` (those of positive weight count), over
+/// the action variables and `constants` as in [`conservative_context`]:
+/// every lifted atom that some experience added and that holds after every
+/// experience, and the negation of every lifted atom that some experience
+/// deleted and that is false after every experience. Where an object fills
+/// two arguments in some experiences (tpp's `load ?g ?t ?m ?l1 ?l2 ?l3 ?l4`
+/// with `l1 = l3`), only the writings that fit every experience survive —
+/// what one outcome learned per experience cannot see. `None` unless the
+/// effect explains every change of every experience (a deterministic
+/// action) and every change is of a binary primitive predicate. Sorted.
+pub fn conservative_effect(
+    data: &ExperienceSet,
+    indices: &[usize],
+    constants: &[(ObjectId, SymbolId)],
+) -> Option<Vec<Literal>> {
+    let live: Vec<usize> = indices
+        .iter()
+        .copied()
+        .filter(|&i| data.get(i).weight > 0.0)
+        .collect();
+    let terms = |i: usize| -> Vec<ObjectId> {
+        let mut t: Vec<ObjectId> = data.get(i).action.args.to_vec();
+        t.extend(constants.iter().map(|&(o, _)| o));
+        t
+    };
+    let ground = |(s, vars): &Lifted, args: &[ObjectId]| -> (SymbolId, Vec<ObjectId>) {
+        (*s, vars.iter().map(|&v| args[v as usize]).collect())
+    };
+    // Candidates: every writing of every change; `true`: added.
+    let mut cands: BTreeSet<(Lifted, bool)> = BTreeSet::new();
+    for &i in &live {
+        let e = data.get(i);
+        if !e.change.changed.is_empty() {
+            return None;
+        }
+        let args = terms(i);
+        for (atoms, added) in [(&e.change.added, true), (&e.change.removed, false)] {
+            for g in atoms {
+                let liftings = liftings(&g.args, &args);
+                if liftings.is_empty() {
+                    return None;
+                }
+                cands.extend(liftings.into_iter().map(|v| ((g.symbol, v), added)));
+            }
+        }
+    }
+    if live.is_empty() {
+        return None;
+    }
+    // Keep those that fit every post-state.
+    cands.retain(|(l, added)| {
+        live.iter().all(|&i| {
+            let (s, g) = ground(l, &terms(i));
+            data.post(i).contains(s, &g) == *added
+        })
+    });
+    // Every change must be explained.
+    for &i in &live {
+        let e = data.get(i);
+        let args = terms(i);
+        let explained = |g: &relkin_engine::GroundAtom, added: bool| {
+            cands.iter().any(|(l, a)| {
+                *a == added && {
+                    let (s, x) = ground(l, &args);
+                    s == g.symbol && x[..] == g.args[..]
+                }
+            })
+        };
+        if !e.change.added.iter().all(|g| explained(g, true))
+            || !e.change.removed.iter().all(|g| explained(g, false))
+        {
+            return None;
+        }
+    }
+    Some(
+        cands
+            .into_iter()
+            .map(|((s, vars), added)| {
+                let atom = Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v))));
+                if added {
+                    Literal::pos(atom)
+                } else {
+                    Literal::neg(atom)
+                }
+            })
+            .collect(),
+    )
+}
+
 /// One rule per action symbol of `data` with its [`conservative_context`]
-/// and no outcomes yet (noise 1), in the order of the action symbols.
-pub fn conservative_rules(vocab: &Vocabulary, data: &ExperienceSet) -> Vec<Rule> {
+/// (naming `constants`) and no outcomes yet (noise 1), in the order of the
+/// action symbols.
+pub fn conservative_rules(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    constants: &[(ObjectId, SymbolId)],
+) -> Vec<Rule> {
     by_action(data)
         .into_iter()
         .filter_map(|(a, idx)| {
-            let context = conservative_context(vocab, data, &idx)?;
+            let context = conservative_context(vocab, data, &idx, constants)?;
             let arity = vocab.symbol(a).arity as usize;
             let mut r = Rule::empty(Rule::action_pattern(a, arity));
             r.context = context;
@@ -140,8 +251,9 @@ pub fn conservative_rules(vocab: &Vocabulary, data: &ExperienceSet) -> Vec<Rule>
 /// Learn the conservative rules of `data`: for every action symbol its
 /// [`conservative_context`], with outcomes, their probabilities and the
 /// default rule fitted under `cfg`'s score as the search fits them (only
-/// `cfg.score`, `cfg.compress` and `cfg.function_gate` matter; there is no
-/// search, so the stop reason is `LocalOptimum` and no rounds are run).
+/// `cfg.score`, `cfg.compress`, `cfg.function_gate` and `cfg.constants`
+/// matter; there is no search, so the stop reason is `LocalOptimum` and no
+/// rounds are run).
 pub fn learn_conservative(
     vocab: &Vocabulary,
     data: &ExperienceSet,
@@ -152,10 +264,11 @@ pub fn learn_conservative(
     let mut rules = RuleSet::default();
     let mut parts = ScoreParts::default();
     let mut per_action = Vec::new();
+    let mut rescore = false;
     for (a, idx) in by_action(data) {
         let p = ActionData::new(vocab, data, a, &idx, cfg.compress, usize::MAX)?;
         let ev = Evaluator::new(&p, &cfg.score, cfg.function_gate);
-        let init: Vec<Rule> = conservative_context(vocab, data, &idx)
+        let init: Vec<Rule> = conservative_context(vocab, data, &idx, &cfg.constants)
             .map(|context| {
                 let mut r = Rule::empty(Rule::action_pattern(a, vocab.symbol(a).arity as usize));
                 r.context = context;
@@ -164,9 +277,25 @@ pub fn learn_conservative(
             .unwrap_or_default();
         let (evaluated, _) = warm_start(&ev, &init);
         let state = SearchState::new(&p, &ev.params, ev.scorer.as_ref(), evaluated);
-        rules
-            .rules
-            .extend(state.rules.iter().map(|r| r.rule.clone()));
+        let mut learned: Vec<Rule> = state.rules.iter().map(|r| r.rule.clone()).collect();
+        // The outcome learned per experience picks one writing of an object
+        // that fills two arguments; the effect that fits all of them
+        // replaces it (the parts are rescored below).
+        if let ([rule], Some(effect)) = (
+            &mut learned[..],
+            conservative_effect(data, &idx, &cfg.constants),
+        ) && (rule.outcomes.len() != 1 || rule.outcomes[0].literals != effect)
+        {
+            let reward = rule.outcomes.first().and_then(|o| o.reward);
+            rule.outcomes = vec![Outcome {
+                literals: effect,
+                probability: 1.0,
+                reward,
+            }];
+            rule.noise = 0.0;
+            rescore = true;
+        }
+        rules.rules.extend(learned);
         rules.action_defaults.insert(a, state.default.clone());
         parts += state.total;
         per_action.push(ActionReport {
@@ -181,6 +310,16 @@ pub fn learn_conservative(
             restart: 0,
             total_rounds: 0,
         });
+    }
+    if rescore {
+        let by_action = score_rules_by_action(vocab, data, &rules, &cfg.score);
+        for r in &mut per_action {
+            r.parts = by_action.get(&Some(r.action)).copied().unwrap_or_default();
+        }
+        parts = by_action
+            .values()
+            .copied()
+            .fold(ScoreParts::default(), |a, b| a + b);
     }
     Ok(LearnReport {
         rules,
@@ -207,5 +346,102 @@ mod tests {
         );
         assert!(liftings(&[c], &[a, b]).is_empty());
         assert_eq!(liftings(&[], &[a]), vec![Vec::<u32>::new()]);
+    }
+
+    #[test]
+    fn the_effect_takes_the_writing_that_fits_every_experience() {
+        use relkin_engine::io::{Syntax, read_experiences, read_symbols};
+        // shift(g, l1, l2, l3, l4): -at(g, l3), at(g, l4), rd(g, l1),
+        // -rd(g, l2), where levels coincide in different ways (tpp's load).
+        let symbols = "shift 5 action binary\nat 2 primitive binary\nrd 2 primitive binary\n";
+        let mut vocab = read_symbols(symbols, Syntax::LibPrada, None).unwrap();
+        let text = "at(g,a) rd(g,b)\nshift(g,a,b,a,b)\nat(g,b) rd(g,a)\n1\n\
+                    at(g,b) rd(g,b)\nshift(g,a,b,b,c)\nat(g,c) rd(g,a)\n1\n\
+                    at(g,b) rd(g,b)\nshift(g,a,b,b,a)\nat(g,a) rd(g,a)\n1\n";
+        let data = read_experiences(text, Syntax::LibPrada, &mut vocab, None, None)
+            .unwrap()
+            .experiences;
+        let (at, rd) = (vocab.lookup("at").unwrap(), vocab.lookup("rd").unwrap());
+        let x = |i: u32| Term::var(VarId(i));
+        let want = vec![
+            Literal::neg(Atom::new(at, [x(0), x(3)])),
+            Literal::pos(Atom::new(at, [x(0), x(4)])),
+            Literal::pos(Atom::new(rd, [x(0), x(1)])),
+            Literal::neg(Atom::new(rd, [x(0), x(2)])),
+        ];
+        let all: Vec<usize> = (0..data.len()).collect();
+        assert_eq!(conservative_effect(&data, &all, &[]), Some(want.clone()));
+        let cfg = LearnConfig::default();
+        let r = learn_conservative(&vocab, &data, &cfg).unwrap();
+        let rule = &r.rules.rules[0];
+        assert_eq!(rule.outcomes.len(), 1);
+        assert_eq!(rule.outcomes[0].literals, want);
+        assert_eq!((rule.outcomes[0].probability, rule.noise), (1.0, 0.0));
+        // The parts are the rules' (rescored), per action and in all.
+        let parts = crate::score_rules(&vocab, &data, &r.rules, &cfg.score);
+        assert!(
+            (r.parts.score - parts.score).abs() < 1e-9,
+            "{:?} {parts:?}",
+            r.parts
+        );
+        assert!((r.per_action[0].parts.score - parts.score).abs() < 1e-9);
+        // A change no writing explains: no effect.
+        let text = "at(g,a)\nshift(g,a,a,a,a)\nat(h,a)\n1\n";
+        let odd = read_experiences(text, Syntax::LibPrada, &mut vocab, None, None)
+            .unwrap()
+            .experiences;
+        assert_eq!(conservative_effect(&odd, &[0], &[]), None);
+    }
+
+    #[test]
+    fn a_guarded_constant_is_named_through_a_deictic_variable() {
+        use relkin_engine::io::{Syntax, read_experiences, read_symbols};
+        let symbols = "put 1 action binary\nat 2 primitive binary\n\
+                       is-k 1 primitive binary\nfull 1 primitive binary\n";
+        let mut vocab = read_symbols(symbols, Syntax::LibPrada, None).unwrap();
+        let mut text = String::new();
+        for (t, other) in [("a", "b"), ("b", "a")] {
+            text += &format!(
+                "at({t},k) at({other},x) is-k(k)\nput({t})\n\
+                 at({other},x) full({t}) is-k(k)\n1\n"
+            );
+        }
+        let data = read_experiences(&text, Syntax::LibPrada, &mut vocab, None, None)
+            .unwrap()
+            .experiences;
+        let sym = |n: &str| vocab.lookup(n).unwrap();
+        let k = vocab.lookup_object("k").unwrap();
+        // Without constants, `at(X, k)` names no argument: an empty context.
+        let plain = learn_conservative(&vocab, &data, &LearnConfig::default()).unwrap();
+        assert!(plain.rules.rules[0].context.is_empty());
+        // With `k` guarded by `is-k`: `at(X0, Y1), is-k(Y1)`, and the
+        // outcome deletes `at(X0, Y1)`.
+        let cfg = LearnConfig {
+            constants: vec![(k, sym("is-k"))],
+            ..LearnConfig::default()
+        };
+        let r = learn_conservative(&vocab, &data, &cfg).unwrap();
+        let rule = &r.rules.rules[0];
+        let (x, y) = (Term::var(VarId(0)), Term::var(VarId(1)));
+        assert_eq!(
+            rule.context,
+            vec![
+                Literal::pos(Atom::new(sym("at"), [x, y])),
+                Literal::pos(Atom::new(sym("is-k"), [y])),
+            ]
+        );
+        let best = &rule.outcomes[0];
+        assert!(
+            best.literals
+                .contains(&Literal::neg(Atom::new(sym("at"), [x, y]))),
+            "{:?}",
+            best.literals
+        );
+        assert!(
+            best.literals
+                .contains(&Literal::pos(Atom::new(sym("full"), [x]))),
+            "{:?}",
+            best.literals
+        );
     }
 }

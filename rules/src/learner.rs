@@ -21,7 +21,7 @@ use crate::state::SearchState;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use relkin_engine::{ExperienceSet, SymbolId, Vocabulary};
+use relkin_engine::{ExperienceSet, ObjectId, SymbolId, Vocabulary};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Write;
@@ -150,6 +150,12 @@ pub struct LearnConfig {
     /// never cancelled); a cancelled call returns the best rules found so
     /// far with [`StopReason::Interrupted`].
     pub cancel: Option<Cancel>,
+    /// Objects the conservative method may name in its rules, each with
+    /// its guard, a unary predicate true of that object alone in every
+    /// state (relkin-pddl's `is-<c>` of a domain's constants); see
+    /// [`crate::conservative_context`]. The search ignores it (it finds
+    /// such deictic references itself). Default: none.
+    pub constants: Vec<(ObjectId, SymbolId)>,
 }
 
 impl Default for LearnConfig {
@@ -172,6 +178,7 @@ impl Default for LearnConfig {
             explain_limit: 0,
             kicks: 0,
             cancel: None,
+            constants: Vec::new(),
         }
     }
 }

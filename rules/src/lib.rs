@@ -37,7 +37,9 @@ pub mod search;
 pub mod state;
 pub mod synthetic;
 
-pub use conservative::{conservative_context, conservative_rules, learn_conservative};
+pub use conservative::{
+    conservative_context, conservative_effect, conservative_rules, learn_conservative,
+};
 pub use coverage::{Cover, cover};
 pub use learner::{
     ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn,
@@ -50,6 +52,6 @@ pub use progress::{Cancel, Progress, ProgressEvent};
 pub use rule::{DefaultRule, Outcome, Rule, RuleNumbers, RuleSet};
 pub use score::{
     Pasula, Score, ScoreKind, ScoreParams, ScoreParts, TaskSensitive, TsParams, Variance,
-    score_rules,
+    score_rules, score_rules_by_action,
 };
 pub use search::{StopReason, Strategy};

@@ -507,6 +507,37 @@ pub fn score_rules(
     rules: &RuleSet,
     params: &ScoreParams,
 ) -> ScoreParts {
+    let mut total = ScoreParts::default();
+    for (_, t) in score_terms(vocab, data, rules, params) {
+        total += t;
+    }
+    total
+}
+
+/// [`score_rules`] split by action: per action symbol the terms of its
+/// rules and of its own default rule; `None`: the shared default rule's
+/// term. The parts sum to [`score_rules`]'s (up to rounding).
+pub fn score_rules_by_action(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    rules: &RuleSet,
+    params: &ScoreParams,
+) -> BTreeMap<Option<SymbolId>, ScoreParts> {
+    let mut out: BTreeMap<Option<SymbolId>, ScoreParts> = BTreeMap::new();
+    for (k, t) in score_terms(vocab, data, rules, params) {
+        *out.entry(k).or_default() += t;
+    }
+    out
+}
+
+/// The terms of [`score_rules`], each rule's (keyed by its action) then
+/// each default rule's (keyed by its action, `None` for the shared one).
+fn score_terms(
+    vocab: &Vocabulary,
+    data: &ExperienceSet,
+    rules: &RuleSet,
+    params: &ScoreParams,
+) -> Vec<(Option<SymbolId>, ScoreParts)> {
     let scorer = params.scorer();
     let want_out = scorer.needs_outcome_rewards();
     let num_rewards = data
@@ -594,7 +625,7 @@ pub fn score_rules(
             }
         }
     }
-    let mut total = ScoreParts::default();
+    let mut total: Vec<(Option<SymbolId>, ScoreParts)> = Vec::new();
     let empty: Vec<Moments> = Vec::new();
     for (r, acc) in rules.rules.iter().zip(&per_rule) {
         let outs: Vec<OutcomeTerm> = r
@@ -617,7 +648,7 @@ pub fn score_rules(
         } else {
             &acc.rewards[..]
         };
-        total += scorer.rule(&RuleTerm {
+        let t = scorer.rule(&RuleTerm {
             literals: r.penalty(),
             log_likelihood: acc.ll,
             rewards,
@@ -625,6 +656,7 @@ pub fn score_rules(
             reward_shift: &shift,
             reward_range: &range,
         });
+        total.push((Some(r.action.symbol), t));
     }
     for (key, acc) in &per_default {
         let d = match key {
@@ -642,13 +674,14 @@ pub fn score_rules(
                 rewards: &acc.outcomes[1],
             },
         ];
-        total += scorer.default_rule(&DefaultTerm {
+        let t = scorer.default_rule(&DefaultTerm {
             log_likelihood: ll,
             rewards: &acc.rewards,
             outcomes: &outs,
             reward_shift: &shift,
             reward_range: &range,
         });
+        total.push((*key, t));
     }
     total
 }
