@@ -75,7 +75,7 @@ pub mod random;
 pub mod rules;
 
 pub use nn::{ActionValue, Features, NnAgent, NnConfig, NnStats};
-pub use planning::{PlanStats, PlannerKind, PlanningAgent, PlanningConfig};
+pub use planning::{Budget, PlanStats, PlannerKind, PlanningAgent, PlanningConfig};
 pub use random::RandomAgent;
 pub use rules::{Relearn, RuleAgent, Ties};
 

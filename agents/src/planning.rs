@@ -26,102 +26,25 @@
 use super::{Agent, AgentError, Choice, LearnInfo, RuleAgent, Transition};
 use rand::{Rng, RngExt};
 use relkin_engine::io::Goal;
-use relkin_plan::{
-    APrada, Domain, PlanError, PlanReport, Planner, Prada, Replan, ReplanConfig, Request,
-    Semantics, Uct,
-};
-use std::time::{Duration, Instant};
-
-/// Which planner a [`PlanningAgent`] uses (docs/planning.md §3).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum PlannerKind {
-    /// PRADA: sampled action sequences scored by a factored frontier.
-    Prada,
-    /// A-PRADA: PRADA, then action deletion.
-    APrada,
-    /// UCT over the rules' outcome distributions.
-    Uct,
-    /// Determinised replanning (A* with `h_FF` over all-outcomes operators,
-    /// PRADA when the search finds nothing). The default: on the chain task
-    /// it had the highest success of the four on both measured seeds, at a
-    /// few milliseconds per call like PRADA and a fifteenth of UCT's time or
-    /// less (docs/experiments.md §10).
-    #[default]
-    Replan,
-}
-
-impl PlannerKind {
-    /// Every planner, in the order of the reports.
-    pub const ALL: [PlannerKind; 4] = [
-        PlannerKind::Prada,
-        PlannerKind::APrada,
-        PlannerKind::Uct,
-        PlannerKind::Replan,
-    ];
-
-    /// The planner's name (`prada`, `aprada`, `uct`, `replan`).
-    pub fn name(self) -> &'static str {
-        match self {
-            PlannerKind::Prada => "prada",
-            PlannerKind::APrada => "aprada",
-            PlannerKind::Uct => "uct",
-            PlannerKind::Replan => "replan",
-        }
-    }
-
-    /// The planner called `name`, if there is one.
-    pub fn from_name(name: &str) -> Option<PlannerKind> {
-        PlannerKind::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// A planner of this kind with `budget` (sequences sampled for PRADA and
-    /// A-PRADA, episodes for UCT, expanded states per search for the
-    /// replanner; `None`: the planner's default) and a time limit per call.
-    pub fn build(
-        self,
-        budget: Option<usize>,
-        time_limit: Option<Duration>,
-    ) -> Box<dyn Planner + Send> {
-        let prada = Prada {
-            samples: budget.unwrap_or(Prada::default().samples),
-            time_limit,
-            ..Prada::default()
-        };
-        match self {
-            PlannerKind::Prada => Box::new(prada),
-            PlannerKind::APrada => Box::new(APrada { prada }),
-            PlannerKind::Uct => Box::new(Uct {
-                episodes: budget.unwrap_or(Uct::default().episodes),
-                time_limit,
-                ..Uct::default()
-            }),
-            PlannerKind::Replan => {
-                let d = ReplanConfig::default();
-                Box::new(Replan::new(ReplanConfig {
-                    max_nodes: budget.unwrap_or(d.max_nodes),
-                    time_limit,
-                    fallback: d.fallback.map(|p| Prada { time_limit, ..p }),
-                    ..d
-                }))
-            }
-        }
-    }
-}
+pub use relkin_plan::{Budget, PlannerKind};
+use relkin_plan::{Domain, PlanError, PlanReport, Planner, Request, Semantics};
+use std::time::Instant;
 
 /// How a [`PlanningAgent`] plans.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct PlanningConfig {
-    /// The planner.
+    /// The planner (relkin-plan's [`PlannerKind`]; expectimax, exponential
+    /// in the horizon, is legal but rarely affordable at every step).
     pub planner: PlannerKind,
     /// Steps planned ahead at every choice.
     pub horizon: usize,
-    /// The planner's budget per call ([`PlannerKind::build`]; `None`: its
-    /// default).
-    pub budget: Option<usize>,
-    /// A time limit per call (`None`, the default, keeps the agent
-    /// deterministic; with a limit its choices depend on the machine).
-    pub time_limit: Option<Duration>,
+    /// The planner's budget per call ([`Budget`]: samples of the sampling
+    /// planners, the replanner's expanded states per search, a time limit;
+    /// the default — each planner's own budget, no time limit — keeps the
+    /// agent deterministic; with a time limit its choices depend on the
+    /// machine).
+    pub budget: Budget,
     /// How the rules are read and what is optimised (noise, discount,
     /// objective, outcome rewards).
     pub semantics: Semantics,
@@ -135,8 +58,7 @@ impl Default for PlanningConfig {
         PlanningConfig {
             planner: PlannerKind::default(),
             horizon: 4,
-            budget: None,
-            time_limit: None,
+            budget: Budget::default(),
             semantics: Semantics::default(),
         }
     }
@@ -156,7 +78,7 @@ impl PlanningConfig {
     }
 
     /// The same configuration with another budget per call.
-    pub fn with_budget(mut self, budget: Option<usize>) -> PlanningConfig {
+    pub fn with_budget(mut self, budget: Budget) -> PlanningConfig {
         self.budget = budget;
         self
     }
@@ -226,7 +148,7 @@ pub struct PlanningAgent {
 impl PlanningAgent {
     /// Plan with `config` on top of `learner`; named `<learner>+plan`.
     pub fn new(learner: RuleAgent, config: PlanningConfig) -> PlanningAgent {
-        let planner = config.planner.build(config.budget, config.time_limit);
+        let planner = config.planner.build(config.budget);
         PlanningAgent {
             name: format!("{}+plan", learner.name()),
             learner,

@@ -144,7 +144,7 @@ fn the_planning_agent_opens_the_lock_the_greedy_agent_does_not() {
         let (taken, open) = lock.episode(&mut greedy, seed, 10);
         assert!(!open, "greedy: {taken:?}");
         assert!(taken.iter().all(|a| a == "wiggle"), "greedy: {taken:?}");
-        for kind in PlannerKind::ALL {
+        for kind in PlannerKind::BUDGETED {
             let cfg = PlanningConfig::default().with_planner(kind);
             let mut agent = PlanningAgent::new(lock.learner(seed), cfg);
             let (taken, open) = lock.episode(&mut agent, seed, 10);
@@ -164,7 +164,7 @@ fn the_planning_agent_opens_the_lock_the_greedy_agent_does_not() {
 fn the_planners_choose_among_the_legal_actions_only() {
     let lock = Lock::new();
     let offered = &lock.actions[1..];
-    for kind in PlannerKind::ALL {
+    for kind in PlannerKind::BUDGETED {
         let cfg = PlanningConfig::default().with_planner(kind);
         let mut agent = PlanningAgent::new(lock.learner(8), cfg);
         let (taken, open) = lock.episode_with(&mut agent, 8, 4, offered);
@@ -210,7 +210,7 @@ fn without_rules_the_planning_agent_falls_back_to_the_greedy_choice() {
 fn the_planning_agent_is_deterministic_for_a_seed() {
     let lock = Lock::new();
     // Several episodes: the planners sample and keep state between calls.
-    for kind in PlannerKind::ALL {
+    for kind in PlannerKind::BUDGETED {
         let run = |seed| {
             let cfg = PlanningConfig::default().with_planner(kind);
             let mut agent = PlanningAgent::new(lock.learner(seed), cfg);

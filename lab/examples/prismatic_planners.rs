@@ -44,7 +44,7 @@ fn main() {
         TaskAgent::Greedy,
         PlanningConfig::default(),
     )];
-    for k in PlannerKind::ALL {
+    for k in PlannerKind::BUDGETED {
         if quick && k != PlannerKind::Replan {
             continue;
         }

@@ -502,7 +502,7 @@ pub mod plan {
     use super::WorkloadError;
     use relkin_engine::io::{self, Goal, Syntax};
     use relkin_engine::{Fact, Vocabulary};
-    use relkin_plan::{APrada, Domain, Planner, Prada, Replan, ReplanConfig, Semantics, Uct};
+    use relkin_plan::{Budget, Domain, Planner, PlannerKind, Semantics};
     use relkin_rules::RuleSet;
     use std::time::Duration;
 
@@ -569,24 +569,18 @@ pub mod plan {
         })
     }
 
-    /// The sampling and search planners at their defaults, each with a time
-    /// limit per call (expectimax, exponential, is left out).
+    /// The sampling and search planners at their defaults
+    /// ([`PlannerKind::BUDGETED`]), each with a time limit per call
+    /// (expectimax, exponential, is left out).
     pub fn planners(limit: Option<Duration>) -> Vec<Box<dyn Planner>> {
-        let prada = Prada {
-            time_limit: limit,
-            ..Prada::default()
-        };
-        vec![
-            Box::new(prada.clone()),
-            Box::new(APrada { prada }),
-            Box::new(Uct {
-                time_limit: limit,
-                ..Uct::default()
-            }),
-            Box::new(Replan::new(ReplanConfig {
-                time_limit: limit,
-                ..ReplanConfig::default()
-            })),
-        ]
+        PlannerKind::BUDGETED
+            .into_iter()
+            .map(|k| -> Box<dyn Planner> {
+                k.build(Budget {
+                    time_limit: limit,
+                    ..Budget::default()
+                })
+            })
+            .collect()
     }
 }

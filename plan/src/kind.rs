@@ -1,12 +1,13 @@
 //! The planners by name ([`PlannerKind`]), built with their defaults and a
-//! budget, as the command line (`relkin plan --planner`) and the Python
-//! package (`relkin.plan(planner=…)`) choose them.
+//! [`Budget`]: the one way the command line (`relkin plan --planner`), the
+//! Python package (`relkin.plan(planner=…)`), the planning agents
+//! (relkin-agents) and the lab choose a planner.
 
 use crate::{APrada, Expectimax, Planner, Prada, Replan, ReplanConfig, Uct};
 use std::time::Duration;
 
 /// One of the planners.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum PlannerKind {
     /// [`Prada`]: sampled action sequences scored by the factored frontier.
     Prada,
@@ -14,10 +15,38 @@ pub enum PlannerKind {
     APrada,
     /// [`Uct`]: Monte-Carlo tree search keyed by state and depth.
     Uct,
-    /// [`Replan`]: determinised replanning.
+    /// [`Replan`]: determinised replanning (A* with `h_FF` over the
+    /// all-outcomes operators, PRADA when the search finds nothing). The
+    /// default: on the chain task it had the highest success of the four
+    /// budgeted planners on both measured seeds, at a few milliseconds per
+    /// call like PRADA and a fifteenth of UCT's time or less
+    /// (docs/experiments.md §10).
+    #[default]
     Replan,
     /// [`Expectimax`]: the exact optimum (exponential in the horizon).
     Expectimax,
+}
+
+/// What a planner may spend per call. Each planner reads the fields that
+/// apply to it; `None` everywhere is the planner's own default.
+///
+/// ```
+/// use relkin_plan::{Budget, PlannerKind};
+/// let b = Budget { samples: Some(50), ..Budget::default() };
+/// assert_eq!(PlannerKind::Prada.build(b).name(), "prada");
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Budget {
+    /// Samples: PRADA's and A-PRADA's sequences (default 2000), UCT's
+    /// episodes (10000), the replanner's estimate runs (200); not used by
+    /// expectimax. `relkin plan --samples`.
+    pub samples: Option<usize>,
+    /// The replanner's expanded states per search (its `max_nodes`); not
+    /// used by the others. The planning agents' budget.
+    pub max_nodes: Option<usize>,
+    /// A time limit per call (also for the replanner's PRADA fallback).
+    /// With one, a planner's answer depends on the machine.
+    pub time_limit: Option<Duration>,
 }
 
 impl PlannerKind {
@@ -28,6 +57,16 @@ impl PlannerKind {
         PlannerKind::Uct,
         PlannerKind::Replan,
         PlannerKind::Expectimax,
+    ];
+
+    /// The planners whose cost per call a [`Budget`] bounds, fit to be
+    /// called at every step of an episode: all but expectimax (exponential
+    /// in the horizon). The planning agents' and the lab's choices.
+    pub const BUDGETED: [PlannerKind; 4] = [
+        PlannerKind::Prada,
+        PlannerKind::APrada,
+        PlannerKind::Uct,
+        PlannerKind::Replan,
     ];
 
     /// The name (`prada`, `aprada`, `uct`, `replan`, `expectimax`).
@@ -41,48 +80,111 @@ impl PlannerKind {
         }
     }
 
+    /// One line on what the planner does (the command line's help).
+    pub fn summary(self) -> &'static str {
+        match self {
+            PlannerKind::Prada => "PRADA: sampled action sequences scored by the factored frontier",
+            PlannerKind::APrada => "A-PRADA: PRADA, then action deletion",
+            PlannerKind::Uct => "UCT: Monte-Carlo tree search keyed by state and depth",
+            PlannerKind::Replan => {
+                "Determinised replanning (A* with h_FF in the all-outcomes determinisation)"
+            }
+            PlannerKind::Expectimax => "Expectimax: the exact optimum (exponential in the horizon)",
+        }
+    }
+
     /// The kind with this name.
     pub fn from_name(name: &str) -> Option<PlannerKind> {
         PlannerKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// The planner with its defaults, `samples` (PRADA's and A-PRADA's
-    /// sequences, UCT's episodes, the replanner's estimate runs; not used by
-    /// expectimax; `None`: the planner's default) and a time limit per call.
+    /// The planner with its defaults and `budget`.
     ///
     /// ```
-    /// use relkin_plan::PlannerKind;
+    /// use relkin_plan::{Budget, PlannerKind};
     /// for k in PlannerKind::ALL {
-    ///     assert_eq!(k.build(Some(10), None).name(), k.name());
+    ///     let b = Budget { samples: Some(10), max_nodes: Some(100), time_limit: None };
+    ///     assert_eq!(k.build(b).name(), k.name());
     ///     assert_eq!(PlannerKind::from_name(k.name()), Some(k));
     /// }
     /// ```
-    pub fn build(self, samples: Option<usize>, time_limit: Option<Duration>) -> Box<dyn Planner> {
-        let prada = || Prada {
-            samples: samples.unwrap_or(Prada::default().samples),
-            time_limit,
-            ..Prada::default()
-        };
+    pub fn build(self, budget: Budget) -> Box<dyn Planner + Send> {
         match self {
-            PlannerKind::Prada => Box::new(prada()),
-            PlannerKind::APrada => Box::new(APrada { prada: prada() }),
+            PlannerKind::Prada => Box::new(prada(budget)),
+            PlannerKind::APrada => Box::new(APrada {
+                prada: prada(budget),
+            }),
             PlannerKind::Uct => Box::new(Uct {
-                episodes: samples.unwrap_or(Uct::default().episodes),
-                time_limit,
+                episodes: budget.samples.unwrap_or(Uct::default().episodes),
+                time_limit: budget.time_limit,
                 ..Uct::default()
             }),
-            PlannerKind::Replan => {
-                let d = ReplanConfig::default();
-                Box::new(Replan::new(ReplanConfig {
-                    estimate_runs: samples.unwrap_or(d.estimate_runs),
-                    time_limit,
-                    ..d
-                }))
-            }
+            PlannerKind::Replan => Box::new(Replan::new(replan(budget))),
             PlannerKind::Expectimax => Box::new(Expectimax {
-                time_limit,
+                time_limit: budget.time_limit,
                 ..Expectimax::default()
             }),
         }
+    }
+}
+
+/// PRADA with `budget`.
+fn prada(budget: Budget) -> Prada {
+    Prada {
+        samples: budget.samples.unwrap_or(Prada::default().samples),
+        time_limit: budget.time_limit,
+        ..Prada::default()
+    }
+}
+
+/// The replanner's configuration with `budget`.
+fn replan(budget: Budget) -> ReplanConfig {
+    let d = ReplanConfig::default();
+    ReplanConfig {
+        estimate_runs: budget.samples.unwrap_or(d.estimate_runs),
+        max_nodes: budget.max_nodes.unwrap_or(d.max_nodes),
+        time_limit: budget.time_limit,
+        fallback: d.fallback.map(|p| Prada {
+            time_limit: budget.time_limit,
+            ..p
+        }),
+        ..d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_budget_reaches_the_fields_it_names() {
+        let limit = Some(Duration::from_secs(3));
+        let b = Budget {
+            samples: Some(7),
+            max_nodes: Some(11),
+            time_limit: limit,
+        };
+        let r = replan(b);
+        assert_eq!((r.estimate_runs, r.max_nodes, r.time_limit), (7, 11, limit));
+        assert_eq!(r.fallback.map(|p| p.time_limit), Some(limit));
+        let p = prada(b);
+        assert_eq!((p.samples, p.time_limit), (7, limit));
+        // None: the defaults.
+        let d = ReplanConfig::default();
+        let r = replan(Budget::default());
+        assert_eq!(
+            (r.estimate_runs, r.max_nodes),
+            (d.estimate_runs, d.max_nodes)
+        );
+        assert_eq!(prada(Budget::default()).samples, Prada::default().samples);
+        // BUDGETED is ALL without expectimax; the default is the replanner.
+        assert_eq!(
+            PlannerKind::BUDGETED.to_vec(),
+            PlannerKind::ALL
+                .into_iter()
+                .filter(|&k| k != PlannerKind::Expectimax)
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(PlannerKind::default(), PlannerKind::Replan);
     }
 }

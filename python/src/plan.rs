@@ -6,7 +6,7 @@ use crate::vocab::{Vocabulary, ground_literals};
 use pyo3::prelude::*;
 use relkin_engine::io::Goal;
 use relkin_plan::{
-    Domain, NoiseModel, Objective, PlannerKind, Request, Semantics, Step, show_step,
+    Budget, Domain, NoiseModel, Objective, PlannerKind, Request, Semantics, Step, show_step,
 };
 use relkin_rules::options;
 
@@ -141,7 +141,11 @@ pub fn plan(
     };
     let report = py.detach(|| {
         let domain = Domain::new(&v, &r, goal.as_ref(), sem)?;
-        let mut p = kind.build(samples, limit);
+        let mut p = kind.build(Budget {
+            samples,
+            max_nodes: None,
+            time_limit: limit,
+        });
         p.plan(&domain, &Request::new(&facts, horizon, seed))
     });
     let report = report.map_err(value_error)?;

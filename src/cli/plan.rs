@@ -8,8 +8,8 @@ use relkin::engine::io::{self, Goal, Syntax};
 use relkin::engine::{Fact, Vocabulary};
 use relkin::plan::online::{OnlineConfig, OnlineReport, simulate_with};
 use relkin::plan::{
-    Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind, Request, Semantics,
-    show_step,
+    Budget, Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind, Request,
+    Semantics, show_step,
 };
 use relkin::rules::RuleSet;
 use serde_json::{Value as Json, json};
@@ -17,19 +17,26 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// Which planner.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlannerArg {
-    /// PRADA: sampled action sequences scored by the factored frontier.
-    Prada,
-    /// A-PRADA: PRADA, then action deletion.
-    Aprada,
-    /// UCT: Monte-Carlo tree search keyed by state and depth.
-    Uct,
-    /// Determinised replanning (A* with h_FF in the all-outcomes determinisation).
-    Replan,
-    /// Expectimax: the exact optimum (exponential in the horizon).
-    Expectimax,
+/// Which planner: relkin-plan's [`PlannerKind`], its names and summaries as
+/// the flag's possible values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlannerArg(pub PlannerKind);
+
+impl clap::ValueEnum for PlannerArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [PlannerArg; 5] = [
+            PlannerArg(PlannerKind::ALL[0]),
+            PlannerArg(PlannerKind::ALL[1]),
+            PlannerArg(PlannerKind::ALL[2]),
+            PlannerArg(PlannerKind::ALL[3]),
+            PlannerArg(PlannerKind::ALL[4]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.summary()))
+    }
 }
 
 /// What the noise outcome does.
@@ -68,7 +75,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub goal: Option<PathBuf>,
     /// The planner.
-    #[arg(long, value_enum, default_value_t = PlannerArg::Prada)]
+    #[arg(long, value_enum, default_value_t = PlannerArg(PlannerKind::Prada))]
     pub planner: PlannerArg,
     /// Steps planned for.
     #[arg(long, default_value_t = 4)]
@@ -172,14 +179,11 @@ fn planner(a: &PlanArgs) -> Result<Box<dyn Planner>, CliError> {
             ));
         }
     };
-    let kind = match a.planner {
-        PlannerArg::Prada => PlannerKind::Prada,
-        PlannerArg::Aprada => PlannerKind::APrada,
-        PlannerArg::Uct => PlannerKind::Uct,
-        PlannerArg::Replan => PlannerKind::Replan,
-        PlannerArg::Expectimax => PlannerKind::Expectimax,
-    };
-    Ok(kind.build(a.samples, limit))
+    Ok(a.planner.0.build(Budget {
+        samples: a.samples,
+        max_nodes: None,
+        time_limit: limit,
+    }))
 }
 
 fn steps_json(v: &Vocabulary, r: &PlanReport) -> Vec<String> {
