@@ -51,6 +51,16 @@ def _ground(lit, binding):
     return (parts[0], *[binding.get(a, a) for a in parts[1:]])
 
 
+def _trace_text(states, actions):
+    """A trace in AMLGym's format: states and actions alternating."""
+    text = ["(:trajectory"]
+    for i, s in enumerate(states):
+        text.append("(:state " + " ".join("(" + " ".join(a) + ")" for a in sorted(s)) + ")")
+        if i < len(actions):
+            text.append("(:action (" + " ".join(actions[i]) + "))")
+    return "\n".join(text) + ")\n"
+
+
 def _trace(rng, blocks, steps):
     """A random walk of successful actions from a random tower layout."""
     state = {("handempty",)}
@@ -71,12 +81,7 @@ def _trace(rng, blocks, steps):
         state = (state - {_ground(d, binding) for d in dele}) | {_ground(a, binding) for a in add}
         states.append(set(state))
         actions.append((name, *args))
-    text = ["(:trajectory"]
-    for i, s in enumerate(states):
-        text.append("(:state " + " ".join("(" + " ".join(a) + ")" for a in sorted(s)) + ")")
-        if i < len(actions):
-            text.append("(:action (" + " ".join(actions[i]) + "))")
-    return "\n".join(text) + ")\n"
+    return _trace_text(states, actions)
 
 
 @pytest.fixture
@@ -231,12 +236,7 @@ def _snack_trace(rng, steps):
         state = (state - {_ground(d, binding) for d in dele}) | {_ground(a, binding) for a in add}
         states.append(set(state))
         actions.append((name, *args))
-    text = ["(:trajectory"]
-    for i, s in enumerate(states):
-        text.append("(:state " + " ".join("(" + " ".join(a) + ")" for a in sorted(s)) + ")")
-        if i < len(actions):
-            text.append("(:action (" + " ".join(actions[i]) + "))")
-    return "\n".join(text) + ")\n"
+    return _trace_text(states, actions)
 
 
 def test_a_domain_constant_is_named_in_preconditions_and_effects(tmp_path):
