@@ -151,17 +151,29 @@ impl Literal {
     }
     /// The terms the literal mentions.
     pub fn terms(&self) -> SmallVec<[Term; 3]> {
-        match self {
-            Literal::Distinct(a, b) => SmallVec::from_slice(&[*a, *b]),
-            _ => self.atom().expect("atom").args.clone(),
-        }
+        self.term_iter().collect()
+    }
+    /// The terms the literal mentions, in order, without copying them out.
+    #[inline]
+    pub fn term_iter(&self) -> impl Iterator<Item = Term> + Clone + '_ {
+        let (args, pair): (&[Term], Option<[Term; 2]>) = match self {
+            Literal::Distinct(a, b) => (&[], Some([*a, *b])),
+            Literal::Pred { atom, .. }
+            | Literal::Cmp { atom, .. }
+            | Literal::AnyValue { atom }
+            | Literal::Offset { atom, .. } => (&atom.args, None),
+        };
+        args.iter().copied().chain(pair.into_iter().flatten())
     }
     /// The variables the literal mentions (with repetitions).
     pub fn vars(&self) -> SmallVec<[VarId; 3]> {
-        self.terms()
-            .into_iter()
-            .filter_map(|t| t.as_var())
-            .collect()
+        self.var_iter().collect()
+    }
+    /// The variables the literal mentions (with repetitions), without
+    /// collecting them.
+    #[inline]
+    pub fn var_iter(&self) -> impl Iterator<Item = VarId> + Clone + '_ {
+        self.term_iter().filter_map(|t| t.as_var())
     }
     /// Is this a positive predicate literal?
     pub fn is_positive_pred(&self) -> bool {

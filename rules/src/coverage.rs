@@ -72,7 +72,7 @@ impl RuleQuery {
             let mut out: Vec<Literal> = lits.to_vec();
             let mut drefs: Vec<VarId> = Vec::new();
             for l in lits {
-                for v in l.vars() {
+                for v in l.var_iter() {
                     if !bound.contains(&v) && !drefs.contains(&v) {
                         drefs.push(v);
                     }

@@ -228,7 +228,7 @@ impl<'a> Evaluator<'a> {
         if let Origin::Refine { parent, added, .. } = &spec.origin {
             let fresh = added
                 .iter()
-                .flat_map(|l| l.vars())
+                .flat_map(|l| l.var_iter())
                 .any(|v| v.index() >= parent.nv);
             if !fresh {
                 let same = matches.len() == parent.matches.len()

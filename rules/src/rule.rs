@@ -38,11 +38,11 @@ impl Rule {
     /// Number of variables (one more than the highest variable id used).
     pub fn num_vars(&self) -> usize {
         let act = self.action.vars();
-        let ctx = self.context.iter().flat_map(|l| l.vars());
+        let ctx = self.context.iter().flat_map(|l| l.var_iter());
         let out = self
             .outcomes
             .iter()
-            .flat_map(|o| o.literals.iter().flat_map(|l| l.vars()));
+            .flat_map(|o| o.literals.iter().flat_map(|l| l.var_iter()));
         act.chain(ctx)
             .chain(out)
             .map(|v| v.index() + 1)
@@ -67,7 +67,7 @@ impl Rule {
         let act = self.action_vars();
         let mut out: Vec<VarId> = Vec::new();
         for l in &self.context {
-            for v in l.vars() {
+            for v in l.var_iter() {
                 if !act.contains(&v) && !out.contains(&v) {
                     out.push(v);
                 }

@@ -87,7 +87,7 @@ pub fn drop_references(ctx: &mut GenCtx) -> Vec<Candidate> {
     let mut out = Vec::new();
     for (_, r) in ctx.rules() {
         for d in r.rule.deictic_vars() {
-            if let Some(c) = dropped(ctx, r, &|_, l| l.vars().contains(&d)) {
+            if let Some(c) = dropped(ctx, r, &|_, l| l.var_iter().any(|v| v == d)) {
                 out.push(c);
             }
         }

@@ -33,11 +33,11 @@ pub fn merged(ra: &RuleEval, rb: &RuleEval) -> Option<RuleSpec> {
         let positive: Vec<_> = common
             .iter()
             .filter(|l| l.is_positive_pred())
-            .flat_map(|l| l.vars())
+            .flat_map(|l| l.var_iter())
             .chain(act.iter().copied())
             .collect();
         let before = common.len();
-        common.retain(|l| l.vars().iter().all(|v| positive.contains(v)));
+        common.retain(|l| l.var_iter().all(|v| positive.contains(&v)));
         if common.len() == before {
             break;
         }

@@ -24,7 +24,7 @@ pub fn split_on_literals(ctx: &mut GenCtx) -> Vec<Candidate> {
             if let Some(s) = RuleSpec::refine(r, vec![l.clone()]) {
                 add.push(s);
             }
-            if !l.vars().contains(&fresh)
+            if !l.var_iter().any(|v| v == fresh)
                 && let Some(s) = RuleSpec::refine(r, vec![l.negation().expect("predicate")])
             {
                 add.push(s);
