@@ -2,6 +2,11 @@
 //! and per-operator statistics.
 //!
 //! `cargo run --release -p relkin-rules --example learn_prof -- N ts|pasula [ops]`
+//!
+//! Environment: `REPS=k` repeats the learn k times in one process (median and
+//! CPU per repetition); `CONFIG=default` uses the library's default budget
+//! ([`LearnConfig::with_score`]) instead of one classic run; `THREADS=t`
+//! (default 1).
 
 use relkin_rules::synthetic::chain::Chain;
 use relkin_rules::{LearnConfig, LogTarget, RoundLog, ScoreParams, learn, score_rules};
@@ -24,8 +29,17 @@ fn main() {
     } else {
         ScoreParams::paper_pasula()
     };
-    let mut cfg = LearnConfig::classic(score);
-    cfg.threads = Some(1);
+    let mut cfg = if std::env::var("CONFIG").is_ok_and(|c| c == "default") {
+        LearnConfig::with_score(score)
+    } else {
+        LearnConfig::classic(score)
+    };
+    cfg.threads = Some(
+        std::env::var("THREADS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1),
+    );
     cfg.seed = 1;
     let buf: Arc<Mutex<Vec<u8>>> = Arc::new(Mutex::new(Vec::new()));
     if ops || std::env::var("DUMP").is_ok() {
