@@ -411,10 +411,11 @@ pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, 
     (out, orphan)
 }
 
-/// Run the jobs of one action one after the other, sharing the evaluator
-/// and the cache of evaluated rules (both pure functions of the rule and the
-/// data, so the results are those of independent runs; restarts re-meet
-/// most of their candidates, so sharing saves most of their cost).
+/// Run the jobs of one action one after the other, sharing the evaluator,
+/// the cache of evaluated rules and the memo of generated candidates (pure
+/// functions of the rule and the data, so the results are those of
+/// independent runs; restarts re-meet most of their candidates, so sharing
+/// saves most of their cost).
 pub(crate) fn run_action(
     jobs: &[Job],
     cfg: &LearnConfig,

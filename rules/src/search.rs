@@ -177,13 +177,18 @@ pub struct RunResult {
     pub rows: Vec<RoundRow>,
 }
 
-/// Cache of evaluated rules, by canonical rule.
+/// What runs on the same data and evaluator share: evaluated rules by
+/// canonical rule, and the candidates of the operators that depend on single
+/// rules, pairs of rules or single experiences only (restarts re-meet most
+/// rules). Every entry is a pure function of its key and the data, so the
+/// results of a run do not depend on what the cache holds.
 #[derive(Default)]
 pub struct Cache {
     map: HashMap<u128, Option<Arc<RuleEval>>>,
     /// Refinements found [`Evaluated::Pruned`], by (rule, parent) key.
     pruned: hashbrown::HashSet<(u128, u128)>,
     bytes: usize,
+    memo: GenMemo,
 }
 
 const CACHE_BYTES: usize = 512 << 20;
@@ -328,8 +333,9 @@ pub fn score_candidates<C: Borrow<Candidate>>(
 }
 
 /// Candidates of the operators that depend on single rules or pairs of rules
-/// only, kept for the rules of the current state (operators are re-applied
-/// after every improvement, mostly to unchanged rules).
+/// only (operators are re-applied after every improvement, mostly to
+/// unchanged rules, and restarts re-meet most rules), and ExplainExperiences'
+/// over-fitted rule per experience.
 #[derive(Default)]
 struct GenMemo {
     per_rule: HashMap<(OperatorKind, u128), Arc<[Arc<Candidate>]>>,
@@ -337,24 +343,41 @@ struct GenMemo {
     /// ExplainExperiences' over-fitted rule per experience (a function of
     /// the data only).
     explain: HashMap<ExpId, Option<RuleSpec>>,
+    /// Candidates held in `per_rule` and `merge` (bounds the memory).
+    held: usize,
 }
 
+/// The most candidates [`GenMemo`] holds before it starts afresh.
+const MEMO_CANDIDATES: usize = 20_000;
+
 impl GenMemo {
+    /// Make room for `n` more candidates.
+    fn reserve(&mut self, n: usize) {
+        if self.held + n > MEMO_CANDIDATES {
+            self.per_rule.clear();
+            self.merge.clear();
+            self.held = 0;
+        }
+        self.held += n;
+    }
+
     /// The candidates of operator `k`, as `operators::generate` makes them.
     fn generate(&mut self, k: OperatorKind, ctx: &mut GenCtx) -> Vec<Arc<Candidate>> {
         if operators::is_per_rule(k) {
             let mut out = Vec::new();
             for r in &ctx.state.rules {
-                let list = self
-                    .per_rule
-                    .entry((k, r.fp))
-                    .or_insert_with(|| {
-                        operators::generate_for_rule(k, ctx.data, r)
+                let list = match self.per_rule.get(&(k, r.fp)) {
+                    Some(l) => l.clone(),
+                    None => {
+                        let l: Arc<[Arc<Candidate>]> = operators::generate_for_rule(k, ctx.data, r)
                             .into_iter()
                             .map(Arc::new)
-                            .collect()
-                    })
-                    .clone();
+                            .collect();
+                        self.reserve(l.len() + 1);
+                        self.per_rule.insert((k, r.fp), l.clone());
+                        l
+                    }
+                };
                 out.extend(list.iter().cloned());
             }
             out
@@ -363,10 +386,12 @@ impl GenMemo {
             let mut out = Vec::new();
             for (a, ra) in rules.iter().enumerate() {
                 for (b, rb) in rules.iter().enumerate().skip(a + 1) {
-                    let spec = self
-                        .merge
-                        .entry((ra.fp, rb.fp))
-                        .or_insert_with(|| operators::merge::merged(ra, rb));
+                    if !self.merge.contains_key(&(ra.fp, rb.fp)) {
+                        let m = operators::merge::merged(ra, rb);
+                        self.reserve(1);
+                        self.merge.insert((ra.fp, rb.fp), m);
+                    }
+                    let spec = &self.merge[&(ra.fp, rb.fp)];
                     if let Some(spec) = spec {
                         out.push(Arc::new(operators::merge::merge_candidate(
                             a.into(),
@@ -393,14 +418,6 @@ impl GenMemo {
                 .map(Arc::new)
                 .collect()
         }
-    }
-
-    /// Forget the candidates of rules no longer in the state.
-    fn retain(&mut self, state: &SearchState) {
-        let live: hashbrown::HashSet<u128> = state.rules.iter().map(|r| r.fp).collect();
-        self.per_rule.retain(|(_, fp), _| live.contains(fp));
-        self.merge
-            .retain(|(a, b), _| live.contains(a) && live.contains(b));
     }
 }
 
@@ -434,7 +451,6 @@ pub struct SearchContext<'a> {
 /// (which operators are applicable, the recent successes, the approximative
 /// dropper's re-application).
 struct Climb {
-    memo: GenMemo,
     approx: ApproxState,
     /// The operators with positive weight.
     ops: Vec<(OperatorKind, f64)>,
@@ -457,7 +473,6 @@ impl Climb {
     fn new(settings: &SearchSettings) -> Climb {
         let ops = settings.weights.active();
         Climb {
-            memo: GenMemo::default(),
             approx: ApproxState::default(),
             applicable: vec![true; ops.len()],
             ops,
@@ -515,6 +530,7 @@ impl Climb {
         cx: &SearchContext,
         state: &SearchState,
         rng: &mut ChaCha8Rng,
+        memo: &mut GenMemo,
         kind: OperatorKind,
     ) -> Vec<Arc<Candidate>> {
         let mut ctx = GenCtx {
@@ -525,7 +541,7 @@ impl Climb {
             approx: &mut self.approx,
             explain_limit: cx.settings.explain_limit,
         };
-        self.memo.generate(kind, &mut ctx)
+        memo.generate(kind, &mut ctx)
     }
 
     /// The next round's candidates; `None` when REF's strategy has no
@@ -535,6 +551,7 @@ impl Climb {
         cx: &SearchContext,
         state: &SearchState,
         rng: &mut ChaCha8Rng,
+        memo: &mut GenMemo,
     ) -> Option<Round> {
         match cx.settings.strategy {
             Strategy::Libprada => {
@@ -543,7 +560,7 @@ impl Climb {
                 Some(Round {
                     operator: kind.name(),
                     op_index: Some(i),
-                    cands: self.generate(cx, state, rng, kind),
+                    cands: self.generate(cx, state, rng, memo, kind),
                 })
             }
             Strategy::Pzk => {
@@ -562,7 +579,7 @@ impl Climb {
                 }
                 let mut cands = Vec::new();
                 for k in kinds {
-                    cands.extend(self.generate(cx, state, rng, k));
+                    cands.extend(self.generate(cx, state, rng, memo, k));
                 }
                 Some(Round {
                     operator: "all",
@@ -683,7 +700,7 @@ fn climb(
         if log.rounds >= settings.max_rounds {
             break StopReason::RoundLimit;
         }
-        let Some(round) = climb.next_round(cx, &state, rng) else {
+        let Some(round) = climb.next_round(cx, &state, rng, &mut cache.memo) else {
             break StopReason::LocalOptimum;
         };
         log.rounds += 1;
@@ -699,7 +716,6 @@ fn climb(
         let improved = best.is_some_and(|b| better(b.score.score, state.total.score));
         if let (true, Some(b)) = (improved, best) {
             state.apply(data, &ev.params, ev.scorer.as_ref(), b.clone());
-            climb.memo.retain(&state);
         }
         if let Some(i) = round.op_index {
             climb.after_round(i, improved, round.cands.is_empty());
