@@ -22,7 +22,7 @@ use crate::state::SearchState;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use relkin_engine::{ExperienceSet, SymbolId, Vocabulary};
+use relkin_engine::{ExperienceSet, ObjectId, SymbolId, Vocabulary};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Write;
@@ -153,6 +153,12 @@ pub struct LearnConfig {
     /// never cancelled); a cancelled call returns the best rules found so
     /// far with [`StopReason::Interrupted`].
     pub cancel: Option<Cancel>,
+    /// Objects the conservative method may name in its rules, each with
+    /// its guard, a unary predicate true of that object alone in every
+    /// state (relkin-pddl's `is-<c>` of a domain's constants); see
+    /// [`crate::conservative_context`]. The search ignores it (it finds
+    /// such deictic references itself). Default: none.
+    pub constants: Vec<(ObjectId, SymbolId)>,
 }
 
 impl Default for LearnConfig {
@@ -175,6 +181,7 @@ impl Default for LearnConfig {
             explain_limit: 0,
             kicks: 0,
             cancel: None,
+            constants: Vec::new(),
         }
     }
 }
@@ -414,10 +421,11 @@ pub(crate) fn warm_start(ev: &Evaluator, init: &[Rule]) -> (Vec<Arc<RuleEval>>, 
     (out, orphan)
 }
 
-/// Run the jobs of one action one after the other, sharing the evaluator
-/// and the cache of evaluated rules (both pure functions of the rule and the
-/// data, so the results are those of independent runs; restarts re-meet
-/// most of their candidates, so sharing saves most of their cost).
+/// Run the jobs of one action one after the other, sharing the evaluator,
+/// the cache of evaluated rules and the memo of generated candidates (pure
+/// functions of the rule and the data, so the results are those of
+/// independent runs; restarts re-meet most of their candidates, so sharing
+/// saves most of their cost).
 pub(crate) fn run_action(
     jobs: &[Job],
     cfg: &LearnConfig,
