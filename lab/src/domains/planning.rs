@@ -16,14 +16,18 @@ pub struct PlanSettings {
     pub runs: usize,
     /// Expanded states per search of the replanner.
     pub max_nodes: usize,
+    /// States the replanner holds per call (bounds its memory and time).
+    pub max_states: usize,
 }
 
 impl Default for PlanSettings {
-    /// 5 runs per problem, 10,000 expansions per search.
+    /// 5 runs per problem, 10,000 expansions per search, 50,000 states
+    /// per call.
     fn default() -> Self {
         PlanSettings {
             runs: 5,
             max_nodes: 10_000,
+            max_states: 50_000,
         }
     }
 }
@@ -63,6 +67,7 @@ impl PlanOutcome {
 pub fn planner(settings: &PlanSettings) -> Replan {
     Replan::new(ReplanConfig {
         max_nodes: settings.max_nodes,
+        max_states: settings.max_states,
         fallback: None,
         ..ReplanConfig::default()
     })

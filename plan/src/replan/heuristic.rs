@@ -47,7 +47,7 @@ fn slot((a, pos): Lit) -> usize {
 impl<'g> Relaxed<'g> {
     /// Operators from the ground rules: every non-noise outcome that changes
     /// something (`all_outcomes`), or only each rule's most likely one;
-    /// costs 1, or `−ln p` with `log_costs`.
+    /// costs 1, or `−ln p` + [`super::search::STEP_COST`] with `log_costs`.
     pub fn new(
         g: &'g Grounding,
         kind: Heuristic,
@@ -76,7 +76,7 @@ impl<'g> Relaxed<'g> {
                     pre: r.context.clone(),
                     eff: o.effects.clone(),
                     cost: if log_costs {
-                        -o.prob.max(1e-300).ln()
+                        super::search::Cost::NegLogProb.of(o.prob)
                     } else {
                         1.0
                     },
@@ -277,9 +277,11 @@ mod tests {
             Relaxed::new(&g, Heuristic::Add, true, false).value(&space, s0),
             4.0
         );
-        // −ln p costs: grab(66) off a block costs −ln 0.666, each puton −ln 0.71.
+        // −ln p costs: grab(66) off a block costs −ln 0.666, each puton −ln 0.71,
+        // and each of the four steps STEP_COST.
         let h = Relaxed::new(&g, Heuristic::FF, true, true).value(&space, s0);
-        let want = -(0.666f64.ln()) - 2.0 * 0.71f64.ln() - (1.0f64 - 1e-6).ln();
+        let want = -(0.666f64.ln()) - 2.0 * 0.71f64.ln() - (1.0f64 - 1e-6).ln()
+            + 4.0 * super::super::search::STEP_COST;
         assert!((h - want).abs() < 1e-9, "{h} vs {want}");
         // A goal state costs nothing.
         let mut node = s0;

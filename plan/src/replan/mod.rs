@@ -19,7 +19,7 @@ pub mod heuristic;
 pub mod search;
 
 pub use heuristic::Heuristic;
-pub use search::{Cost, Determinisation, Found, PlanStep, Search, SearchConfig};
+pub use search::{Cost, Determinisation, Found, PlanStep, STEP_COST, Search, SearchConfig};
 
 use crate::domain::{Domain, Step};
 use crate::error::PlanError;
@@ -61,6 +61,10 @@ pub struct ReplanConfig {
     pub cost: Cost,
     /// Expanded states per search.
     pub max_nodes: usize,
+    /// States held per call (every search of the call and the estimate
+    /// share one space): a search stops with [`Found::Budget`] once the
+    /// space holds this many, which bounds the call's memory and time.
+    pub max_states: usize,
     /// Search only for plans that fit in the steps left of the horizon
     /// (otherwise for any plan; its exact value still counts the horizon).
     pub within_horizon: bool,
@@ -83,7 +87,7 @@ struct Memory {
 impl Default for ReplanConfig {
     /// All-outcomes determinisation, `−ln p` costs and A* (weight 1) with
     /// `h_FF`: the most likely plan, if the heuristic does not mislead;
-    /// 10,000 expansions, plans within the horizon, 200 estimate runs, PRADA
+    /// 10,000 expansions and 50,000 states held, plans within the horizon, 200 estimate runs, PRADA
     /// as the fallback.
     fn default() -> Self {
         ReplanConfig {
@@ -92,6 +96,7 @@ impl Default for ReplanConfig {
             search: Search::AStar { weight: 1.0 },
             cost: Cost::NegLogProb,
             max_nodes: 10_000,
+            max_states: 50_000,
             within_horizon: true,
             time_limit: None,
             estimate_runs: 200,
@@ -133,6 +138,7 @@ impl ReplanPolicy<'_, '_> {
             cost: self.cfg.cost,
             search: self.cfg.search,
             max_nodes: self.cfg.max_nodes,
+            max_states: self.cfg.max_states,
             max_depth: if self.cfg.within_horizon {
                 self.horizon.saturating_sub(t)
             } else {

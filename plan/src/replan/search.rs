@@ -28,9 +28,27 @@ pub enum Determinisation {
 pub enum Cost {
     /// 1 per step: the shortest plan.
     Unit,
-    /// `−ln p` of the outcome: the most likely plan.
+    /// `−ln p` of the outcome plus [`STEP_COST`]: the most likely plan, the
+    /// shortest among equally likely ones.
     #[default]
     NegLogProb,
+}
+
+/// What every step costs on top of `−ln p` under [`Cost::NegLogProb`]
+/// (as much as an outcome of probability 0.999). Without it a
+/// deterministic outcome costs 0, so on a deterministic domain every plan
+/// and every relaxed plan costs 0: `g` and `h_FF` are 0 in every state and
+/// A* searches blind (pddlgym's ferry: no plan within 1,000 expansions).
+pub const STEP_COST: f64 = 1e-3;
+
+impl Cost {
+    /// The cost of a step whose outcome has probability `prob`.
+    pub fn of(self, prob: f64) -> f64 {
+        match self {
+            Cost::Unit => 1.0,
+            Cost::NegLogProb => -prob.max(1e-300).ln() + STEP_COST,
+        }
+    }
 }
 
 /// The search algorithm.
@@ -83,6 +101,10 @@ pub struct SearchConfig {
     pub search: Search,
     /// Largest number of expanded states.
     pub max_nodes: usize,
+    /// Largest number of states the space may hold (the search's memory and
+    /// the heuristic evaluations grow with the generated states, not the
+    /// expanded ones: on wide domains one expansion generates dozens).
+    pub max_states: usize,
     /// Longest plan searched for (`usize::MAX`: no bound).
     pub max_depth: usize,
 }
@@ -136,10 +158,7 @@ pub fn successors(
                 .collect(),
         };
         for b in chosen {
-            let c = match cfg.cost {
-                Cost::Unit => 1.0,
-                Cost::NegLogProb => -b.prob.max(1e-300).ln(),
-            };
+            let c = cfg.cost.of(b.prob);
             out.push((a.clone(), b.prob, b.next, c));
         }
     }
@@ -226,7 +245,7 @@ pub fn search(
         if e.depth as usize >= cfg.max_depth {
             continue;
         }
-        if expanded >= cfg.max_nodes {
+        if expanded >= cfg.max_nodes || space.len() >= cfg.max_states {
             return Ok((Found::Budget, expanded));
         }
         if expanded.is_multiple_of(16) && clock.expired() {
