@@ -183,6 +183,8 @@ fn bench_domains_bad_input_exits_2_with_one_line() {
         vec!["--domains", "nosuch"],
         vec!["--domains", "tire", "--learners", "ndr"],
         vec!["--domains", "tire", "--train", "0"],
+        vec!["--domains", "tire", "--train-actions", "some"],
+        vec!["--domains", "tire", "--test-actions", "none"],
     ] {
         let mut all = vec!["bench-domains", "--domain-dir", s(&dir)];
         all.extend(args.iter().copied());

@@ -10,6 +10,7 @@ use relkin_lab::domains::{
 };
 use relkin_pddl::Predictor;
 use relkin_pddl::layout::domain_files;
+use relkin_rules::ScoreParams;
 use std::path::{Path, PathBuf};
 
 /// Moving flattens the tire with probability 0.8 (pddlgym's style: the
@@ -175,13 +176,20 @@ fn training_streams_follow_glibs_episodes() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// GLIB's runner's protocol (pddlgym's action space: invalid actions are
+/// tried, so there are no-ops) and the ICRA 2014 scores.
 fn config(dir: &Path) -> BenchConfig {
     let mut cfg = BenchConfig::new(dir);
+    cfg.train_actions = None;
+    cfg.test_actions = None;
     cfg.domains = vec!["tire".into()];
     cfg.train = vec![40, 10];
     cfg.seeds = 2;
     cfg.first_seed = 3;
-    cfg.learners = vec![Learner::pasula(), Learner::ts()];
+    cfg.learners = vec![
+        Learner::with_score("pasula", ScoreParams::paper_pasula()),
+        Learner::with_score("ts", ScoreParams::paper_ts()),
+    ];
     cfg.test_per_action = 25;
     cfg.plan.runs = 3;
     cfg

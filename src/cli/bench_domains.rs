@@ -43,9 +43,28 @@ pub struct BenchDomainsArgs {
     /// Expanded states per search of the replanner.
     #[arg(long, default_value_t = 10_000)]
     pub plan_nodes: usize,
+    /// States the replanner holds per planning call (bounds its memory).
+    #[arg(long, default_value_t = 50_000)]
+    pub plan_states: usize,
     /// Skip planning.
     #[arg(long)]
     pub no_planning: bool,
+    /// Action space of training exploration: the `valid` ground actions
+    /// (the ndr anchor's random walks), `all` ground actions, or `pddlgym`
+    /// (the domain's pddlgym action space, as GLIB's runner explores).
+    #[arg(long, default_value = "valid")]
+    pub train_actions: String,
+    /// Action space of test exploration (`valid`, `all`, `pddlgym`).
+    #[arg(long, default_value = "valid")]
+    pub test_actions: String,
+    /// Penalty weight α of both learners (default: 0.5, see
+    /// docs/benchmarks.md).
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Noise probability p_min (and p_min of the default rule) of both
+    /// learners (default: the ICRA 2014 value).
+    #[arg(long)]
+    pub p_min: Option<f64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -67,7 +86,18 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     cfg.test_per_action = a.test_per_action;
     cfg.plan.runs = a.plan_runs;
     cfg.plan.max_nodes = a.plan_nodes;
+    cfg.plan.max_states = a.plan_states;
     cfg.skip_planning = a.no_planning;
+    let space = |s: &str, flag: &str| match s {
+        "pddlgym" => Ok(None),
+        x => domains::ActionSpace::parse(x).map(Some).ok_or_else(|| {
+            CliError::input(format!(
+                "{flag}: unknown action space `{x}` (valid, all, pddlgym)"
+            ))
+        }),
+    };
+    cfg.train_actions = space(&a.train_actions, "--train-actions")?;
+    cfg.test_actions = space(&a.test_actions, "--test-actions")?;
     cfg.learners = a
         .learners
         .iter()
@@ -79,6 +109,14 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
             ))),
         })
         .collect::<Result<_, _>>()?;
+    for l in &mut cfg.learners {
+        if let Some(x) = a.alpha {
+            l.config.score = l.config.score.clone().with_alpha(x);
+        }
+        if let Some(x) = a.p_min {
+            l.config.score = l.config.score.clone().with_p_min(x).with_p_min_nid(x);
+        }
+    }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::other(format!("creating {}: {e}", a.out.display())))?;
     let bar = Bars::new("jobs");

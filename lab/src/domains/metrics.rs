@@ -6,7 +6,7 @@
 use super::protocol::TestPair;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use relkin_pddl::{Predictor, total_variation};
+use relkin_pddl::{Distribution, Predictor, State, total_variation};
 use relkin_plan::online::mix_seed;
 use relkin_rules::RuleSet;
 
@@ -20,6 +20,10 @@ pub struct Distances {
     pub exact_no_op: f64,
     /// Mean exact distance over the other pairs (NaN if there are none).
     pub exact_change: f64,
+    /// Mean exact distance when the noise mass is not counted as wrong
+    /// but spread over the named successors in proportion ([`renormalised`];
+    /// a prediction of noise only becomes "no change").
+    pub exact_renorm: f64,
     /// GLIB's estimate: the fraction of pairs where a successor sampled
     /// from the prediction (the noise outcome counting as a miss) differs
     /// from the observed one.
@@ -34,6 +38,16 @@ fn mean(xs: impl IntoIterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
+/// `q` without its noise mass: the named successors scaled to sum to 1, or
+/// `state` unchanged with probability 1 if `q` names none.
+pub fn renormalised(q: &Distribution, state: &State) -> Distribution {
+    let named: f64 = q.outcomes.iter().map(|(p, _)| p).sum();
+    if named <= 0.0 {
+        return Distribution::new([(1.0, state.clone())], 0.0);
+    }
+    Distribution::new(q.outcomes.iter().map(|(p, s)| (p / named, s.clone())), 0.0)
+}
+
 /// The distances of `rules` on `pairs`. The sample for pair `i` is drawn
 /// from a stream seeded by `(seed, i)`, so every rule set meets the same
 /// uniform numbers.
@@ -45,9 +59,11 @@ pub fn distances(
 ) -> Distances {
     let mut tv = Vec::with_capacity(pairs.len());
     let mut miss = Vec::with_capacity(pairs.len());
+    let mut renorm = Vec::with_capacity(pairs.len());
     for (i, p) in pairs.iter().enumerate() {
         let q = predictor.predict(rules, &p.state, &p.action);
         tv.push(total_variation(&p.truth, &q));
+        renorm.push(total_variation(&p.truth, &renormalised(&q, &p.state)));
         let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(seed, i as u64, 0x5a));
         let hit = q.sample(&mut rng).is_some_and(|s| *s == p.observed);
         miss.push(if hit { 0.0 } else { 1.0 });
@@ -65,6 +81,7 @@ pub fn distances(
         exact: mean(tv.iter().copied()),
         exact_no_op: part(true),
         exact_change: part(false),
+        exact_renorm: mean(renorm),
         sampled: mean(miss),
     }
 }

@@ -79,6 +79,13 @@ pub enum BenchError {
     Config(String),
 }
 
+/// The penalty weight α of the benchmark's learners (ndr's default; the
+/// ICRA 2014 value is 1e-5). Measured on the default protocol (valid-action
+/// random walks, 10 seeds, `docs/benchmarks.md` §4): never worse than 1e-5
+/// and better at small training sizes (tireworld 0.073 → 0.035 at 25
+/// transitions, explodingblocks 0.067 → 0.057); p_min made no difference.
+pub const BENCH_ALPHA: f64 = 0.5;
+
 /// A learner of the benchmark: a name and a score.
 #[derive(Clone, Debug)]
 pub struct Learner {
@@ -89,27 +96,35 @@ pub struct Learner {
 }
 
 impl Learner {
-    /// Pasula's score with the ICRA 2014 parameters, the default search.
+    /// Pasula's score with p_min 1e-7 (ICRA 2014) and α [`BENCH_ALPHA`],
+    /// the default search.
     pub fn pasula() -> Learner {
-        Learner {
-            name: "pasula".into(),
-            config: LearnConfig::with_score(ScoreParams::paper_pasula()),
-        }
+        Learner::with_score(
+            "pasula",
+            ScoreParams::paper_pasula().with_alpha(BENCH_ALPHA),
+        )
     }
-    /// The task-sensitive score with the ICRA 2014 parameters (rewards: 1
-    /// for a transition into a goal state), the default search.
+    /// The task-sensitive score with p_min 1e-7 and β 30 (ICRA 2014), α
+    /// [`BENCH_ALPHA`] (rewards: 1 for a transition into a goal state), the
+    /// default search.
     pub fn ts() -> Learner {
+        Learner::with_score("ts", ScoreParams::paper_ts().with_alpha(BENCH_ALPHA))
+    }
+    /// A learner named `name` with this score and the default search.
+    pub fn with_score(name: &str, score: ScoreParams) -> Learner {
         Learner {
-            name: "ts".into(),
-            config: LearnConfig::with_score(ScoreParams::paper_ts()),
+            name: name.into(),
+            config: LearnConfig::with_score(score),
         }
     }
 }
 
 /// What to run ([`BenchConfig::new`]: a modest run — GLIB's three domains,
 /// sizes 25 and 100, 3 seeds, both learners, GLIB's 100 test pairs per
-/// action symbol, 5 planning runs per test problem; the full table of
-/// `docs/benchmarks.md` adds [`IPC_DOMAINS`], [`FULL_TRAIN`] and 10 seeds).
+/// action symbol, 5 planning runs per test problem, training and test
+/// pairs from random walks over the valid actions (the protocol of the ndr
+/// anchor); the full table of `docs/benchmarks.md` adds [`IPC_DOMAINS`],
+/// [`FULL_TRAIN`] and 10 seeds).
 #[derive(Clone, Debug)]
 pub struct BenchConfig {
     /// The folder of domains in pddlgym's layout.
@@ -131,6 +146,12 @@ pub struct BenchConfig {
     pub plan: PlanSettings,
     /// Skip planning (success rates are NaN).
     pub skip_planning: bool,
+    /// The action space of training exploration (`None`: pddlgym's of the
+    /// domain, as GLIB's runner explores; default: the valid actions).
+    pub train_actions: Option<ActionSpace>,
+    /// The action space of test exploration (`None`: pddlgym's of the
+    /// domain; default: the valid actions).
+    pub test_actions: Option<ActionSpace>,
 }
 
 impl BenchConfig {
@@ -146,6 +167,8 @@ impl BenchConfig {
             test_per_action: 100,
             plan: PlanSettings::default(),
             skip_planning: false,
+            train_actions: Some(ActionSpace::Valid),
+            test_actions: Some(ActionSpace::Valid),
         }
     }
 }
@@ -271,7 +294,13 @@ pub fn run(
     let seeds: Vec<u64> = (0..cfg.seeds as u64).map(|s| cfg.first_seed + s).collect();
     let mut prepared = Vec::new();
     for f in files(cfg)? {
-        let d = LoadedDomain::load(&f)?;
+        let mut d = LoadedDomain::load(&f)?;
+        if let Some(a) = cfg.train_actions {
+            d.settings.action_space = a;
+        }
+        if let Some(a) = cfg.test_actions {
+            d.settings.test_action_space = a;
+        }
         let test = test_pairs(
             &d,
             cfg.test_per_action,

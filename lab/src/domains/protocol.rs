@@ -31,6 +31,14 @@ impl ActionSpace {
             ActionSpace::Valid => "valid",
         }
     }
+    /// The space named `all` or `valid` (`None` for anything else).
+    pub fn parse(name: &str) -> Option<ActionSpace> {
+        match name {
+            "all" => Some(ActionSpace::All),
+            "valid" => Some(ActionSpace::Valid),
+            _ => None,
+        }
+    }
 }
 
 /// The operators-as-actions domains that pddlgym 0.0.7 registers without a
@@ -45,8 +53,10 @@ const STATIC_OPERATOR_SPACES: [&str; 4] = [
 /// The per-domain settings of the protocol.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DomainSettings {
-    /// How exploration picks actions.
+    /// How exploration of the training problems picks actions.
     pub action_space: ActionSpace,
+    /// How exploration of the test problems picks actions (GLIB: the same).
+    pub test_action_space: ActionSpace,
     /// GLIB's `max_train_episode_length`: a training episode is reset once
     /// more than this many steps were taken (so it has at most this + 1
     /// steps), or at a goal state.
@@ -70,6 +80,7 @@ impl DomainSettings {
         };
         DomainSettings {
             action_space,
+            test_action_space: action_space,
             episode_len: if name == "tireworld" { 8 } else { 25 },
             horizon: 25,
         }
@@ -327,7 +338,7 @@ pub fn test_pairs(d: &LoadedDomain, per_action: usize, seed: u64) -> Result<Test
         let sim = d.sim(true, k);
         let mut state = d.test[k].init.clone();
         for _ in 0..episode {
-            let Some(action) = explore_action(&sim, d.settings.action_space, &state, &mut rng)
+            let Some(action) = explore_action(&sim, d.settings.test_action_space, &state, &mut rng)
             else {
                 break;
             };

@@ -43,6 +43,8 @@ pub struct Row {
     pub vd_exact_no_op: f64,
     /// … on the other pairs.
     pub vd_exact_change: f64,
+    /// Exact distance with the noise mass spread over the named successors.
+    pub vd_exact_renorm: f64,
     /// GLIB's sampled estimate.
     pub vd_sampled: f64,
     /// Planning success with the learned rules (NaN: not planned).
@@ -59,7 +61,7 @@ pub struct Row {
     pub plan_errors: usize,
 }
 
-const CSV_HEADER: &str = "domain,learner,train,seed,no_ops,vd_exact,vd_exact_no_op,vd_exact_change,vd_sampled,success_rate,true_model_success_rate,learn_seconds,learn_cpu_seconds,rules,plan_errors";
+const CSV_HEADER: &str = "domain,learner,train,seed,no_ops,vd_exact,vd_exact_no_op,vd_exact_change,vd_sampled,success_rate,true_model_success_rate,learn_seconds,learn_cpu_seconds,rules,plan_errors,vd_exact_renorm";
 
 /// What the protocol did on one domain, and the true model's numbers.
 #[derive(Clone, Debug, PartialEq)]
@@ -176,6 +178,7 @@ pub(crate) fn assemble(
                 vd_exact: e.dist.exact,
                 vd_exact_no_op: e.dist.exact_no_op,
                 vd_exact_change: e.dist.exact_change,
+                vd_exact_renorm: e.dist.exact_renorm,
                 vd_sampled: e.dist.sampled,
                 success_rate: rate(e),
                 true_success_rate: rate(truth_of(j.domain, j.seed)),
@@ -267,6 +270,7 @@ struct Group {
     vd_exact: (f64, f64),
     vd_no_op: (f64, f64),
     vd_change: (f64, f64),
+    vd_renorm: (f64, f64),
     vd_sampled: (f64, f64),
     success: (f64, f64),
     true_success: (f64, f64),
@@ -290,6 +294,7 @@ fn group(rows: &[&Row]) -> Group {
         vd_exact: ms(&|r| r.vd_exact),
         vd_no_op: ms(&|r| r.vd_exact_no_op),
         vd_change: ms(&|r| r.vd_exact_change),
+        vd_renorm: ms(&|r| r.vd_exact_renorm),
         vd_sampled: ms(&|r| r.vd_sampled),
         success: ms(&|r| r.success_rate),
         true_success: ms(&|r| r.true_success_rate),
@@ -300,13 +305,14 @@ fn group(rows: &[&Row]) -> Group {
     }
 }
 
-/// ndr's numbers on the same protocol (its defaults, 3 seeds, 200 test
-/// pairs): (domain, training size, exact distance, learning seconds).
-pub const NDR_ANCHOR: [(&str, usize, f64, Option<f64>); 4] = [
+/// ndr's numbers on valid-action random walks (its defaults, 3 seeds, 200
+/// test pairs): (domain, training size, exact distance, learning seconds).
+pub const NDR_ANCHOR: [(&str, usize, f64, Option<f64>); 5] = [
     ("explodingblocks", 100, 0.034, Some(4.6)),
     ("explodingblocks", 400, 0.017, Some(49.0)),
     ("tireworld", 100, 0.032, Some(123.0)),
     ("river", 100, 0.055, None),
+    ("river", 400, 0.034, None),
 ];
 
 impl BenchResults {
@@ -336,7 +342,7 @@ impl BenchResults {
         for r in &self.rows {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{},{}",
+                "{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{},{},{:.6}",
                 r.domain,
                 r.learner,
                 r.train,
@@ -351,7 +357,8 @@ impl BenchResults {
                 r.learn_seconds,
                 r.learn_cpu_seconds,
                 r.rules,
-                r.plan_errors
+                r.plan_errors,
+                r.vd_exact_renorm
             );
         }
         s
@@ -377,6 +384,7 @@ impl BenchResults {
                     "vd_exact_sd": num(g.vd_exact.1),
                     "vd_exact_no_op_mean": num(g.vd_no_op.0),
                     "vd_exact_change_mean": num(g.vd_change.0),
+                    "vd_exact_renorm_mean": num(g.vd_renorm.0),
                     "vd_sampled_mean": num(g.vd_sampled.0),
                     "vd_sampled_sd": num(g.vd_sampled.1),
                     "success_rate_mean": num(g.success.0),
@@ -517,7 +525,7 @@ impl BenchResults {
 
     /// `REPORT.md`.
     pub fn report_md(&self) -> String {
-        let mut s = String::from("# relkin: the PDDL benchmark (GLIB's protocol)\n\n");
+        let mut s = String::from("# relkin: the PDDL benchmark (GLIB's domains)\n\n");
         let _ = writeln!(
             s,
             "Learners {}; training sizes {}; seeds {}; {} test pairs per action symbol; {} planning runs per test problem (determinised replanner, no fallback). Files: `results.csv`, `summary.json`, `protocol.json`, one `<domain>.png` per domain. Protocol and metrics: `docs/benchmarks.md`.\n",
@@ -567,15 +575,16 @@ impl BenchResults {
                 cell(d.true_success_rate, 2),
             );
         }
-        s.push_str("\n## Results (mean ± sd over seeds)\n\n| domain | learner | n | exact VD | on no-ops / others | sampled VD | success (true model) | learn s | cpu s | rules |\n|---|---|---|---|---|---|---|---|---|---|\n");
+        s.push_str("\n## Results (mean ± sd over seeds)\n\n| domain | learner | n | exact VD | on no-ops / others | noise spread | sampled VD | success (true model) | learn s | cpu s | rules |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
         for (d, l, n, g) in self.groups() {
             let _ = writeln!(
                 s,
-                "| {d} | {l} | {n} | {} ± {} | {} / {} | {} ± {} | {} ({}) | {} | {} | {} |",
+                "| {d} | {l} | {n} | {} ± {} | {} / {} | {} | {} ± {} | {} ({}) | {} | {} | {} |",
                 cell(g.vd_exact.0, 4),
                 cell(g.vd_exact.1, 4),
                 cell(g.vd_no_op.0, 4),
                 cell(g.vd_change.0, 4),
+                cell(g.vd_renorm.0, 4),
                 cell(g.vd_sampled.0, 3),
                 cell(g.vd_sampled.1, 3),
                 cell(g.success.0, 2),
