@@ -311,9 +311,13 @@ fn domains_with_parameterless_actions_are_learned() {
   (:init (near) (wade) (swim)) (:goal (and (far))))";
     std::fs::write(dir.join("ford/f1.pddl"), p).unwrap();
     std::fs::write(dir.join("ford_test/f1.pddl"), p).unwrap();
-    let mut cfg = BenchConfig::new(&dir);
+    // GLIB's runner's data (with no-ops): rules learned from valid-action
+    // walks alone keep no preconditions and do not plan (docs/benchmarks.md
+    // §4.3).
+    let mut cfg = config(&dir);
     cfg.domains = vec!["ford".into()];
     cfg.train = vec![200];
+    cfg.first_seed = 0;
     cfg.seeds = 1;
     cfg.test_per_action = 40;
     cfg.plan.runs = 2;
