@@ -28,9 +28,9 @@ pub fn configure() {
 
 /// The purge delay mimalloc uses now.
 #[cfg(test)]
-fn purge_delay() -> std::ffi::c_long {
+fn purge_delay() -> i64 {
     // SAFETY: reading an option has no preconditions.
-    unsafe { libmimalloc_sys::mi_option_get(MI_OPTION_PURGE_DELAY) }
+    i64::from(unsafe { libmimalloc_sys::mi_option_get(MI_OPTION_PURGE_DELAY) })
 }
 
 #[cfg(test)]
