@@ -3,12 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-mod alloc;
 mod cli;
-
-/// mimalloc instead of the system allocator (see [`alloc`]).
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// relkin: learn kinematic background knowledge as NID rules.
 #[derive(Parser, Debug)]
@@ -55,7 +50,6 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    alloc::configure();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check(a) => cli::check::run(a),
