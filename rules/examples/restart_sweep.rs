@@ -24,53 +24,8 @@ use relkin_rules::{LearnConfig, ScoreParams, learn, score_rules};
 use std::path::Path;
 use std::time::Instant;
 
-const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/libprada");
-
-/// The fixture data sets: (name, symbols, data).
-const FIXTURE_DATA: [(&str, &str, &str); 5] = [
-    (
-        "tasksensitive_example",
-        "tasksensitive_example/symbols.dat",
-        "tasksensitive_example/data.dat",
-    ),
-    (
-        "relational_learn",
-        "relational_learn/symbols.dat",
-        "relational_learn/data.dat",
-    ),
-    (
-        "playground",
-        "playground/symbols.dat",
-        "playground/data.dat",
-    ),
-    (
-        "nonBinarySymbols",
-        "relational_nonBinarySymbols/scaleSymbols.dat",
-        "relational_nonBinarySymbols/scaleSamples.dat",
-    ),
-    (
-        "incremental",
-        "incremental/symbols.log",
-        "incremental/transitions.log",
-    ),
-];
-
-fn arg(args: &[String], name: &str) -> Option<String> {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1).cloned())
-}
-
-fn list(s: &str) -> Vec<u64> {
-    let mut out = Vec::new();
-    for part in s.split(',').filter(|p| !p.is_empty()) {
-        match part.split_once('-') {
-            Some((a, b)) => out.extend(a.parse::<u64>().unwrap()..=b.parse::<u64>().unwrap()),
-            None => out.push(part.parse().unwrap()),
-        }
-    }
-    out
-}
+mod common;
+use common::{FIXTURE_DATA, FIXTURES, arg, list};
 
 fn cpu_seconds() -> f64 {
     let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
