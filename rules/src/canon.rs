@@ -77,7 +77,7 @@ pub fn admissible(action: &Atom, context: &[Literal]) -> bool {
         return false;
     }
     let nv = num_vars(action, context);
-    let mut positive = vec![false; nv];
+    let mut positive: SmallVec<[bool; 16]> = smallvec::smallvec![false; nv];
     for v in action.vars() {
         positive[v.index()] = true;
     }
@@ -109,12 +109,16 @@ pub fn admissible(action: &Atom, context: &[Literal]) -> bool {
         .all(|l| l.var_iter().all(|v| positive[v.index()]))
 }
 
+/// A renaming of variables (old index → new variable); rules have few
+/// variables, so it stays on the stack.
+pub type Renaming = SmallVec<[VarId; 8]>;
+
 /// Canonical form of a rule's action and context: action variables keep their
 /// numbers (`0..k` in argument order), deictic references are renumbered by
 /// first occurrence in a context sorted with references anonymised, and the
 /// context is sorted. Returns the context and the renaming `perm` (old
 /// variable index → new variable).
-pub fn canonicalize(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Vec<VarId>) {
+pub fn canonicalize(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Renaming) {
     let nv = num_vars(action, context);
     let mut is_act: SmallVec<[bool; 16]> = smallvec::smallvec![false; nv];
     for v in action.vars() {
@@ -148,7 +152,7 @@ pub fn canonicalize(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Vec<Va
             }
         }
     }
-    let perm: Vec<VarId> = perm
+    let perm: Renaming = perm
         .into_iter()
         .enumerate()
         .map(|(i, p)| p.unwrap_or(VarId(i as u32)))
@@ -258,7 +262,7 @@ mod tests {
 
     /// The straightforward canonicalisation (anonymised literals built and
     /// sorted as tuples), the oracle of the differential test.
-    fn canonicalize_reference(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Vec<VarId>) {
+    fn canonicalize_reference(action: &Atom, context: &[Literal]) -> (Vec<Literal>, Renaming) {
         let nv = num_vars(action, context);
         let mut is_act = vec![false; nv];
         for v in action.vars() {
@@ -287,7 +291,7 @@ mod tests {
                 }
             }
         }
-        let perm: Vec<VarId> = perm
+        let perm: Renaming = perm
             .into_iter()
             .enumerate()
             .map(|(i, p)| p.unwrap_or(VarId(i as u32)))

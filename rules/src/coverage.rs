@@ -128,11 +128,11 @@ impl RuleQuery {
     /// A binding with the action variables bound to `action`'s arguments, or
     /// `None` if the action does not fit the pattern (wrong arity, a repeated
     /// variable meeting two objects).
-    pub fn bind_action(&self, action: &GroundAtom) -> Option<Vec<ObjectId>> {
+    pub fn bind_action(&self, action: &GroundAtom) -> Option<Binding> {
         if action.args.len() != self.action_vars.len() {
             return None;
         }
-        let mut b = vec![ObjectId::NONE; self.num_vars];
+        let mut b: Binding = smallvec::smallvec![ObjectId::NONE; self.num_vars];
         for (v, &o) in self.action_vars.iter().zip(&action.args) {
             let slot = &mut b[v.index()];
             if *slot == ObjectId::NONE {
@@ -179,19 +179,23 @@ impl RuleQuery {
     }
 
     /// The unique substitution, if there is exactly one.
-    pub fn unique(&self, state: StateView<'_>, action: &GroundAtom) -> Option<Vec<ObjectId>> {
+    pub fn unique(&self, state: StateView<'_>, action: &GroundAtom) -> Option<Binding> {
         let mut n = 0;
-        let mut out = Vec::new();
+        let mut out = Binding::new();
         self.for_each(state, action, |b| {
             n += 1;
             if n == 1 {
-                out = b.to_vec();
+                out = Binding::from_slice(b);
             }
             n < 2
         });
         (n == 1).then_some(out)
     }
 }
+
+/// A substitution being built: up to eight variables stay on the stack (the
+/// matcher fills it for every experience a rule is tried on).
+pub type Binding = smallvec::SmallVec<[ObjectId; 8]>;
 
 /// Symbol statistics that know nothing (every symbol expected once): the
 /// matcher then orders literals by their shape only.
@@ -243,7 +247,7 @@ pub fn explaining_rule_with<'q>(
     action: &GroundAtom,
     mut query: impl FnMut(usize, &Rule) -> Option<Cow<'q, RuleQuery>>,
 ) -> Option<(usize, Vec<ObjectId>)> {
-    let mut found: Option<(usize, Vec<ObjectId>)> = None;
+    let mut found: Option<(usize, Binding)> = None;
     for (i, r) in rules.rules_for(action.symbol) {
         let Some(q) = query(i, r) else {
             continue;
@@ -255,5 +259,5 @@ pub fn explaining_rule_with<'q>(
             found = Some((i, b));
         }
     }
-    found
+    found.map(|(i, b)| (i, b.into_vec()))
 }

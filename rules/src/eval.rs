@@ -24,6 +24,12 @@ use smallvec::SmallVec;
 use std::hash::Hash;
 use std::sync::{Arc, Mutex};
 
+thread_local! {
+    /// Per thread, the buffers candidate evaluations collect matches in.
+    static SCRATCH: std::cell::RefCell<(Vec<Match>, Vec<ObjectId>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
 /// Number of substitutions stored per experience.
 pub const SOL_CAP: usize = 8;
 
@@ -46,9 +52,8 @@ pub struct RuleEval {
     /// (each outcome's `reward` = mean first reward of the experiences it
     /// covers; the noise reward likewise over those no other outcome covers).
     pub rule: Rule,
-    /// Its key.
-    pub key: RuleKey,
-    /// The key's fingerprint.
+    /// The fingerprint of its key (action pattern and canonical context,
+    /// which are `rule.action` and `rule.context`).
     pub fp: u128,
     /// Number of variables.
     pub nv: usize,
@@ -62,9 +67,10 @@ pub struct RuleEval {
     pub covered_match: Vec<u32>,
     /// Does some experience have two or more substitutions?
     pub ambiguous: bool,
-    /// Per non-noise outcome, which covered experiences (positions in
-    /// `covered`) it covers.
-    pub rows: Vec<crate::bits::Bits>,
+    /// The learned outcomes (shared with every rule of the same samples):
+    /// its `rows` say, per non-noise outcome, which covered experiences
+    /// (positions in `covered`) it covers.
+    pub learned: Arc<outcomes::Learned>,
     /// The rule's score term.
     pub term: ScoreParts,
     /// Per reward function, the moments of E_r (shifted).
@@ -101,7 +107,7 @@ pub enum Origin {
         /// The literals added (positive ones first).
         added: Vec<Literal>,
         /// Renaming to canonical numbering.
-        perm: Vec<VarId>,
+        perm: canon::Renaming,
     },
 }
 
@@ -141,7 +147,7 @@ impl RuleSpec {
             }
         }
         added.sort_by_key(canon::group);
-        let mut pre: Vec<Literal> = ctx.clone();
+        let mut pre: SmallVec<[Literal; 8]> = ctx.iter().cloned().collect();
         pre.extend(added.iter().cloned());
         let action = parent.rule.action.clone();
         if !canon::admissible(&action, &pre) {
@@ -211,17 +217,36 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluate a candidate rule.
     pub fn evaluate(&self, spec: &RuleSpec) -> Evaluated {
-        let (matches, sols, nv) = match &spec.origin {
+        // The matches are collected in this thread's scratch buffers (most
+        // candidates are pruned or cover nothing, and keep no copy); taken
+        // out, so that no borrow is held while evaluating.
+        let (mut matches, mut sols) = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        matches.clear();
+        sols.clear();
+        let result = self.evaluate_with(spec, &mut matches, &mut sols);
+        SCRATCH.with(|s| *s.borrow_mut() = (matches, sols));
+        result
+    }
+
+    fn evaluate_with(
+        &self,
+        spec: &RuleSpec,
+        matches: &mut Vec<Match>,
+        sols: &mut Vec<ObjectId>,
+    ) -> Evaluated {
+        let nv = match &spec.origin {
             Origin::Refine {
                 parent,
                 added,
                 perm,
-            } if !self.gate => match self.refine_matches(spec, parent, added, perm) {
-                Some(x) => x,
-                None => return Evaluated::Nothing,
-            },
-            _ => match self.full_matches(&spec.key) {
-                Some(x) => x,
+            } if !self.gate => {
+                match self.refine_matches(spec, parent, added, perm, matches, sols) {
+                    Some(nv) => nv,
+                    None => return Evaluated::Nothing,
+                }
+            }
+            _ => match self.full_matches(&spec.key, matches, sols) {
+                Some(nv) => nv,
                 None => return Evaluated::Nothing,
             },
         };
@@ -247,11 +272,16 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    fn full_matches(&self, key: &RuleKey) -> Option<(Vec<Match>, Vec<ObjectId>, usize)> {
+    /// The matches of a rule over all experiences (into `matches`, `sols`);
+    /// its number of variables.
+    fn full_matches(
+        &self,
+        key: &RuleKey,
+        matches: &mut Vec<Match>,
+        sols: &mut Vec<ObjectId>,
+    ) -> Option<usize> {
         let q = RuleQuery::from_parts(&key.action.args, &key.context, self.gate, &self.data.stats)?;
         let nv = q.num_vars();
-        let mut matches = Vec::new();
-        let mut sols = Vec::new();
         for e in self.data.ids() {
             let start = sols.len();
             let mut n = 0u32;
@@ -270,23 +300,25 @@ impl<'a> Evaluator<'a> {
                 });
             }
         }
-        Some((matches, sols, nv))
+        Some(nv)
     }
 
+    /// The matches of a refinement, filtered from its parent's (into
+    /// `matches`, `sols`); its number of variables.
     fn refine_matches(
         &self,
         spec: &RuleSpec,
         parent: &RuleEval,
         added: &[Literal],
         perm: &[VarId],
-    ) -> Option<(Vec<Match>, Vec<ObjectId>, usize)> {
+        matches: &mut Vec<Match>,
+        sols: &mut Vec<ObjectId>,
+    ) -> Option<usize> {
         let nv = canon::num_vars(&spec.key.action, &spec.key.context);
         let pre_nv = perm.len().max(parent.nv);
         let mut full: Option<RuleQuery> = None;
-        let mut matches = Vec::new();
-        let mut sols: Vec<ObjectId> = Vec::new();
-        let mut b = vec![ObjectId::NONE; pre_nv];
-        let mut found: Vec<ObjectId> = Vec::new();
+        let mut b: SmallVec<[ObjectId; 8]> = smallvec::smallvec![ObjectId::NONE; pre_nv];
+        let mut found: SmallVec<[ObjectId; 64]> = SmallVec::new();
         for m in &parent.matches {
             let e = m.exp;
             let state = self.data.pre(e);
@@ -348,7 +380,7 @@ impl<'a> Evaluator<'a> {
                 });
             }
         }
-        Some((matches, sols, nv))
+        Some(nv)
     }
 
     /// The evaluated rule from its matches: unique coverage, outcomes, the
@@ -358,11 +390,11 @@ impl<'a> Evaluator<'a> {
         &self,
         key: &RuleKey,
         fp: u128,
-        matches: Vec<Match>,
-        sols: Vec<ObjectId>,
+        matches: &[Match],
+        sols: &[ObjectId],
         nv: usize,
     ) -> Option<RuleEval> {
-        let (covered, covered_match, ambiguous) = unique_coverage(&matches);
+        let (covered, covered_match, ambiguous) = unique_coverage(matches);
         if covered.is_empty() {
             return None;
         }
@@ -382,15 +414,14 @@ impl<'a> Evaluator<'a> {
         }
         Some(RuleEval {
             rule,
-            key: key.clone(),
             fp,
             nv,
-            matches,
-            sols,
+            matches: matches.to_vec(),
+            sols: sols.to_vec(),
             covered,
             covered_match,
             ambiguous,
-            rows: learned.rows.clone(),
+            learned,
             term,
             moments: stats.moments,
         })

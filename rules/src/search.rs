@@ -253,6 +253,30 @@ pub fn score_candidates_until<C: Borrow<Candidate>>(
     parallel: bool,
     deadline: Option<Instant>,
 ) -> Option<Vec<Plan>> {
+    scan_candidates(data, ev, state, cands, cache, parallel, deadline, true).map(|s| s.plans)
+}
+
+/// What a scan of candidates found.
+struct Scanned {
+    /// Every scored plan in candidate order, or only the first of the best.
+    plans: Vec<Plan>,
+    /// The number of candidates scored.
+    scored: usize,
+}
+
+/// [`score_candidates_until`], keeping every plan (`keep_all`) or only the
+/// first of the best (a search round: the other plans are never built).
+#[allow(clippy::too_many_arguments)]
+fn scan_candidates<C: Borrow<Candidate>>(
+    data: &ActionData,
+    ev: &Evaluator,
+    state: &SearchState,
+    cands: &[C],
+    cache: &mut Cache,
+    parallel: bool,
+    deadline: Option<Instant>,
+    keep_all: bool,
+) -> Option<Scanned> {
     let past = || deadline.is_some_and(|d| Instant::now() >= d);
     let mut pending: Vec<&RuleSpec> = Vec::new();
     let mut pending_keys: hashbrown::HashSet<u128> = hashbrown::HashSet::new();
@@ -306,7 +330,9 @@ pub fn score_candidates_until<C: Borrow<Candidate>>(
         }
     };
     let mut out = Vec::new();
-    let mut seen: hashbrown::HashSet<(Vec<RuleIdx>, Vec<u128>)> = hashbrown::HashSet::new();
+    let mut scored = 0usize;
+    let mut best = f64::NEG_INFINITY;
+    let mut seen: hashbrown::HashSet<u128> = hashbrown::HashSet::new();
     for c in cands {
         if past() {
             return None;
@@ -356,20 +382,41 @@ pub fn score_candidates_until<C: Borrow<Candidate>>(
         };
         // A candidate with the same removals and surviving rules as an
         // earlier one scores the same and cannot win (the first best does).
-        let key: (Vec<RuleIdx>, Vec<u128>) = (
-            diff.removed.clone(),
-            add.iter()
-                .zip(&diff.alive)
-                .filter(|(_, a)| **a)
-                .map(|(r, _)| r.fp)
-                .collect(),
-        );
+        // (Their fingerprint: removed rules, then the surviving rules' keys.)
+        let key = {
+            use std::hash::{Hash, Hasher};
+            let mut h = crate::hash128::Fingerprinter::default();
+            diff.removed.hash(&mut h);
+            for (r, _) in add.iter().zip(&diff.alive).filter(|(_, a)| **a) {
+                h.write_u128(r.fp);
+            }
+            h.finish128()
+        };
         if !seen.insert(key) {
             continue;
         }
-        out.push(state.score_diff(data, &ev.params, ev.scorer.as_ref(), &diff, &add));
+        scored += 1;
+        if keep_all {
+            out.push(state.score_diff(data, &ev.params, ev.scorer.as_ref(), &diff, &add));
+            continue;
+        }
+        let score = state.diff_score(data, &ev.params, ev.scorer.as_ref(), &diff, &add);
+        if out.is_empty() || score.score > best {
+            best = score.score;
+            out.clear();
+            out.push(Plan {
+                remove: diff.removed,
+                add: add
+                    .iter()
+                    .zip(&diff.alive)
+                    .filter(|(_, a)| **a)
+                    .map(|(r, _)| r.clone())
+                    .collect(),
+                score,
+            });
+        }
     }
-    Some(out)
+    Some(Scanned { plans: out, scored })
 }
 
 /// Candidates of the operators that depend on single rules or pairs of rules
@@ -744,7 +791,7 @@ fn climb(
             break StopReason::LocalOptimum;
         };
         log.rounds += 1;
-        let Some(plans) = score_candidates_until(
+        let Some(scan) = scan_candidates(
             data,
             ev,
             &state,
@@ -752,16 +799,12 @@ fn climb(
             cache,
             settings.parallel,
             settings.deadline,
+            false,
         ) else {
             break StopReason::TimeLimit;
         };
-        // The first of the best candidates.
-        let mut best: Option<&Plan> = None;
-        for p in &plans {
-            if best.is_none_or(|b| p.score.score > b.score.score) {
-                best = Some(p);
-            }
-        }
+        // The first of the best candidates (the only plan kept).
+        let best: Option<&Plan> = scan.plans.first();
         let best_score = best.map_or(f64::NEG_INFINITY, |b| b.score.score);
         let improved = best.is_some_and(|b| better(b.score.score, state.total.score));
         if let (true, Some(b)) = (improved, best) {
@@ -776,7 +819,7 @@ fn climb(
                 restart: cx.restart,
                 round: log.rounds,
                 operator: round.operator,
-                candidates: plans.len(),
+                candidates: scan.scored,
                 best_candidate: best_score,
                 score: state.total.score,
                 improved,

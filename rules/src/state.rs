@@ -265,7 +265,8 @@ impl SearchState {
         Some(Diff { removed, alive })
     }
 
-    /// The score of a diff (the second half of [`SearchState::plan`]).
+    /// The plan of a diff, with its score (the second half of
+    /// [`SearchState::plan`]).
     pub fn score_diff(
         &self,
         data: &ActionData,
@@ -274,6 +275,28 @@ impl SearchState {
         diff: &Diff,
         add: &[Arc<RuleEval>],
     ) -> Plan {
+        Plan {
+            remove: diff.removed.clone(),
+            add: add
+                .iter()
+                .zip(&diff.alive)
+                .filter(|(_, a)| **a)
+                .map(|(r, _)| r.clone())
+                .collect(),
+            score: self.diff_score(data, params, scorer, diff, add),
+        }
+    }
+
+    /// The score of the rule set after a diff, without building its plan
+    /// (search rounds score every candidate but keep one).
+    pub fn diff_score(
+        &self,
+        data: &ActionData,
+        params: &ScoreParams,
+        scorer: &dyn Score,
+        diff: &Diff,
+        add: &[Arc<RuleEval>],
+    ) -> ScoreParts {
         let alive = &diff.alive;
         // The default rule gains the removed rules' experiences that no alive
         // added rule claims, and loses the alive added rules' experiences it
@@ -281,7 +304,6 @@ impl SearchState {
         // bit-identical to a recount in the same order).
         let mut d = self.def.clone();
         let mut sum = self.rule_sum;
-        let mut kept = Vec::with_capacity(add.len());
         CLAIM.with(|m| {
             let mut m = m.borrow_mut();
             let (mark, stamp) = &mut *m;
@@ -321,14 +343,9 @@ impl SearchState {
                     d.change(data, e, false);
                 }
             }
-            kept.push(a.clone());
         }
         let (t, _) = default_term(data, params, scorer, &d);
-        Plan {
-            remove: diff.removed.clone(),
-            add: kept,
-            score: sum + t,
-        }
+        sum + t
     }
 
     /// Apply a plan.

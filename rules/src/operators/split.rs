@@ -162,7 +162,7 @@ pub fn split_on_partitions(ctx: &mut GenCtx) -> Vec<Candidate> {
 /// Does some non-noise outcome of `r` explain experiences with different
 /// first rewards?
 fn mixed_outcome(data: &crate::data::ActionData, r: &crate::eval::RuleEval) -> bool {
-    r.rows.iter().any(|row| {
+    r.learned.rows.iter().any(|row| {
         let mut rewards = row.ones().map(|i| {
             data.exp(r.covered[i])
                 .rewards
