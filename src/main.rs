@@ -5,6 +5,15 @@ use std::process::ExitCode;
 
 mod cli;
 
+/// The binary's allocator: mimalloc (its v2 series). Learning allocates and
+/// frees many small rules, queries and candidates; with glibc's malloc that
+/// bookkeeping cost about a sixth of a learn's CPU time. The v2 series keeps
+/// the loading bound of tests/resources.rs (10^5 rules within 5x the file),
+/// which the v3 series did not. Measurements: docs/architecture.md,
+/// "Allocator".
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// relkin: learn kinematic background knowledge as NID rules.
 #[derive(Parser, Debug)]
 #[command(name = "relkin", version, about, long_about = None)]

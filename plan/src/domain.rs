@@ -222,7 +222,7 @@ impl<'a> Domain<'a> {
         &self,
         state: StateView<'_>,
         action: &GroundAtom,
-    ) -> Option<(usize, Vec<ObjectId>)> {
+    ) -> Option<(usize, relkin_rules::coverage::Binding)> {
         explaining_rule_with(self.rules, state, action, |i, _| {
             self.queries[i].as_ref().map(Cow::Borrowed)
         })
@@ -287,7 +287,7 @@ impl<'a> Domain<'a> {
                 let d = self.rules.default_for(action.symbol);
                 (
                     None,
-                    Vec::new(),
+                    Default::default(),
                     vec![(d.no_change, Effect::None, rw(d.rewards.0))],
                     d.noise,
                     rw(d.rewards.1),
@@ -335,7 +335,7 @@ impl<'a> Domain<'a> {
         branches.retain(|b| b.prob > 0.0);
         Outcomes {
             rule,
-            binding,
+            binding: binding.into_vec(),
             branches,
         }
     }

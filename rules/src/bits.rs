@@ -53,6 +53,15 @@ impl Bits {
             .zip(&other.words)
             .all(|(a, b)| a & !b == 0)
     }
+    /// Number of bits set in both (`self.and(other).count()` without
+    /// building the intersection).
+    pub fn and_count(&self, other: &Bits) -> usize {
+        self.words
+            .iter()
+            .zip(&other.words)
+            .map(|(a, b)| (a & b).count_ones() as usize)
+            .sum()
+    }
     /// Bitwise and.
     pub fn and(&self, other: &Bits) -> Bits {
         Bits {
@@ -110,6 +119,8 @@ mod tests {
             assert_eq!(n.count(), len - b.count());
             assert!(!n.get(0) && !n.get(len - 1));
             assert!(n.and(&b).none());
+            assert_eq!(n.and_count(&b), 0);
+            assert_eq!(b.and_count(&b), b.count());
             assert_eq!(n.not(), b);
         }
     }

@@ -14,6 +14,7 @@ use relkin_engine::{
     GroundAtom, Literal, NegationMode, ObjectId, Query, StateView, SymbolStats, Term, VarId,
     Vocabulary,
 };
+use smallvec::SmallVec;
 use std::borrow::Cow;
 
 /// The rules covering a (state, action) pair.
@@ -36,7 +37,7 @@ pub const COVER_CAP: usize = 1000;
 pub struct RuleQuery {
     query: Query,
     /// Per action argument, its variable.
-    action_vars: Vec<VarId>,
+    action_vars: SmallVec<[VarId; 4]>,
     num_vars: usize,
     /// The context without function literals, when the function-literal gate (docs/algorithm.md §3.4) is on and
     /// the context has function literals.
@@ -59,18 +60,18 @@ impl RuleQuery {
         gate: bool,
         stats: &dyn SymbolStats,
     ) -> Option<RuleQuery> {
-        let mut action_vars = Vec::with_capacity(action.len());
+        let mut action_vars: SmallVec<[VarId; 4]> = SmallVec::with_capacity(action.len());
         for t in action {
             action_vars.push(t.as_var()?);
         }
         let act_atom = relkin_engine::Atom::new(relkin_engine::SymbolId(0), action.iter().copied());
         let num_vars = canon::num_vars(&act_atom, context);
-        let mut bound: Vec<VarId> = action_vars.clone();
+        let mut bound: SmallVec<[VarId; 4]> = action_vars.clone();
         bound.sort();
         bound.dedup();
-        let with_distinct = |lits: &[Literal]| -> Vec<Literal> {
-            let mut out: Vec<Literal> = lits.to_vec();
-            let mut drefs: Vec<VarId> = Vec::new();
+        let with_distinct = |lits: &[Literal]| -> SmallVec<[Literal; 12]> {
+            let mut out: SmallVec<[Literal; 12]> = lits.iter().cloned().collect();
+            let mut drefs: SmallVec<[VarId; 8]> = SmallVec::new();
             for l in lits {
                 for v in l.var_iter() {
                     if !bound.contains(&v) && !drefs.contains(&v) {
@@ -233,7 +234,7 @@ pub fn explaining_rule(
     rules: &RuleSet,
     state: StateView,
     action: &GroundAtom,
-) -> Option<(usize, Vec<ObjectId>)> {
+) -> Option<(usize, Binding)> {
     explaining_rule_with(rules, state, action, |_, r| {
         RuleQuery::new(r, false, &NoStats).map(Cow::Owned)
     })
@@ -246,7 +247,7 @@ pub fn explaining_rule_with<'q>(
     state: StateView,
     action: &GroundAtom,
     mut query: impl FnMut(usize, &Rule) -> Option<Cow<'q, RuleQuery>>,
-) -> Option<(usize, Vec<ObjectId>)> {
+) -> Option<(usize, Binding)> {
     let mut found: Option<(usize, Binding)> = None;
     for (i, r) in rules.rules_for(action.symbol) {
         let Some(q) = query(i, r) else {
@@ -259,5 +260,5 @@ pub fn explaining_rule_with<'q>(
             found = Some((i, b));
         }
     }
-    found.map(|(i, b)| (i, b.into_vec()))
+    found
 }

@@ -2,7 +2,7 @@
 //! explanations, predictions and the rule value used for action selection
 //! (docs/algorithm.md §9).
 
-use crate::coverage::{NoStats, RuleQuery, explaining_rule, explaining_rule_with};
+use crate::coverage::{Binding, NoStats, RuleQuery, explaining_rule, explaining_rule_with};
 use crate::data::delta_of;
 use crate::learner::{LearnConfig, LearnError, learn_from};
 use crate::outcomes::{self, Sample, ground};
@@ -320,7 +320,7 @@ impl Model {
     /// The explaining rule of `(state, action)` and its unique substitution,
     /// with the compiled queries (same semantics as
     /// [`crate::coverage::explaining_rule`]).
-    fn explaining(&self, state: StateView, action: &GroundAtom) -> Option<(usize, Vec<ObjectId>)> {
+    fn explaining(&self, state: StateView, action: &GroundAtom) -> Option<(usize, Binding)> {
         explaining_rule_with(&self.rules, state, action, |i, _| {
             self.queries
                 .get(i)
@@ -586,7 +586,7 @@ impl Model {
         (self.value_of(explaining, action), weight)
     }
 
-    fn value_of(&self, explaining: Option<(usize, Vec<ObjectId>)>, action: &GroundAtom) -> f64 {
+    fn value_of(&self, explaining: Option<(usize, Binding)>, action: &GroundAtom) -> f64 {
         match (explaining, self.reading) {
             (Some((r, _)), ValueReading::OutcomeWeighted) => rule_value(&self.rules.rules[r]),
             (Some((r, _)), ValueReading::PlainMean) => {

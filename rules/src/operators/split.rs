@@ -60,7 +60,7 @@ pub fn split_on_conjunctions(ctx: &mut GenCtx) -> Vec<Candidate> {
                 if let (Some(t1), Some(t2)) = (&truths[i1], &truths[i2]) {
                     // Coverage of the three conjunctions, by counting.
                     let n = t1.len();
-                    let both = t1.and(t2).count();
+                    let both = t1.and_count(t2);
                     let (c1, c2) = (t1.count(), t2.count());
                     let nonzero = [both, c1 - both, c2 - both]
                         .iter()
@@ -134,7 +134,7 @@ pub fn split_on_partitions(ctx: &mut GenCtx) -> Vec<Candidate> {
                 {
                     if let (Some(s1), Some(t2)) = (&sides[i1], &truths[i2]) {
                         let side = &s1[k];
-                        let (n_side, with) = (side.count(), side.and(t2).count());
+                        let (n_side, with) = (side.count(), side.and_count(t2));
                         if n_side == 0 || n_side == side.len() || with == 0 || with == n_side {
                             continue;
                         }
