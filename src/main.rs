@@ -3,14 +3,13 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod alloc;
 mod cli;
 
-/// The binary's allocator: mimalloc (its v2 series). Learning allocates and
-/// frees many small rules, queries and candidates; with glibc's malloc that
-/// bookkeeping cost about a sixth of a learn's CPU time. The v2 series keeps
-/// the loading bound of tests/resources.rs (10^5 rules within 5x the file),
-/// which the v3 series did not. Measurements: docs/architecture.md,
-/// "Allocator".
+/// mimalloc (its v2 series) instead of the system allocator (see [`alloc`]):
+/// the v2 series keeps the loading bound of tests/resources.rs (10^5 rules
+/// within 5x the file), which the v3 series did not. Measurements:
+/// docs/architecture.md, "Allocator".
 #[global_allocator]
 static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
@@ -59,6 +58,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    alloc::configure();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check(a) => cli::check::run(a),
