@@ -222,7 +222,9 @@ pub enum VocabError {
     #[error("symbol `{0}` is declared twice")]
     Duplicate(String),
     /// The name is not a valid symbol name.
-    #[error("invalid symbol name `{0}` (must start with a lower-case letter)")]
+    #[error(
+        "invalid symbol name `{0}`: a name is a lower-case letter, then letters, digits and `_`, with a single `-` only between them (no `--`, no final `-`)"
+    )]
     BadName(String),
     /// The arity exceeds what the engine supports.
     #[error("symbol `{name}` has arity {arity}; at most {max} is supported")]
@@ -267,18 +269,12 @@ impl Vocabulary {
         Vocabulary::default()
     }
 
-    /// Declare a symbol; returns its id.
+    /// Declare a symbol; returns its id. Its name must be a native
+    /// identifier ([`is_identifier`](crate::io::lexer::is_identifier)), so
+    /// that every symbol any reader accepts prints in the native syntax and
+    /// reads back.
     pub fn add(&mut self, symbol: Symbol) -> Result<SymbolId, VocabError> {
-        let valid = symbol
-            .name
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_ascii_lowercase())
-            && symbol
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-        if !valid {
+        if !crate::io::lexer::is_identifier(&symbol.name) {
             return Err(VocabError::BadName(symbol.name));
         }
         if symbol.arity > MAX_ARITY {
@@ -476,10 +472,19 @@ mod tests {
             voc.declare("on", 2, SymbolKind::Primitive, Range::Binary),
             Err(VocabError::Duplicate(_))
         ));
-        assert!(matches!(
-            voc.declare("On", 2, SymbolKind::Primitive, Range::Binary),
-            Err(VocabError::BadName(_))
-        ));
+        for bad in ["On", "g--rab", "grab-", "-grab", "1x", "a.b", ""] {
+            assert!(
+                matches!(
+                    voc.declare(bad, 2, SymbolKind::Primitive, Range::Binary),
+                    Err(VocabError::BadName(_))
+                ),
+                "{bad}"
+            );
+        }
+        for good in ["no-change", "a-b-c", "x_1", "aboveNotable"] {
+            voc.declare(good, 1, SymbolKind::Primitive, Range::Binary)
+                .unwrap();
+        }
         let a = voc.intern_object("a");
         assert_eq!(voc.intern_object("a"), a);
         assert_eq!(voc.object_name(a), "a");

@@ -22,6 +22,7 @@ use crate::error::{LoadError, PddlError, read_file};
 use crate::ir::{Cond, DerivedDef, Eff, Operator, RAtom, RTerm, TypeId, Types};
 use crate::parse::parse_domain;
 use crate::resolve::{Resolver, type_ids};
+use relkin_engine::io::lexer::is_identifier;
 use relkin_engine::{ObjectId, Range, SymbolId, SymbolKind, Vocabulary};
 use relkin_rules::RuleSet;
 use std::collections::BTreeMap;
@@ -95,22 +96,28 @@ pub(crate) enum PredKind {
     Action,
 }
 
-fn valid_symbol_name(s: &str) -> bool {
-    s.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-}
+/// Why a PDDL predicate or action name is refused. Its symbol must be a
+/// relkin symbol name, a native identifier ([`is_identifier`]). PDDL also
+/// allows `--` and a final `-` (`on--table`, `at-`); such a name is refused
+/// with this located error rather than renamed: a renamed predicate would
+/// make the learned rules, the traces (which name predicates as the domain
+/// does) and the PPDDL export disagree with the domain file without a word.
+const NAME_RULE: &str = "symbol names are a letter, then letters, digits and `_`, with a single \
+                         `-` only between them; PDDL's `--` and final `-` are not supported";
 
-/// A symbol name made from `base` that is valid and not yet declared.
+/// A symbol name made from `base` that is valid and not yet declared (for
+/// the predicates relkin makes from type and constant names, which may be
+/// any PDDL name): a character other than a letter, digit, `_` or `-`, and
+/// a `-` not followed by one of those (`--`, a final `-`), become `_`,
+/// and `p-` goes before a name that does not start with a letter.
 pub(crate) fn fresh_name(vocab: &Vocabulary, base: &str) -> String {
-    let mut b: String = base
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
+    let chars: Vec<char> = base.chars().collect();
+    let name_char = |c: &char| c.is_ascii_alphanumeric() || *c == '_';
+    let mut b: String = (0..chars.len())
+        .map(|i| match chars[i] {
+            '-' if chars.get(i + 1).is_some_and(name_char) => '-',
+            c if name_char(&c) => c,
+            _ => '_',
         })
         .collect();
     if !b.chars().next().is_some_and(|c| c.is_ascii_lowercase()) {
@@ -261,12 +268,12 @@ impl Domain {
         let derived_names: Vec<&str> = d.derived.iter().map(|x| x.name.as_str()).collect();
         let mut action_sigs: Vec<ActionSig> = Vec::new();
         for p in &d.predicates {
-            if !valid_symbol_name(&p.name) {
+            if !is_identifier(&p.name) {
                 return Err(PddlError::unsupported(
                     p.at.0,
                     &p.name,
                     &format!("predicate name `{}`", p.name),
-                    "names must start with a letter and hold letters, digits, `-` and `_`",
+                    NAME_RULE,
                 ));
             }
             if preds.contains_key(&p.name) {
@@ -356,12 +363,12 @@ impl Domain {
                     }
                     _ => (a.name.clone(), a.params.len()),
                 };
-                if !valid_symbol_name(&name) {
+                if !is_identifier(&name) {
                     return Err(PddlError::unsupported(
                         a.at.0,
                         &a.name,
                         &format!("action name `{name}`"),
-                        "names must start with a letter and hold letters, digits, `-` and `_`",
+                        NAME_RULE,
                     ));
                 }
                 if preds.contains_key(&name) {
@@ -719,5 +726,37 @@ mod tests {
         assert_eq!(e.mode, ActionMode::RelkinExport);
         assert_eq!(e.operators.len(), 1);
         assert_eq!(e.operators[0].action_args.len(), 1);
+    }
+
+    /// PDDL allows `--` and a final `-` in names, relkin's symbols do not
+    /// (they must print natively): a predicate or action so named is
+    /// refused with a located error; a type or constant so named gets a
+    /// predicate whose name is made valid.
+    #[test]
+    fn pddl_names_that_are_not_identifiers() {
+        for (decl, name) in [("(on--table ?x)", "on--table"), ("(at- ?x)", "at-")] {
+            let e = err(&format!("(define (domain d)\n (:predicates {decl}))"));
+            assert!(
+                e.starts_with("2:15: unsupported: predicate name")
+                    && e.contains(name)
+                    && e.contains("`--`"),
+                "{e}"
+            );
+        }
+        let e =
+            err("(define (domain d) (:predicates (p))\n (:action go- :parameters () :effect (p)))");
+        assert!(e.starts_with("2:2: unsupported: action name `go-`"), "{e}");
+        let d = Domain::from_text(
+            "(define (domain d) (:types big--box crate-) (:constants c- - crate-)
+               (:predicates (in ?b - big--box ?c - crate-))
+               (:action put :parameters (?b - big--box) :precondition (in ?b c-) :effect (not (in ?b c-))))",
+        )
+        .unwrap();
+        let mut names: Vec<&str> = (0..d.vocab.num_symbols())
+            .map(|i| d.vocab.symbol(SymbolId::from(i)).name.as_str())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["big_-box", "crate_", "in", "is-c_", "put"]);
+        assert!(names.iter().all(|n| is_identifier(n)));
     }
 }

@@ -440,6 +440,36 @@ fn is_name_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
 
+/// Length in bytes of the native identifier at the start of `b`, 0 if none.
+/// An identifier is a lower-case ASCII letter, then letters, digits and `_`,
+/// where a `-` continues it only between two of those (`no-change`, not
+/// `a--b` or `a-`): `[a-z][A-Za-z0-9_]*(-[A-Za-z0-9_]+)*`. This is the one
+/// definition of an identifier: the lexer's [`TokKind::Ident`] tokens and
+/// the symbol names [`Vocabulary::add`](crate::vocab::Vocabulary::add)
+/// accepts (so every symbol a reader accepts prints natively).
+pub fn ident_len(b: &[u8]) -> usize {
+    if !b.first().is_some_and(u8::is_ascii_lowercase) {
+        return 0;
+    }
+    let name = |i: usize| b.get(i).is_some_and(|&c| is_name_char(c as char));
+    let mut i = 1;
+    loop {
+        while name(i) {
+            i += 1;
+        }
+        if b.get(i) == Some(&b'-') && name(i + 1) {
+            i += 1;
+        } else {
+            return i;
+        }
+    }
+}
+
+/// Is all of `s` one native identifier (see [`ident_len`])?
+pub fn is_identifier(s: &str) -> bool {
+    !s.is_empty() && ident_len(s.as_bytes()) == s.len()
+}
+
 /// A tokenizer of native-syntax text that produces the tokens one at a
 /// time ([`Lexer::next_token`]), so that a parser keeps only the tokens it
 /// still needs. `#` and `%` start comments that run to the end of the line.
@@ -501,17 +531,7 @@ impl<'a> Lexer<'a> {
             let pos = Pos::new(self.line, self.col(i));
             let kind;
             if c.is_ascii_lowercase() {
-                i += 1;
-                loop {
-                    while i < b.len() && is_name_char(b[i] as char) {
-                        i += 1;
-                    }
-                    if i + 1 < b.len() && b[i] == b'-' && is_name_char(b[i + 1] as char) {
-                        i += 1;
-                    } else {
-                        break;
-                    }
-                }
+                i += ident_len(&b[i..]);
                 kind = TokKind::Ident;
             } else if c.is_ascii_uppercase() || c == b'_' {
                 i += 1;
@@ -642,6 +662,45 @@ mod tests {
         }
         assert_eq!(fmt_f64(1e-10), "1e-10");
         assert_eq!(fmt_f64(0.5), "0.5");
+    }
+
+    /// The identifier rule, against a plain reading of it and against the
+    /// lexer, on every string of up to 5 characters over `a B 1 _ - .`.
+    #[test]
+    fn identifiers_are_what_the_lexer_reads_as_one_ident() {
+        let spec = |s: &str| {
+            let b = s.as_bytes();
+            b.first().is_some_and(u8::is_ascii_lowercase)
+                && b.iter()
+                    .all(|&c| c.is_ascii_alphanumeric() || c == b'_' || c == b'-')
+                && !s.contains("--")
+                && !s.ends_with('-')
+        };
+        let alphabet = ['a', 'B', '1', '_', '-', '.'];
+        let mut words = vec![String::new()];
+        let mut checked = 0;
+        for _ in 0..5 {
+            let mut next = Vec::new();
+            for w in &words {
+                for c in alphabet {
+                    let s = format!("{w}{c}");
+                    let lexed = tokenize(&s).is_ok_and(|t| {
+                        t.len() == 2 && t[0].kind == TokKind::Ident && t[0].text == s
+                    });
+                    assert_eq!(is_identifier(&s), spec(&s), "{s}");
+                    assert_eq!(is_identifier(&s), lexed, "{s}");
+                    checked += usize::from(spec(&s));
+                    next.push(s);
+                }
+            }
+            words = next;
+        }
+        assert_eq!(checked, 585);
+        assert!(!is_identifier(""));
+        assert!(is_identifier("no-change") && is_identifier("aboveNotable"));
+        assert!(!is_identifier("g--rab") && !is_identifier("grab-"));
+        assert_eq!(ident_len(b"g--rab"), 1);
+        assert_eq!(ident_len(b"on-table(x)"), 8);
     }
 
     #[test]

@@ -1,0 +1,5 @@
+(define (domain d)
+ (:types big--box crate-)
+ (:constants c- - crate-)
+ (:predicates (on--table ?b - big--box))
+ (:action put :parameters (?b - big--box) :precondition (on--table ?b) :effect (not (on--table ?b))))
