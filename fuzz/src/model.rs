@@ -360,7 +360,9 @@ pub fn generate(spec: &Spec) -> Option<Generated> {
     }
     for r in spec.rules.iter().take(MAX_RULES) {
         let Some(text) = g.rule(r) else { continue };
-        let alone = format!("{doc}rules:\n{text}");
+        // On its own: a rule names variables only, never the objects of
+        // `doc` (whose parse, once per rule, was a sixth of an execution).
+        let alone = format!("rules:\n{text}");
         if relkin_rules::io::native::read_rules(&alone, Some(v)).is_ok() {
             rules.push_str(&text);
         }
@@ -518,6 +520,10 @@ fn learn(spec: &Spec, v: &Vocabulary, data: &relkin_engine::ExperienceSet, param
     let mut cfg = LearnConfig::with_score(params);
     cfg.seed = u64::from(spec.seed);
     cfg.max_rounds = Some(8);
+    // Two searches per action, not the default eight: the other six run
+    // the same code with other seeds (they were half of an execution's
+    // time); two still exercise the choice of the best search.
+    cfg.restarts = 2;
     let mut m = Model::new(cfg);
     if m.update(v, data, 0..data.len()).is_err() {
         return;
