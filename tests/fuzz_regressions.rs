@@ -60,6 +60,14 @@ fn replay(dir: &Path) -> Result<(), String> {
             let mut v2 = Vocabulary::new();
             assert_eq!(io::read_state(&t, nat, &mut v2, None).unwrap(), facts);
             assert!(vocabularies_equal(&v, &v2));
+            if file.extension().is_some_and(|e| e == "dat") {
+                // A libPRADA state also reads back from its libPRADA print.
+                let t = io::write_state(&v, &facts, Syntax::LibPrada).unwrap();
+                let mut v2 = v.clone();
+                let back = io::read_state(&t, Syntax::LibPrada, &mut v2, None)
+                    .unwrap_or_else(|e| panic!("libPRADA print does not read back: {e}\n{t}"));
+                assert_eq!(back, facts);
+            }
         }
         "data" => {
             let d = io::load_experiences(&file, None, &mut v, None).map_err(|e| err(&e))?;

@@ -267,6 +267,26 @@ pub fn scan_number(s: &str) -> Option<usize> {
     Some(i)
 }
 
+/// Length in bytes of the value at the start of `s`: a number
+/// ([`scan_number`]) or, with an optional sign, `inf`, `infinity` or `nan`
+/// in any case — everything [`parse_number`] reads, and so everything
+/// [`fmt_f64`] writes (a value read as `1e999` is infinite and prints as
+/// `inf`).
+pub fn scan_value(s: &str) -> Option<usize> {
+    if let Some(n) = scan_number(s) {
+        return Some(n);
+    }
+    let sign = usize::from(s.starts_with(['+', '-']));
+    let rest = &s[sign..];
+    ["infinity", "inf", "nan"]
+        .iter()
+        .find(|w| {
+            rest.get(..w.len())
+                .is_some_and(|p| p.eq_ignore_ascii_case(w))
+        })
+        .map(|w| sign + w.len())
+}
+
 /// Parse a whole string as a number (see [`scan_number`]; also `inf`, `nan`).
 pub fn parse_number(s: &str) -> Option<f64> {
     let t = s.strip_prefix('+').unwrap_or(s);
@@ -713,6 +733,17 @@ mod tests {
         assert_eq!(scan_number("1e"), Some(1));
         assert_eq!(scan_number("-on(1)"), None);
         assert_eq!(scan_number("."), None);
+        assert_eq!(scan_value("-inf, x"), Some(4));
+        assert_eq!(scan_value("NaN"), Some(3));
+        assert_eq!(scan_value("infinity"), Some(8));
+        assert_eq!(scan_value("2e5x"), Some(3));
+        assert_eq!(scan_value("in"), None);
+        assert_eq!(scan_value("-"), None);
+        for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 1e308] {
+            let t = fmt_f64(x);
+            assert_eq!(scan_value(&t), Some(t.len()), "{t}");
+            assert_eq!(parse_number(&t).map(f64::to_bits), Some(x.to_bits()), "{t}");
+        }
         assert_eq!(parse_number("+1"), Some(1.0));
         assert_eq!(parse_number("1x"), None);
     }

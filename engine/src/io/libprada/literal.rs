@@ -4,7 +4,7 @@
 use crate::ids::{ObjectId, SymbolId, VarId};
 use crate::io::common::{RawCmp, build_literal, libprada_var, libprada_var_name};
 use crate::io::error::{ParseError, WriteError};
-use crate::io::lexer::{LineCursor, fmt_value, parse_number, scan_number};
+use crate::io::lexer::{LineCursor, fmt_value, parse_number, scan_value};
 use crate::literal::{Args, Literal, Term};
 use crate::value::{Cmp, Value};
 use crate::vocab::Vocabulary;
@@ -123,7 +123,9 @@ pub fn parse_raw_literal<'a>(c: &mut LineCursor<'a>) -> Result<RawLiteral<'a>, P
         } else {
             c.skip_ws();
             let num_at = c.offset();
-            let n = scan_number(c.rest()).unwrap_or(0);
+            // `inf` and `nan` too: what the writers print for a value
+            // read as `1e999` (or from the native syntax) reads back.
+            let n = scan_value(c.rest()).unwrap_or(0);
             let text = &c.rest()[..n];
             let v = if n == 0 { None } else { parse_number(text) };
             let follows_ok = c.rest()[n..]
