@@ -176,6 +176,65 @@ fn training_streams_follow_glibs_episodes() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// `mixed`: uniform draws from all ground actions with the no-ops capped —
+/// on every prefix of the stream invalid actions never outnumber the valid
+/// ones by more than one (≤ ⌊(n + 1)/2⌋ of n); in this domain every valid
+/// action changes something, so the no-op transitions are exactly the
+/// invalid actions. The stream has no-ops (most draws of `all` are
+/// invalid), differs from `valid`'s and `all`'s, and is a function of the
+/// seed.
+#[test]
+fn mixed_streams_cap_no_ops_at_half_and_are_deterministic() {
+    let dir = layout("mixed");
+    let mut d = load(&dir);
+    d.settings.action_space = domains::ActionSpace::Mixed;
+    assert_eq!(
+        domains::ActionSpace::parse("mixed"),
+        Some(d.settings.action_space)
+    );
+    assert_eq!(d.settings.action_space.name(), "mixed");
+    let n = 400;
+    let s = training_stream(&d, n, 11).unwrap();
+    assert_eq!(s.transitions.len(), n);
+    let mut invalid = 0usize;
+    for (i, t) in s.transitions.iter().enumerate() {
+        let sim = d.sim(false, s.problems[i]);
+        let inapplicable = sim.applicability(&t.pre, &t.action).unwrap()
+            == relkin_pddl::Applicability::Inapplicable;
+        // Valid actions of this domain always change the state.
+        assert_eq!(inapplicable, t.pre == t.post, "transition {i}");
+        invalid += usize::from(inapplicable);
+        let len = i + 1;
+        assert_eq!(s.no_ops(len), invalid);
+        assert!(2 * invalid <= len + 1, "prefix {len}: {invalid} no-ops");
+    }
+    // Uniform draws are mostly invalid here, so the cap binds: close to half.
+    assert!(invalid * 10 >= n * 4, "{invalid} no-ops of {n}");
+    assert_eq!(
+        training_stream(&d, n, 11).unwrap().transitions,
+        s.transitions
+    );
+    assert_ne!(
+        training_stream(&d, n, 12).unwrap().transitions,
+        s.transitions
+    );
+    for other in [domains::ActionSpace::Valid, domains::ActionSpace::All] {
+        d.settings.action_space = other;
+        let o = training_stream(&d, n, 11).unwrap();
+        assert_ne!(o.transitions, s.transitions, "{}", other.name());
+        if other == domains::ActionSpace::All {
+            assert!(o.no_ops(n) > invalid, "all: {} no-ops", o.no_ops(n));
+        } else {
+            assert_eq!(o.no_ops(n), 0);
+        }
+    }
+    // The test pairs can be collected with it too.
+    d.settings.test_action_space = domains::ActionSpace::Mixed;
+    let t = test_pairs(&d, 25, 5).unwrap();
+    assert!(t.complete && t.pairs.iter().any(|p| p.is_no_op()));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 /// GLIB's runner's protocol (pddlgym's action space: invalid actions are
 /// tried, so there are no-ops) and the ICRA 2014 scores.
 fn config(dir: &Path) -> BenchConfig {

@@ -49,12 +49,14 @@ pub struct BenchDomainsArgs {
     /// Skip planning.
     #[arg(long)]
     pub no_planning: bool,
-    /// Action space of training exploration: the `valid` ground actions
-    /// (the ndr anchor's random walks), `all` ground actions, or `pddlgym`
-    /// (the domain's pddlgym action space, as GLIB's runner explores).
+    /// Action space of training exploration: `mixed` (uniform draws from
+    /// all ground actions with the no-ops capped at half, GLIB's "up to
+    /// half no-ops"), the `valid` ground actions (the ndr anchor's random
+    /// walks), `all` ground actions, or `pddlgym` (the domain's pddlgym
+    /// action space, as GLIB's runner explores).
     #[arg(long, default_value = "valid")]
     pub train_actions: String,
-    /// Action space of test exploration (`valid`, `all`, `pddlgym`).
+    /// Action space of test exploration (`valid`, `mixed`, `all`, `pddlgym`).
     #[arg(long, default_value = "valid")]
     pub test_actions: String,
     /// Penalty weight α of both learners (default: 0.5, see
@@ -92,7 +94,7 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
         "pddlgym" => Ok(None),
         x => domains::ActionSpace::parse(x).map(Some).ok_or_else(|| {
             CliError::input(format!(
-                "{flag}: unknown action space `{x}` (valid, all, pddlgym)"
+                "{flag}: unknown action space `{x}` (mixed, valid, all, pddlgym)"
             ))
         }),
     };

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use relkin_engine::GroundAtom;
 use relkin_pddl::explore::Transition;
 use relkin_pddl::layout::DomainFiles;
-use relkin_pddl::{ActionMode, Distribution, Domain, Instance, Simulator, State};
+use relkin_pddl::{ActionMode, Applicability, Distribution, Domain, Instance, Simulator, State};
 use std::collections::BTreeMap;
 
 /// How exploration picks actions: pddlgym's action space of the domain.
@@ -21,21 +21,43 @@ pub enum ActionSpace {
     All,
     /// The valid ground actions only (pddlgym's `dynamic_action_space`).
     Valid,
+    /// GLIB's "random exploration, up to half of it no-ops": each step
+    /// draws a ground action uniformly from all of them (as [`All`](Self::All));
+    /// a drawn action that is invalid (a no-op) is kept only while the
+    /// walk's invalid actions do not outnumber its valid ones (so after it
+    /// invalid ≤ valid + 1: on every prefix of n steps at most ⌊(n + 1)/2⌋
+    /// no-ops); otherwise the step takes an action drawn uniformly from the
+    /// valid ones instead, from the same seeded generator. The counts run
+    /// over the whole stream (not per episode). Where no action is valid
+    /// and the cap is reached, the episode ends, as for `Valid`.
+    Mixed,
+}
+
+/// The running counts of a [`ActionSpace::Mixed`] walk: invalid and valid
+/// actions taken so far.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct NoOpCap {
+    /// Invalid (no-op) actions taken.
+    pub invalid: usize,
+    /// Valid actions taken.
+    pub valid: usize,
 }
 
 impl ActionSpace {
-    /// Its name in reports: `all` or `valid`.
+    /// Its name in reports: `all`, `valid` or `mixed`.
     pub fn name(self) -> &'static str {
         match self {
             ActionSpace::All => "all",
             ActionSpace::Valid => "valid",
+            ActionSpace::Mixed => "mixed",
         }
     }
-    /// The space named `all` or `valid` (`None` for anything else).
+    /// The space named `all`, `valid` or `mixed` (`None` for anything else).
     pub fn parse(name: &str) -> Option<ActionSpace> {
         match name {
             "all" => Some(ActionSpace::All),
             "valid" => Some(ActionSpace::Valid),
+            "mixed" => Some(ActionSpace::Mixed),
             _ => None,
         }
     }
@@ -150,20 +172,40 @@ impl LoadedDomain {
 }
 
 /// An exploration action in `state`: `None` if the action space is empty
-/// there (no valid action).
+/// there (no valid action; for `Mixed`: none once the no-op cap is
+/// reached). `cap` holds the counts of a `Mixed` walk and is updated.
 fn explore_action(
     sim: &Simulator<'_>,
     space: ActionSpace,
     state: &State,
+    cap: &mut NoOpCap,
     rng: &mut ChaCha8Rng,
-) -> Option<GroundAtom> {
-    match space {
+) -> Result<Option<GroundAtom>, relkin_pddl::SimError> {
+    let uniform_valid = |rng: &mut ChaCha8Rng| {
+        let valid = sim.applicable(state);
+        (!valid.is_empty()).then(|| valid[rng.random_range(0..valid.len())].clone())
+    };
+    Ok(match space {
         ActionSpace::All => sim.random_action(rng),
-        ActionSpace::Valid => {
-            let valid = sim.applicable(state);
-            (!valid.is_empty()).then(|| valid[rng.random_range(0..valid.len())].clone())
+        ActionSpace::Valid => uniform_valid(rng),
+        ActionSpace::Mixed => {
+            let Some(a) = sim.random_action(rng) else {
+                return Ok(None);
+            };
+            let invalid = sim.applicability(state, &a)? == Applicability::Inapplicable;
+            if !invalid {
+                cap.valid += 1;
+                Some(a)
+            } else if cap.invalid <= cap.valid {
+                cap.invalid += 1;
+                Some(a)
+            } else {
+                let v = uniform_valid(rng);
+                cap.valid += usize::from(v.is_some());
+                v
+            }
         }
-    }
+    })
 }
 
 /// The training stream of one seed.
@@ -206,6 +248,7 @@ pub fn training_stream(d: &LoadedDomain, n: usize, seed: u64) -> Result<TrainStr
     };
     let mut cur: Option<(usize, State, usize)> = None;
     let mut empty_starts = 0usize;
+    let mut cap = NoOpCap::default();
     while out.transitions.len() < n {
         let (k, state, steps) = match cur.take() {
             Some(c) if c.2 <= d.settings.episode_len => c,
@@ -216,7 +259,9 @@ pub fn training_stream(d: &LoadedDomain, n: usize, seed: u64) -> Result<TrainStr
             }
         };
         let sim = d.sim(false, k);
-        let Some(action) = explore_action(&sim, d.settings.action_space, &state, &mut rng) else {
+        let Some(action) =
+            explore_action(&sim, d.settings.action_space, &state, &mut cap, &mut rng)?
+        else {
             if steps == 0 {
                 empty_starts += 1;
                 if empty_starts > 1000 {
@@ -327,6 +372,7 @@ pub fn test_pairs(d: &LoadedDomain, per_action: usize, seed: u64) -> Result<Test
     let mut pairs = Vec::new();
     let episode = (1000 / d.test.len()).max(1);
     let mut steps = 0usize;
+    let mut cap = NoOpCap::default();
     let done = |total: &[usize]| {
         total
             .iter()
@@ -338,7 +384,13 @@ pub fn test_pairs(d: &LoadedDomain, per_action: usize, seed: u64) -> Result<Test
         let sim = d.sim(true, k);
         let mut state = d.test[k].init.clone();
         for _ in 0..episode {
-            let Some(action) = explore_action(&sim, d.settings.test_action_space, &state, &mut rng)
+            let Some(action) = explore_action(
+                &sim,
+                d.settings.test_action_space,
+                &state,
+                &mut cap,
+                &mut rng,
+            )?
             else {
                 break;
             };

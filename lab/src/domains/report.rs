@@ -68,7 +68,7 @@ const CSV_HEADER: &str = "domain,learner,train,seed,no_ops,vd_exact,vd_exact_no_
 pub struct DomainInfo {
     /// The domain.
     pub name: String,
-    /// `all` or `valid` ([`super::ActionSpace`]).
+    /// `all`, `valid` or `mixed` ([`super::ActionSpace`]).
     pub action_space: String,
     /// GLIB's training episode length.
     pub episode_len: usize,
