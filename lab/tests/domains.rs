@@ -228,6 +228,20 @@ fn mixed_streams_cap_no_ops_at_half_and_are_deterministic() {
             assert_eq!(o.no_ops(n), 0);
         }
     }
+    // A smaller cap: at most a quarter of every prefix (+ 1/4).
+    d.settings.action_space = domains::ActionSpace::Mixed;
+    d.settings.max_no_op_share = 0.25;
+    assert_eq!(d.settings.action_space.label(0.25), "mixed(0.25)");
+    let q = training_stream(&d, n, 11).unwrap();
+    for len in 1..=n {
+        assert!(
+            4 * q.no_ops(len) <= len + 1,
+            "prefix {len}: {}",
+            q.no_ops(len)
+        );
+    }
+    assert!(q.no_ops(n) * 10 >= n * 2, "{} no-ops of {n}", q.no_ops(n));
+    d.settings.max_no_op_share = 0.5;
     // The test pairs can be collected with it too.
     d.settings.test_action_space = domains::ActionSpace::Mixed;
     let t = test_pairs(&d, 25, 5).unwrap();
@@ -338,6 +352,10 @@ fn bad_configurations_and_missing_domains_are_errors() {
     let mut cfg = config(&dir);
     cfg.seeds = 0;
     assert!(domains::run(&cfg, &|_| {}).is_err());
+    let mut cfg = config(&dir);
+    cfg.max_no_op_share = 1.5;
+    let e = domains::run(&cfg, &|_| {}).unwrap_err().to_string();
+    assert!(e.contains("no-op share"), "{e}");
     let cfg = config(&dir.join("missing"));
     let e = domains::run(&cfg, &|_| {}).unwrap_err().to_string();
     assert!(e.contains("does not exist"), "{e}");

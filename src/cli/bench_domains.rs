@@ -59,6 +59,9 @@ pub struct BenchDomainsArgs {
     /// Action space of test exploration (`valid`, `mixed`, `all`, `pddlgym`).
     #[arg(long, default_value = "valid")]
     pub test_actions: String,
+    /// The largest share of no-ops (invalid actions) in a `mixed` walk.
+    #[arg(long, default_value_t = 0.5)]
+    pub max_no_op_share: f64,
     /// Penalty weight α of both learners (default: 0.5, see
     /// docs/benchmarks.md).
     #[arg(long)]
@@ -100,6 +103,7 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     };
     cfg.train_actions = space(&a.train_actions, "--train-actions")?;
     cfg.test_actions = space(&a.test_actions, "--test-actions")?;
+    cfg.max_no_op_share = a.max_no_op_share;
     cfg.learners = a
         .learners
         .iter()

@@ -152,6 +152,9 @@ pub struct BenchConfig {
     /// The action space of test exploration (`None`: pddlgym's of the
     /// domain; default: the valid actions).
     pub test_actions: Option<ActionSpace>,
+    /// The cap of `mixed` walks: the largest share of invalid actions
+    /// (default [`protocol::MAX_NO_OP_SHARE`], ½).
+    pub max_no_op_share: f64,
 }
 
 impl BenchConfig {
@@ -169,6 +172,7 @@ impl BenchConfig {
             skip_planning: false,
             train_actions: Some(ActionSpace::Valid),
             test_actions: Some(ActionSpace::Valid),
+            max_no_op_share: protocol::MAX_NO_OP_SHARE,
         }
     }
 }
@@ -250,6 +254,9 @@ fn check(cfg: &BenchConfig) -> Result<(), BenchError> {
     if cfg.learners.is_empty() {
         return bad("at least one learner is needed");
     }
+    if !(0.0..=1.0).contains(&cfg.max_no_op_share) {
+        return bad("the largest no-op share must be in [0, 1]");
+    }
     if cfg.test_per_action == 0 {
         return bad("test pairs per action must be positive");
     }
@@ -301,6 +308,7 @@ pub fn run(
         if let Some(a) = cfg.test_actions {
             d.settings.test_action_space = a;
         }
+        d.settings.max_no_op_share = cfg.max_no_op_share;
         let test = test_pairs(
             &d,
             cfg.test_per_action,

@@ -23,9 +23,10 @@ pub enum ActionSpace {
     Valid,
     /// GLIB's "random exploration, up to half of it no-ops": each step
     /// draws a ground action uniformly from all of them (as [`All`](Self::All));
-    /// a drawn action that is invalid (a no-op) is kept only while the
-    /// walk's invalid actions do not outnumber its valid ones (so after it
-    /// invalid ≤ valid + 1: on every prefix of n steps at most ⌊(n + 1)/2⌋
+    /// a drawn action that is invalid (a no-op) is kept only if afterwards
+    /// the walk's invalid actions are at most share × (steps + 1), the
+    /// share [`DomainSettings::max_no_op_share`] (default ½: invalid ≤
+    /// valid + 1, so on every prefix of n steps at most ⌊(n + 1)/2⌋
     /// no-ops); otherwise the step takes an action drawn uniformly from the
     /// valid ones instead, from the same seeded generator. The counts run
     /// over the whole stream (not per episode). Where no action is valid
@@ -33,17 +34,47 @@ pub enum ActionSpace {
     Mixed,
 }
 
-/// The running counts of a [`ActionSpace::Mixed`] walk: invalid and valid
-/// actions taken so far.
-#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+/// The running counts of a [`ActionSpace::Mixed`] walk (invalid and valid
+/// actions taken so far) and its cap.
+#[derive(Copy, Clone, Debug, PartialEq)]
 pub struct NoOpCap {
     /// Invalid (no-op) actions taken.
     pub invalid: usize,
     /// Valid actions taken.
     pub valid: usize,
+    /// The largest share of invalid actions ([`DomainSettings::max_no_op_share`]).
+    pub share: f64,
 }
 
+impl NoOpCap {
+    /// No steps yet, at most `share` of them invalid.
+    pub fn new(share: f64) -> NoOpCap {
+        NoOpCap {
+            invalid: 0,
+            valid: 0,
+            share,
+        }
+    }
+    /// Whether one more invalid action keeps invalid ≤ share × (steps + 1).
+    fn admits_invalid(&self) -> bool {
+        (self.invalid + 1) as f64 <= self.share * (self.invalid + self.valid + 2) as f64
+    }
+}
+
+/// The default [`DomainSettings::max_no_op_share`]: GLIB's "up to half".
+pub const MAX_NO_OP_SHARE: f64 = 0.5;
+
 impl ActionSpace {
+    /// Its label in reports: [`name`](Self::name), for `mixed` with the
+    /// cap when it is not the default (`mixed(0.25)`).
+    pub fn label(self, max_no_op_share: f64) -> String {
+        match self {
+            ActionSpace::Mixed if max_no_op_share != MAX_NO_OP_SHARE => {
+                format!("mixed({max_no_op_share})")
+            }
+            _ => self.name().to_string(),
+        }
+    }
     /// Its name in reports: `all`, `valid` or `mixed`.
     pub fn name(self) -> &'static str {
         match self {
@@ -73,12 +104,15 @@ const STATIC_OPERATOR_SPACES: [&str; 4] = [
 ];
 
 /// The per-domain settings of the protocol.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DomainSettings {
     /// How exploration of the training problems picks actions.
     pub action_space: ActionSpace,
     /// How exploration of the test problems picks actions (GLIB: the same).
     pub test_action_space: ActionSpace,
+    /// The cap of [`ActionSpace::Mixed`] walks: the largest share of
+    /// invalid actions ([`MAX_NO_OP_SHARE`]).
+    pub max_no_op_share: f64,
     /// GLIB's `max_train_episode_length`: a training episode is reset once
     /// more than this many steps were taken (so it has at most this + 1
     /// steps), or at a goal state.
@@ -103,6 +137,7 @@ impl DomainSettings {
         DomainSettings {
             action_space,
             test_action_space: action_space,
+            max_no_op_share: MAX_NO_OP_SHARE,
             episode_len: if name == "tireworld" { 8 } else { 25 },
             horizon: 25,
         }
@@ -196,7 +231,7 @@ fn explore_action(
             if !invalid {
                 cap.valid += 1;
                 Some(a)
-            } else if cap.invalid <= cap.valid {
+            } else if cap.admits_invalid() {
                 cap.invalid += 1;
                 Some(a)
             } else {
@@ -248,7 +283,7 @@ pub fn training_stream(d: &LoadedDomain, n: usize, seed: u64) -> Result<TrainStr
     };
     let mut cur: Option<(usize, State, usize)> = None;
     let mut empty_starts = 0usize;
-    let mut cap = NoOpCap::default();
+    let mut cap = NoOpCap::new(d.settings.max_no_op_share);
     while out.transitions.len() < n {
         let (k, state, steps) = match cur.take() {
             Some(c) if c.2 <= d.settings.episode_len => c,
@@ -372,7 +407,7 @@ pub fn test_pairs(d: &LoadedDomain, per_action: usize, seed: u64) -> Result<Test
     let mut pairs = Vec::new();
     let episode = (1000 / d.test.len()).max(1);
     let mut steps = 0usize;
-    let mut cap = NoOpCap::default();
+    let mut cap = NoOpCap::new(d.settings.max_no_op_share);
     let done = |total: &[usize]| {
         total
             .iter()

@@ -68,7 +68,7 @@ const CSV_HEADER: &str = "domain,learner,train,seed,no_ops,vd_exact,vd_exact_no_
 pub struct DomainInfo {
     /// The domain.
     pub name: String,
-    /// `all`, `valid` or `mixed` ([`super::ActionSpace`]).
+    /// `all`, `valid` or `mixed` ([`super::ActionSpace::label`]).
     pub action_space: String,
     /// GLIB's training episode length.
     pub episode_len: usize,
@@ -199,7 +199,7 @@ pub(crate) fn assemble(
             };
             DomainInfo {
                 name: d.name.clone(),
-                action_space: d.settings.action_space.name().into(),
+                action_space: d.settings.action_space.label(d.settings.max_no_op_share),
                 episode_len: d.settings.episode_len,
                 horizon: d.settings.horizon,
                 train_problems: d.train.len(),
