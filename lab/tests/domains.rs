@@ -188,11 +188,14 @@ fn mixed_streams_cap_no_ops_at_half_and_are_deterministic() {
     let dir = layout("mixed");
     let mut d = load(&dir);
     d.settings.action_space = domains::ActionSpace::Mixed;
+    d.settings.max_no_op_share = 0.5;
     assert_eq!(
         domains::ActionSpace::parse("mixed"),
         Some(d.settings.action_space)
     );
     assert_eq!(d.settings.action_space.name(), "mixed");
+    assert_eq!(d.settings.action_space.label(0.5), "mixed(0.5)");
+    assert_eq!(d.settings.action_space.label(0.1), "mixed");
     let n = 400;
     let s = training_stream(&d, n, 11).unwrap();
     assert_eq!(s.transitions.len(), n);
@@ -242,7 +245,8 @@ fn mixed_streams_cap_no_ops_at_half_and_are_deterministic() {
     }
     assert!(q.no_ops(n) * 10 >= n * 2, "{} no-ops of {n}", q.no_ops(n));
     d.settings.max_no_op_share = 0.5;
-    // The test pairs can be collected with it too.
+    // The test pairs can be collected with it too (the default cap).
+    d.settings.max_no_op_share = domains::protocol::MAX_NO_OP_SHARE;
     d.settings.test_action_space = domains::ActionSpace::Mixed;
     let t = test_pairs(&d, 25, 5).unwrap();
     assert!(t.complete && t.pairs.iter().any(|p| p.is_no_op()));

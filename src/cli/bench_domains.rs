@@ -49,18 +49,20 @@ pub struct BenchDomainsArgs {
     /// Skip planning.
     #[arg(long)]
     pub no_planning: bool,
-    /// Action space of training exploration: `mixed` (uniform draws from
-    /// all ground actions with the no-ops capped at half, GLIB's "up to
-    /// half no-ops"), the `valid` ground actions (the ndr anchor's random
-    /// walks), `all` ground actions, or `pddlgym` (the domain's pddlgym
-    /// action space, as GLIB's runner explores).
-    #[arg(long, default_value = "valid")]
+    /// Action space of training exploration: `mixed` (default: uniform
+    /// draws from all ground actions with the no-ops capped at half, GLIB's
+    /// "up to half no-ops"), the `valid` ground actions (the ndr anchor's
+    /// random walks: no preconditions learned, the rules do not plan),
+    /// `all` ground actions, or `pddlgym` (the domain's pddlgym action
+    /// space, as GLIB's runner explores).
+    #[arg(long, default_value = "mixed")]
     pub train_actions: String,
     /// Action space of test exploration (`valid`, `mixed`, `all`, `pddlgym`).
     #[arg(long, default_value = "valid")]
     pub test_actions: String,
-    /// The largest share of no-ops (invalid actions) in a `mixed` walk.
-    #[arg(long, default_value_t = 0.5)]
+    /// The largest share of no-ops (invalid actions) in a `mixed` walk
+    /// (GLIB: up to half; the default 0.1 is measured in docs/benchmarks.md).
+    #[arg(long, default_value_t = domains::protocol::MAX_NO_OP_SHARE)]
     pub max_no_op_share: f64,
     /// Penalty weight α of both learners (default: 0.5, see
     /// docs/benchmarks.md).

@@ -121,10 +121,11 @@ impl Learner {
 
 /// What to run ([`BenchConfig::new`]: a modest run — GLIB's three domains,
 /// sizes 25 and 100, 3 seeds, both learners, GLIB's 100 test pairs per
-/// action symbol, 5 planning runs per test problem, training and test
-/// pairs from random walks over the valid actions (the protocol of the ndr
-/// anchor); the full table of `docs/benchmarks.md` adds [`IPC_DOMAINS`],
-/// [`FULL_TRAIN`] and 10 seeds).
+/// action symbol, 5 planning runs per test problem, training data from
+/// `mixed` walks (GLIB's "up to half no-ops": the rules learn
+/// preconditions, so they plan) and test pairs from random walks over the
+/// valid actions (the protocol of the ndr anchor); the full table of
+/// `docs/benchmarks.md` adds [`IPC_DOMAINS`], [`FULL_TRAIN`] and 10 seeds).
 #[derive(Clone, Debug)]
 pub struct BenchConfig {
     /// The folder of domains in pddlgym's layout.
@@ -147,13 +148,15 @@ pub struct BenchConfig {
     /// Skip planning (success rates are NaN).
     pub skip_planning: bool,
     /// The action space of training exploration (`None`: pddlgym's of the
-    /// domain, as GLIB's runner explores; default: the valid actions).
+    /// domain, as GLIB's runner explores; default: `mixed`, measured in
+    /// `docs/benchmarks.md` §4: valid-only walks teach no preconditions and
+    /// their rules plan nothing).
     pub train_actions: Option<ActionSpace>,
     /// The action space of test exploration (`None`: pddlgym's of the
     /// domain; default: the valid actions).
     pub test_actions: Option<ActionSpace>,
     /// The cap of `mixed` walks: the largest share of invalid actions
-    /// (default [`protocol::MAX_NO_OP_SHARE`], ½).
+    /// (default [`protocol::MAX_NO_OP_SHARE`], 0.1).
     pub max_no_op_share: f64,
 }
 
@@ -170,7 +173,7 @@ impl BenchConfig {
             test_per_action: 100,
             plan: PlanSettings::default(),
             skip_planning: false,
-            train_actions: Some(ActionSpace::Valid),
+            train_actions: Some(ActionSpace::Mixed),
             test_actions: Some(ActionSpace::Valid),
             max_no_op_share: protocol::MAX_NO_OP_SHARE,
         }

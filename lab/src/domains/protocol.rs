@@ -25,9 +25,9 @@ pub enum ActionSpace {
     /// draws a ground action uniformly from all of them (as [`All`](Self::All));
     /// a drawn action that is invalid (a no-op) is kept only if afterwards
     /// the walk's invalid actions are at most share × (steps + 1), the
-    /// share [`DomainSettings::max_no_op_share`] (default ½: invalid ≤
-    /// valid + 1, so on every prefix of n steps at most ⌊(n + 1)/2⌋
-    /// no-ops); otherwise the step takes an action drawn uniformly from the
+    /// share [`DomainSettings::max_no_op_share`] ([`MAX_NO_OP_SHARE`],
+    /// 0.1; at ½: invalid ≤ valid + 1, so on every prefix of n steps at
+    /// most ⌊(n + 1)/2⌋ no-ops); otherwise the step takes an action drawn uniformly from the
     /// valid ones instead, from the same seeded generator. The counts run
     /// over the whole stream (not per episode). Where no action is valid
     /// and the cap is reached, the episode ends, as for `Valid`.
@@ -61,8 +61,13 @@ impl NoOpCap {
     }
 }
 
-/// The default [`DomainSettings::max_no_op_share`]: GLIB's "up to half".
-pub const MAX_NO_OP_SHARE: f64 = 0.5;
+/// The default [`DomainSettings::max_no_op_share`], within GLIB's "up to
+/// half": measured in `docs/benchmarks.md` §4 (10 seeds), a tenth keeps the
+/// exact distance at valid walks' level (at or below the ndr anchor) while
+/// the rules learn the preconditions they need to plan; at half the
+/// distance at 100 transitions is that of 50 valid ones (river 0.114
+/// against 0.074).
+pub const MAX_NO_OP_SHARE: f64 = 0.1;
 
 impl ActionSpace {
     /// Its label in reports: [`name`](Self::name), for `mixed` with the
