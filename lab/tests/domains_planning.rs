@@ -2,8 +2,11 @@
 //! by the test (no pddlgym needed): the true model must solve small
 //! problems its domain makes easy.
 
-use relkin_lab::domains::{LoadedDomain, PlanSettings, plan_success};
+use relkin_lab::domains::{
+    BenchConfig, Learner, LoadedDomain, PlanSettings, plan_success, stream_seed, training_stream,
+};
 use relkin_pddl::layout::domain_files;
+use relkin_rules::learn;
 use std::path::PathBuf;
 
 /// pddlgym's ferry (IPC): the action predicates `board`, `sail`, `debark`
@@ -93,5 +96,96 @@ fn the_true_ferry_model_solves_a_four_car_problem_within_a_small_budget() {
     assert_eq!(out.errors, 0, "{:?}", out.first_error);
     assert_eq!(out.runs, 2);
     assert_eq!(out.successes, 2, "{out:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// pddlgym's tireworld domain (its actions are predicates, so exploration
+/// over all ground actions tries invalid ones).
+const TIREWORLD: &str = "(define (domain tireworld)
+  (:requirements :typing :strips :probabilistic-effects)
+  (:types location)
+  (:predicates (vehicle-at ?loc - location) (spare-in ?loc - location)
+    (road ?from - location ?to - location) (not-flattire)
+    (movecar ?to - location) (changetire ?loc - location))
+  ; (:actions movecar changetire)
+  (:action move-car
+    :parameters (?from - location ?to - location)
+    :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire) (movecar ?to))
+    :effect (and (vehicle-at ?to) (not (vehicle-at ?from))
+       (probabilistic 0.8 (and (not (not-flattire))))))
+  (:action changetire
+    :parameters (?loc - location)
+    :precondition (and (spare-in ?loc) (vehicle-at ?loc) (changetire ?loc) (not (not-flattire)))
+    :effect (and (not (spare-in ?loc)) (not-flattire))))
+";
+
+/// Five locations on a two-way road `l1 … l5` with a spare on `l2 … l4`
+/// and a shortcut `l1 → l3`; the car starts at `start`, the goal is `goal`.
+fn tire_problem(name: &str, start: usize, goal: usize) -> String {
+    let mut init = format!("(vehicle-at l{start}) (not-flattire) (road l1 l3)");
+    for l in 1..=5 {
+        init += &format!(" (movecar l{l}) (changetire l{l})");
+        if (2..=4).contains(&l) {
+            init += &format!(" (spare-in l{l})");
+        }
+        if l < 5 {
+            init += &format!(" (road l{l} l{}) (road l{} l{l})", l + 1, l + 1);
+        }
+    }
+    format!(
+        "(define (problem {name}) (:domain tireworld)
+  (:objects l1 l2 l3 l4 l5 - location)
+  (:init {init})
+  (:goal (and (vehicle-at l{goal}))))"
+    )
+}
+
+/// The default training stream must teach preconditions: rules learned
+/// from 100 transitions of it (the bench's Pasula learner) reach the goal
+/// of a tireworld test problem in the true simulator. Rules learned from
+/// valid-action walks only (the default before `mixed`) know no
+/// preconditions — every example of an action is one where it applied — so
+/// the replanner plans moves along roads that do not exist, which change
+/// nothing, and no run succeeds: this test fails with
+/// `ActionSpace::Valid` as the default (0 of 15 runs; `mixed`: 5 of 15 at
+/// the default cap 0.1, 15 of 15 at 0.5).
+#[test]
+fn rules_learned_from_the_default_stream_plan_on_tireworld() {
+    let dir = std::env::temp_dir().join(format!("relkin-plan-{}-tire", std::process::id()));
+    for sub in ["tireworld", "tireworld_test"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    std::fs::write(dir.join("tireworld.pddl"), TIREWORLD).unwrap();
+    for (k, (s, g)) in [(1, 3), (5, 2), (2, 5)].into_iter().enumerate() {
+        let p = tire_problem(&format!("p{k}"), s, g);
+        std::fs::write(dir.join(format!("tireworld/p{k}.pddl")), p).unwrap();
+    }
+    std::fs::write(dir.join("tireworld_test/t1.pddl"), tire_problem("t1", 1, 5)).unwrap();
+    let mut d = LoadedDomain::load(&domain_files(&dir.join("tireworld.pddl")).unwrap()).unwrap();
+    let cfg = BenchConfig::new(&dir);
+    if let Some(a) = cfg.train_actions {
+        d.settings.action_space = a;
+    }
+    d.settings.max_no_op_share = cfg.max_no_op_share;
+    let settings = PlanSettings {
+        runs: 5,
+        max_nodes: 2_000,
+        ..PlanSettings::default()
+    };
+    let truth = plan_success(&d, d.domain.rules().unwrap(), &settings, 3);
+    assert_eq!(truth.successes, truth.runs, "the true model: {truth:?}");
+    let mut solved = 0;
+    for seed in 0..3 {
+        let stream = training_stream(&d, 100, stream_seed(seed, &d.name, 1)).unwrap();
+        let data = relkin_pddl::explore::to_experiences(&d.domain, &stream.transitions).unwrap();
+        let lc = Learner::pasula().config.with_seed(seed);
+        let rules = learn(&d.domain.vocab, &data, &lc).unwrap().rules;
+        let out = plan_success(&d, &rules, &settings, stream_seed(seed, &d.name, 3));
+        assert_eq!(out.errors, 0, "{:?}", out.first_error);
+        solved += out.successes;
+    }
+    // Measured: 5 of 15 with the default cap 0.1, 15 of 15 with 0.5, 0 of
+    // 15 with valid walks.
+    assert!(solved > 0, "{solved} of 3 seeds × 5 runs reached the goal");
     std::fs::remove_dir_all(dir).unwrap();
 }
