@@ -30,6 +30,8 @@ pub fn configure() {
 #[cfg(test)]
 fn purge_delay() -> i64 {
     // SAFETY: reading an option has no preconditions.
+    // `c_long` is `i64` here but `i32` on other platforms.
+    #[allow(clippy::useless_conversion)]
     i64::from(unsafe { libmimalloc_sys::mi_option_get(MI_OPTION_PURGE_DELAY) })
 }
 
