@@ -237,23 +237,9 @@ pub fn score_candidates<C: Borrow<Candidate>>(
     cache: &mut Cache,
     parallel: bool,
 ) -> Vec<Plan> {
-    score_candidates_until(data, ev, state, cands, cache, parallel, None).expect("no deadline")
-}
-
-/// [`score_candidates`], given up (`None`) once `deadline` passes: the
-/// deadline is checked before each rule evaluation and each candidate's
-/// scoring, so that a round with many or costly candidates does not run far
-/// past a time limit (the rules evaluated so far stay in the cache).
-pub fn score_candidates_until<C: Borrow<Candidate>>(
-    data: &ActionData,
-    ev: &Evaluator,
-    state: &SearchState,
-    cands: &[C],
-    cache: &mut Cache,
-    parallel: bool,
-    deadline: Option<Instant>,
-) -> Option<Vec<Plan>> {
-    scan_candidates(data, ev, state, cands, cache, parallel, deadline, true).map(|s| s.plans)
+    scan_candidates(data, ev, state, cands, cache, parallel, None, true)
+        .expect("no deadline")
+        .plans
 }
 
 /// What a scan of candidates found.
@@ -264,8 +250,12 @@ struct Scanned {
     scored: usize,
 }
 
-/// [`score_candidates_until`], keeping every plan (`keep_all`) or only the
-/// first of the best (a search round: the other plans are never built).
+/// [`score_candidates`], keeping every plan (`keep_all`) or only the first of
+/// the best (a search round: the other plans are never built), given up
+/// (`None`) once `deadline` passes: the deadline is checked before each rule
+/// evaluation and each candidate's scoring, so that a round with many or
+/// costly candidates does not run far past a time limit (the rules evaluated
+/// so far stay in the cache).
 #[allow(clippy::too_many_arguments)]
 fn scan_candidates<C: Borrow<Candidate>>(
     data: &ActionData,
@@ -387,7 +377,7 @@ fn scan_candidates<C: Borrow<Candidate>>(
             use std::hash::{Hash, Hasher};
             let mut h = crate::hash128::Fingerprinter::default();
             diff.removed.hash(&mut h);
-            for (r, _) in add.iter().zip(&diff.alive).filter(|(_, a)| **a) {
+            for r in diff.survivors(&add) {
                 h.write_u128(r.fp);
             }
             h.finish128()
@@ -404,14 +394,10 @@ fn scan_candidates<C: Borrow<Candidate>>(
         if out.is_empty() || score.score > best {
             best = score.score;
             out.clear();
+            let add = diff.survivors(&add).cloned().collect();
             out.push(Plan {
                 remove: diff.removed,
-                add: add
-                    .iter()
-                    .zip(&diff.alive)
-                    .filter(|(_, a)| **a)
-                    .map(|(r, _)| r.clone())
-                    .collect(),
+                add,
                 score,
             });
         }

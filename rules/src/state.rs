@@ -148,6 +148,19 @@ pub struct Diff {
     pub alive: SmallVec<[bool; 4]>,
 }
 
+impl Diff {
+    /// The added rules that survive integration, in order.
+    pub fn survivors<'a>(
+        &'a self,
+        add: &'a [Arc<RuleEval>],
+    ) -> impl Iterator<Item = &'a Arc<RuleEval>> + 'a {
+        add.iter()
+            .zip(&self.alive)
+            .filter(|(_, a)| **a)
+            .map(|(r, _)| r)
+    }
+}
+
 /// The current rule set of one action with its cached terms.
 #[derive(Clone, Debug)]
 pub struct SearchState {
@@ -277,12 +290,7 @@ impl SearchState {
     ) -> Plan {
         Plan {
             remove: diff.removed.clone(),
-            add: add
-                .iter()
-                .zip(&diff.alive)
-                .filter(|(_, a)| **a)
-                .map(|(r, _)| r.clone())
-                .collect(),
+            add: diff.survivors(add).cloned().collect(),
             score: self.diff_score(data, params, scorer, diff, add),
         }
     }
