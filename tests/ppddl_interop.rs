@@ -8,6 +8,9 @@
 //! without it the test prints why it skips. With it, a missing package or a
 //! parse failure fails the test.
 
+#[path = "support/fixture_sets.rs"]
+mod fixture_sets;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -70,33 +73,7 @@ fn exports_of_learned_and_fixture_rules_load_in_pddlgym_and_pddl() {
     };
     let fix = root().join(FIX);
     // (name, symbols, data): rules learned from each fixture data set.
-    let learned = [
-        (
-            "tasksensitive",
-            "tasksensitive_example/symbols.dat",
-            "tasksensitive_example/data.dat",
-        ),
-        (
-            "relational_learn",
-            "relational_learn/symbols.dat",
-            "relational_learn/data.dat",
-        ),
-        (
-            "playground",
-            "playground/symbols.dat",
-            "playground/data.dat",
-        ),
-        (
-            "nonBinarySymbols",
-            "relational_nonBinarySymbols/scaleSymbols.dat",
-            "relational_nonBinarySymbols/scaleSamples.dat",
-        ),
-        (
-            "incremental",
-            "incremental/symbols.log",
-            "incremental/transitions.log",
-        ),
-    ];
+    let learned = fixture_sets::FIXTURE_DATA;
     let mut files: Vec<(String, PathBuf, PathBuf)> = Vec::new();
     let mut with_numbers = 0;
     for (name, syms, data) in learned {

@@ -5,34 +5,10 @@
 /// The fixtures folder of the repository.
 pub const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/libprada");
 
+#[path = "../../../tests/support/fixture_sets.rs"]
+mod fixture_sets;
 /// The fixture data sets: (name, symbols, data).
-pub const FIXTURE_DATA: [(&str, &str, &str); 5] = [
-    (
-        "tasksensitive_example",
-        "tasksensitive_example/symbols.dat",
-        "tasksensitive_example/data.dat",
-    ),
-    (
-        "relational_learn",
-        "relational_learn/symbols.dat",
-        "relational_learn/data.dat",
-    ),
-    (
-        "playground",
-        "playground/symbols.dat",
-        "playground/data.dat",
-    ),
-    (
-        "nonBinarySymbols",
-        "relational_nonBinarySymbols/scaleSymbols.dat",
-        "relational_nonBinarySymbols/scaleSamples.dat",
-    ),
-    (
-        "incremental",
-        "incremental/symbols.log",
-        "incremental/transitions.log",
-    ),
-];
+pub use fixture_sets::FIXTURE_DATA;
 
 /// The value after `name` in `args`.
 pub fn arg(args: &[String], name: &str) -> Option<String> {
