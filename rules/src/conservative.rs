@@ -146,7 +146,14 @@ pub fn conservative_context(
 /// deleted and that is false after every experience. Where an object fills
 /// two arguments in some experiences (tpp's `load ?g ?t ?m ?l1 ?l2 ?l3 ?l4`
 /// with `l1 = l3`), only the writings that fit every experience survive —
-/// what one outcome learned per experience cannot see. `None` unless the
+/// what one outcome learned per experience cannot see. Of those, the ones
+/// the data needs are kept: a writing that alone explains some change, and
+/// all writings of a change that none of those explains (the data cannot
+/// tell them apart). A writing whose every change a kept one explains is
+/// dropped: in elevators' `board ?p ?lift ?f ?n1 ?n2` a floor and a count
+/// can be one object, and where `f = n1` the deleted `passenger_at p f`
+/// can be written `passenger_at ?p ?n1` too — a delete that fits every
+/// post-state, since the passenger is never at the count. `None` unless the
 /// effect explains every change of every experience (a deterministic
 /// action) and every change is of a binary primitive predicate. Sorted.
 pub fn conservative_effect(
@@ -195,28 +202,51 @@ pub fn conservative_effect(
             data.post(i).contains(s, &g) == *added
         })
     });
-    // Every change must be explained.
+    let cands: Vec<(Lifted, bool)> = cands.into_iter().collect();
+    // Per change of every experience, the writings that explain it; every
+    // change must have one.
+    let mut writings: Vec<Vec<usize>> = Vec::new();
     for &i in &live {
         let e = data.get(i);
         let args = terms(i);
-        let explained = |g: &relkin_engine::GroundAtom, added: bool| {
-            cands.iter().any(|(l, a)| {
-                *a == added && {
-                    let (s, x) = ground(l, &args);
-                    s == g.symbol && x[..] == g.args[..]
+        for (atoms, added) in [(&e.change.added, true), (&e.change.removed, false)] {
+            for g in atoms {
+                let w: Vec<usize> = (0..cands.len())
+                    .filter(|&c| {
+                        let (l, a) = &cands[c];
+                        *a == added && {
+                            let (s, x) = ground(l, &args);
+                            s == g.symbol && x[..] == g.args[..]
+                        }
+                    })
+                    .collect();
+                if w.is_empty() {
+                    return None;
                 }
-            })
-        };
-        if !e.change.added.iter().all(|g| explained(g, true))
-            || !e.change.removed.iter().all(|g| explained(g, false))
-        {
-            return None;
+                writings.push(w);
+            }
+        }
+    }
+    // The writings some change needs alone, then every writing of a change
+    // that none of those explains.
+    let mut keep = vec![false; cands.len()];
+    for w in writings.iter().filter(|w| w.len() == 1) {
+        keep[w[0]] = true;
+    }
+    let forced = keep.clone();
+    for w in &writings {
+        if !w.iter().any(|&c| forced[c]) {
+            for &c in w {
+                keep[c] = true;
+            }
         }
     }
     Some(
         cands
             .into_iter()
-            .map(|((s, vars), added)| {
+            .zip(keep)
+            .filter(|(_, k)| *k)
+            .map(|(((s, vars), added), _)| {
                 let atom = Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v))));
                 if added {
                     Literal::pos(atom)
@@ -391,6 +421,33 @@ mod tests {
             .unwrap()
             .experiences;
         assert_eq!(conservative_effect(&odd, &[0], &[]), None);
+    }
+
+    #[test]
+    fn a_writing_that_only_repeats_another_is_dropped() {
+        use relkin_engine::io::{Syntax, read_experiences, read_symbols};
+        // board(p, f, n): -at(p, f); where f = n the delete can also be
+        // written -at(p, n), which fits every post-state.
+        let symbols = "board 3 action binary\nat 2 primitive binary\nin 1 primitive binary\n";
+        let mut vocab = read_symbols(symbols, Syntax::LibPrada, None).unwrap();
+        let text = "at(p,a)\nboard(p,a,b)\nin(p)\n1\n\
+                    at(p,a)\nboard(p,a,a)\nin(p)\n1\n";
+        let data = read_experiences(text, Syntax::LibPrada, &mut vocab, None, None)
+            .unwrap()
+            .experiences;
+        let (at, inside) = (vocab.lookup("at").unwrap(), vocab.lookup("in").unwrap());
+        let x = |i: u32| Term::var(VarId(i));
+        let del = |v: u32| Literal::neg(Atom::new(at, [x(0), x(v)]));
+        let add = Literal::pos(Atom::new(inside, [x(0)]));
+        assert_eq!(
+            conservative_effect(&data, &[0, 1], &[]),
+            Some(vec![del(1), add.clone()])
+        );
+        // The second experience alone cannot tell the writings apart: both.
+        assert_eq!(
+            conservative_effect(&data, &[1], &[]),
+            Some(vec![del(1), del(2), add])
+        );
     }
 
     #[test]
