@@ -20,14 +20,86 @@
 //!   negated ones as deletes (its other outcomes and the noise outcome are
 //!   dropped).
 //!
-//! An action without rules gets `(and)` for both. `:negative-preconditions`
-//! is added to the requirements when a precondition needs it.
+//! An action without rules (none of its experiences was learned from) gets
+//! what [`Unseen`] says: `(and)` for both, or a precondition that never
+//! holds. `:negative-preconditions` is added to the
+//! requirements when a precondition needs it.
 
 use crate::ast::{self, At, AtomF, Effect, Formula, Term};
 use crate::domain::{ActionMode, Domain};
 use crate::print;
 use relkin_engine::{Literal, ObjectId, SymbolId, VarId, Vocabulary};
 use relkin_rules::{Rule, RuleSet};
+
+/// What [`deterministic_domain`] writes for an operator that its rules do
+/// not mention (an action no experience showed).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum Unseen {
+    /// `(and)` for the precondition and the effect: applicable everywhere,
+    /// changing nothing — what a search with a simplicity bias says of an
+    /// action it has no data on.
+    #[default]
+    Empty,
+    /// Never applicable, no effect. The precondition is the conservative
+    /// context of no experiences — every positive literal of an input
+    /// predicate over the operator's parameters (each parameter's type a
+    /// subtype of the argument's; a parameter may fill several arguments),
+    /// which is what held in all of the action's zero pre-states and the
+    /// initial hypothesis of SAM and OffLAM — and the negation of its first
+    /// literal, so that no planner applies an action nothing is known of.
+    /// (Without the contradiction the operator would have no effect, which
+    /// unified-planning writes without `:effect` and Fast Downward then
+    /// refuses; unified-planning drops an operator whose precondition
+    /// contradicts itself.)
+    Never,
+}
+
+/// The precondition of [`Unseen::Never`] for `params`: per input predicate
+/// (in declaration order) every well-typed tuple of parameters
+/// (lexicographic over the parameter list), then the negation of the first
+/// (none if no predicate fits the parameters).
+fn never(domain: &Domain, params: &[ast::TypedName]) -> Formula {
+    let types = &domain.types;
+    let ty = |name: &str| types.lookup(name).unwrap_or(crate::ir::TypeId::OBJECT);
+    let mut pre = Vec::new();
+    for p in &domain.ast.predicates {
+        // Per argument, the parameters that may fill it.
+        let fits: Vec<Vec<&ast::TypedName>> = p
+            .params
+            .iter()
+            .map(|a| {
+                params
+                    .iter()
+                    .filter(|x| types.is_subtype(ty(&x.ty), ty(&a.ty)))
+                    .collect()
+            })
+            .collect();
+        let mut tuples: Vec<Vec<Term>> = vec![Vec::new()];
+        for choices in &fits {
+            tuples = tuples
+                .into_iter()
+                .flat_map(|t| {
+                    choices.iter().map(move |x| {
+                        let mut t = t.clone();
+                        t.push(Term::Var(x.name.clone()));
+                        t
+                    })
+                })
+                .collect();
+        }
+        pre.extend(tuples.into_iter().map(|args| {
+            Formula::Atom(AtomF {
+                pred: p.name.clone(),
+                args,
+                at: At::default(),
+            })
+        }));
+    }
+    if let Some(first) = pre.first().cloned() {
+        pre.push(Formula::Not(Box::new(first), At::default()));
+    }
+    Formula::And(pre, At::default())
+}
 
 /// The predicate atom of `l` with the variables renamed by `names`, if
 /// every argument is a named variable and the symbol is a predicate of
@@ -138,21 +210,31 @@ fn render(
 
 /// The deterministic domain of `rules` (over `domain.vocab`) as PDDL text,
 /// or why there is none (the domain's actions are not its operators).
+/// Operators the rules do not mention are written as `unseen` says.
 ///
 /// ```
-/// use relkin_pddl::{Domain, learned::deterministic_domain};
+/// use relkin_pddl::{Domain, learned::{Unseen, deterministic_domain}};
 ///
 /// let d = Domain::from_text(
 ///     "(define (domain d) (:types t) (:predicates (p ?x - t) (q ?x - t))
 ///        (:action go :parameters (?x - t) :precondition (p ?x) :effect (and (q ?x) (not (p ?x)))))",
 /// )?;
 /// // The domain's exact rules, rendered back.
-/// let text = deterministic_domain(&d, d.rules.as_ref().unwrap()).unwrap();
+/// let text = deterministic_domain(&d, d.rules.as_ref().unwrap(), Unseen::Empty).unwrap();
 /// assert!(text.contains(":precondition (and (p ?x))"), "{text}");
 /// assert!(text.contains(":effect (and (not (p ?x)) (q ?x))"), "{text}");
+/// // No rules: an action nothing was learned of.
+/// let none = relkin_rules::RuleSet::default();
+/// let text = deterministic_domain(&d, &none, Unseen::Never).unwrap();
+/// assert!(text.contains(":precondition (and (p ?x) (q ?x) (not (p ?x)))"), "{text}");
+/// assert!(text.contains(":effect (and)"), "{text}");
 /// # Ok::<(), relkin_pddl::PddlError>(())
 /// ```
-pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, String> {
+pub fn deterministic_domain(
+    domain: &Domain,
+    rules: &RuleSet,
+    unseen: Unseen,
+) -> Result<String, String> {
     if domain.mode != ActionMode::Operators {
         return Err(format!(
             "domain `{}`: its actions are not its operators, so the rules have no operator to fill",
@@ -180,7 +262,10 @@ pub fn deterministic_domain(domain: &Domain, rules: &RuleSet) -> Result<String, 
                 r,
             ),
             None => (
-                Formula::And(Vec::new(), At::default()),
+                match unseen {
+                    Unseen::Empty => Formula::And(Vec::new(), At::default()),
+                    Unseen::Never => never(domain, &a.params),
+                },
                 Effect::And(Vec::new(), At::default()),
             ),
         };

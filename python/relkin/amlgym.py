@@ -13,8 +13,15 @@ constants: the conservative method names them through a deictic variable
 and ``X != Y``. (AMLGym's own input domains, written by
 ``amlgym.util.util.empty_domain``, drop the ``(:constants …)`` no schema
 uses, e.g. childsnack's ``kitchen``: then no learner can name it.)
-The effect is the rule's most probable outcome. Operators without
-experiences get ``(and)``.
+The effect is the rule's most probable outcome. An operator without
+experiences gets, with the conservative method, a precondition that never
+holds and no effect: every positive literal over its parameters (what held
+in all of its zero pre-states, as SAM and OffLAM start) and the negation of
+the first, so that no planner applies an action nothing is known of
+(unified-planning drops such an operator; one without effects it would
+write without ``:effect``, which Fast Downward refuses). With the search
+it gets ``(and)`` for both
+(``PddlDomain.deterministic_domain(rules, unseen=…)``).
 
 Two methods: ``"conservative"`` (the default) keeps, per action, every
 literal over its arguments that held in all of its pre-states (SAM's
@@ -59,4 +66,5 @@ class RelkinLearner:
         options = dict(self.learn_options)
         options.setdefault("constants", domain.constants)
         self.report = _learn(domain.vocabulary, exps, method=self.method, **options)
-        return domain.deterministic_domain(self.report.rules)
+        unseen = "never" if self.method == "conservative" else "empty"
+        return domain.deterministic_domain(self.report.rules, unseen=unseen)

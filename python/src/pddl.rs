@@ -290,12 +290,26 @@ impl PddlDomain {
     /// (names, parameters and types kept; per action its first rule's
     /// context over the action's arguments as the precondition and its most
     /// probable outcome as the effect; see `relkin_pddl::learned`).
-    fn deterministic_domain(&self, rules: &RuleSet) -> PyResult<String> {
+    /// `unseen` says what an operator without rules gets: `"empty"` (the
+    /// default) `(and)` for both, `"never"` a precondition that never holds
+    /// (every positive literal over its parameters, which held in all of
+    /// its zero pre-states, and the negation of the first) and no effect.
+    #[pyo3(signature = (rules, unseen = "empty"))]
+    fn deterministic_domain(&self, rules: &RuleSet, unseen: &str) -> PyResult<String> {
         if !rules.vocab.is(&self.vocab) {
             return Err(value_error("the rules belong to another vocabulary"));
         }
+        let unseen = match unseen {
+            "empty" => relkin_pddl::learned::Unseen::Empty,
+            "never" => relkin_pddl::learned::Unseen::Never,
+            other => {
+                return Err(value_error(format!(
+                    "unseen must be 'empty' or 'never', got {other:?}"
+                )));
+            }
+        };
         let r = rules.inner.clone();
-        self.with(|d| relkin_pddl::learned::deterministic_domain(d, &r))
+        self.with(|d| relkin_pddl::learned::deterministic_domain(d, &r, unseen))
             .map_err(value_error)
     }
 

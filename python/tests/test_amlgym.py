@@ -61,8 +61,9 @@ def _trace_text(states, actions):
     return "\n".join(text) + ")\n"
 
 
-def _trace(rng, blocks, steps):
-    """A random walk of successful actions from a random tower layout."""
+def _trace(rng, blocks, steps, skip=()):
+    """A random walk of successful actions from a random tower layout
+    (never taking the operators `skip`)."""
     state = {("handempty",)}
     for b in blocks:
         state |= {("ontable", b), ("clear", b)}
@@ -70,6 +71,8 @@ def _trace(rng, blocks, steps):
     for _ in range(steps):
         options = []
         for name, (params, pre, add, dele) in OPS.items():
+            if name in skip:
+                continue
             combos = [[x] for x in blocks] if len(params) == 1 else [
                 [x, y] for x in blocks for y in blocks if x != y]
             for args in combos:
@@ -167,6 +170,35 @@ def test_the_search_keeps_a_subset_of_the_preconditions(benchmark):
         assert got[name][0] == params
         assert got[name][1] <= pre | {"not " + p for p in pre}, (name, got[name][1])
         assert got[name][2] == eff, name
+
+
+def test_an_operator_the_traces_never_show_is_never_applicable(tmp_path):
+    (tmp_path / "domain.pddl").write_text(_domain(False))
+    rng = random.Random(1)
+    paths = []
+    for i in range(4):
+        p = tmp_path / f"{i}_blocks_traj"
+        p.write_text(_trace(rng, ["b1", "b2", "b3"], 20, skip=("put_down",)))
+        paths.append(str(p))
+    text = RelkinLearner().learn(str(tmp_path / "domain.pddl"), paths)
+    got = _operators(text)
+    # Every positive literal over ?x (types permitting, ?x twice in `on`)
+    # and the negation of the first: it never holds. No effect.
+    every = {"on ?p0 ?p0", "ontable ?p0", "clear ?p0", "handempty", "holding ?p0"}
+    assert got["put_down"][1] == every | {"not on ?p0 ?p0"}, got["put_down"]
+    assert got["put_down"][2] == set()
+    # The operators the traces show are learned as before.
+    assert got["pick_up"][1] == {"clear ?p0", "ontable ?p0", "handempty"}
+    # The search says nothing of it: (and) for both.
+    search = _operators(RelkinLearner(method="search", restarts=1).learn(
+        str(tmp_path / "domain.pddl"), paths))
+    assert search["put_down"][1:] == (set(), set())
+    pddl = pytest.importorskip("pddl")
+    from pddl import parse_domain
+
+    out = tmp_path / "learned.pddl"
+    out.write_text(text)
+    assert sorted(a.name for a in parse_domain(str(out)).actions) == sorted(OPS)
 
 
 def test_bad_traces_are_located_errors(tmp_path):
