@@ -106,6 +106,8 @@ def semantic(dom, learned, ref, a, row):
                    solve_unsolvable=s["unsolvable_ratio"], solve_timed_out=s["timed_out"],
                    solve_syntax_errors=s["syntax_errors"],
                    solve_problems=len(problems))
+        # Kept if the predictive-power part is killed at the job's limit.
+        Path("row.json").write_text(json.dumps(row))
     if a.predict_problems > 0:
         from amlgym.modeling.UPEnv import UPEnv
 
