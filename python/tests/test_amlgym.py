@@ -92,12 +92,20 @@ def benchmark(tmp_path):
     (tmp_path / "domain.pddl").write_text(_domain(False))
     (tmp_path / "reference.pddl").write_text(_domain(True))
     rng = random.Random(0)
-    paths = []
-    for i in range(10):
-        p = tmp_path / f"{i}_blocks_traj"
-        p.write_text(_trace(rng, [f"b{k}" for k in range(1, 5)], 30))
-        paths.append(str(p))
+    paths = _write_traces(tmp_path, "blocks", 10,
+                          lambda: _trace(rng, [f"b{k}" for k in range(1, 5)], 30))
     return tmp_path, paths
+
+
+def _write_traces(folder, domain, n, make):
+    """`n` trace files `<i>_<domain>_traj` (AMLGym's names) in `folder`,
+    each the text of one call of `make`; their paths."""
+    paths = []
+    for i in range(n):
+        p = folder / f"{i}_{domain}_traj"
+        p.write_text(make())
+        paths.append(str(p))
+    return paths
 
 
 def _sexpr(text):
@@ -175,11 +183,8 @@ def test_the_search_keeps_a_subset_of_the_preconditions(benchmark):
 def test_an_operator_the_traces_never_show_is_never_applicable(tmp_path):
     (tmp_path / "domain.pddl").write_text(_domain(False))
     rng = random.Random(1)
-    paths = []
-    for i in range(4):
-        p = tmp_path / f"{i}_blocks_traj"
-        p.write_text(_trace(rng, ["b1", "b2", "b3"], 20, skip=("put_down",)))
-        paths.append(str(p))
+    paths = _write_traces(tmp_path, "blocks", 4,
+                          lambda: _trace(rng, ["b1", "b2", "b3"], 20, skip=("put_down",)))
     text = RelkinLearner().learn(str(tmp_path / "domain.pddl"), paths)
     got = _operators(text)
     # Every positive literal over ?x (types permitting, ?x twice in `on`)
@@ -274,11 +279,7 @@ def _snack_trace(rng, steps):
 def test_a_domain_constant_is_named_in_preconditions_and_effects(tmp_path):
     (tmp_path / "domain.pddl").write_text(_snack_domain(False))
     rng = random.Random(3)
-    paths = []
-    for i in range(8):
-        p = tmp_path / f"{i}_snack_traj"
-        p.write_text(_snack_trace(rng, 25))
-        paths.append(str(p))
+    paths = _write_traces(tmp_path, "snack", 8, lambda: _snack_trace(rng, 25))
     text = RelkinLearner().learn(str(tmp_path / "domain.pddl"), paths)
     assert "(:constants kitchen - place)" in text, text
     got, ref = _operators(text), _operators(_snack_domain(True))
