@@ -3,41 +3,14 @@
 //! 2; and one run on the real pddlgym installation when `RELKIN_PYTHON` is
 //! set (a python with pddlgym: a missing package fails the test).
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::{bad_input, fixture, ok, relkin, s};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn relkin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(args)
-        .output()
-        .expect("run relkin")
-}
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/pddl")
-        .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("relkin-bd-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
+    cli::tmpdir("bd", name)
 }
 
 /// The tire-world fixture as a pddlgym-layout folder: `tire.pddl`,
@@ -190,10 +163,7 @@ fn bench_domains_bad_input_exits_2_with_one_line() {
         all.extend(args.iter().copied());
         let o = dir.join("o");
         all.extend(["--out", s(&o)]);
-        let out = relkin(&all);
-        let err = String::from_utf8_lossy(&out.stderr).to_string();
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        bad_input(&relkin(&all));
     }
     let out = relkin(&["bench-domains", "--domain-dir", s(&dir.join("none"))]);
     assert_eq!(out.status.code(), Some(2));
@@ -207,7 +177,7 @@ fn bench_domains_runs_on_pddlgyms_domains() {
         return;
     };
     let out = tmpdir("pddlgym");
-    let run = Command::new(env!("CARGO_BIN_EXE_relkin"))
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_relkin"))
         .args([
             "bench-domains",
             "--domains",

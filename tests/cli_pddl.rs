@@ -1,48 +1,14 @@
 //! PDDL on the command line: `check`, `convert`, `gen`, and the true rules
 //! used by `score`, `cover` and `predict`.
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::{bad_input, fixture, ok, relkin, s};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn relkin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(args)
-        .output()
-        .expect("run relkin")
-}
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/pddl")
-        .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("relkin-pddl-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
-
-/// Exit status 2 and one line on stderr.
-fn bad_input(out: &Output) -> String {
-    let err = String::from_utf8(out.stderr.clone()).unwrap();
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    err
+    cli::tmpdir("pddl", name)
 }
 
 #[test]
