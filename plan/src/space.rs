@@ -10,6 +10,7 @@ use crate::error::PlanError;
 use hashbrown::HashMap;
 use rand::RngExt;
 use relkin_engine::{Fact, GroundAtom, State, StateView};
+use std::cell::OnceCell;
 use std::rc::Rc;
 
 /// A state of a [`Space`] (an index into its states).
@@ -41,7 +42,9 @@ pub struct Branch {
 }
 
 struct Node {
-    state: State,
+    /// The state with its derived facts and indexes (dropped by
+    /// [`Space::release`], built again when next viewed).
+    state: OnceCell<State>,
     primitives: Rc<[Fact]>,
     goal: bool,
     reward: f64,
@@ -105,7 +108,7 @@ impl<'d, 'a> Space<'d, 'a> {
         let node = Node {
             goal: reward.goal_holds(state.view()),
             reward: reward.value(state.view()),
-            state,
+            state: OnceCell::from(state),
             primitives: primitives.into(),
             actions: None,
         };
@@ -117,7 +120,22 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// The indexed state.
     pub fn view(&self, id: NodeId) -> StateView<'_> {
-        self.nodes[id.index()].state.view()
+        let node = &self.nodes[id.index()];
+        node.state
+            .get_or_init(|| {
+                // `intern` built this state from the same facts already.
+                self.domain
+                    .state(node.primitives.to_vec())
+                    .expect("an interned state builds again")
+            })
+            .view()
+    }
+
+    /// Drop the indexed state of `id` (its primitive facts, goal and reward
+    /// stay; [`Space::view`] builds it again): a search generates many
+    /// states it never expands, and their indexes would dominate its memory.
+    pub fn release(&mut self, id: NodeId) {
+        self.nodes[id.index()].state.take();
     }
 
     /// The primitive facts of a state, sorted.
@@ -147,7 +165,7 @@ impl<'d, 'a> Space<'d, 'a> {
         if let Some(a) = &node.actions {
             return a.clone();
         }
-        let a: Rc<[GroundAtom]> = self.domain.applicable(node.state.view()).into();
+        let a: Rc<[GroundAtom]> = self.domain.applicable(self.view(id)).into();
         self.nodes[id.index()].actions = Some(a.clone());
         a
     }

@@ -262,6 +262,9 @@ pub fn search(
                 None => {
                     let h = relaxed.value(space, next);
                     h_cache.insert(next, h);
+                    // Most generated states are never expanded: keep only
+                    // their facts (the heuristic reads nothing else).
+                    space.release(next);
                     h
                 }
             };
