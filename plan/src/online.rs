@@ -106,7 +106,7 @@ pub fn simulate_with(
             if space.terminal(node, steps, cfg.max_steps) {
                 break;
             }
-            let facts = space.primitives(node).to_vec();
+            let facts = space.primitives(node);
             let request = Request {
                 start: &facts,
                 horizon: cfg.horizon.min(cfg.max_steps - steps).max(1),

@@ -45,7 +45,10 @@ struct Node {
     /// The state with its derived facts and indexes (dropped by
     /// [`Space::release`], built again when next viewed).
     state: OnceCell<State>,
-    primitives: Rc<[Fact]>,
+    /// The primitive facts, as indices into the space's table of facts, in the facts'
+    /// sorted order (a fact of a wide domain is 40 bytes, and the states of
+    /// one search share nearly all of theirs).
+    primitives: Rc<[u32]>,
     goal: bool,
     reward: f64,
     actions: Option<Rc<[GroundAtom]>>,
@@ -55,7 +58,12 @@ struct Node {
 pub struct Space<'d, 'a> {
     domain: &'d Domain<'a>,
     nodes: Vec<Node>,
-    index: HashMap<Rc<[Fact]>, NodeId>,
+    /// Every primitive fact of an interned state, once.
+    facts: Vec<Fact>,
+    fact_ids: HashMap<Fact, u32>,
+    index: HashMap<Rc<[u32]>, NodeId>,
+    /// Build a state's index only when it is viewed ([`Space::lazy`]).
+    lazy: bool,
     steps: HashMap<(NodeId, Step), Rc<[Branch]>>,
 }
 
@@ -65,9 +73,22 @@ impl<'d, 'a> Space<'d, 'a> {
         Space {
             domain,
             nodes: Vec::new(),
+            facts: Vec::new(),
+            fact_ids: HashMap::new(),
             index: HashMap::new(),
+            lazy: false,
             steps: HashMap::new(),
         }
+    }
+
+    /// This space, keeping a state's index (its derived facts and lookup
+    /// tables) only from the first time it is viewed: a heuristic search
+    /// generates all successors of a state at once and expands few of
+    /// them, so its memory would be the indexes of states never looked at.
+    /// Costs a second build of each viewed state.
+    pub fn lazy(mut self) -> Space<'d, 'a> {
+        self.lazy = true;
+        self
     }
 
     /// The domain.
@@ -100,16 +121,32 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// Intern a state given its sorted, deduplicated primitive facts.
     fn intern(&mut self, primitives: Vec<Fact>) -> Result<NodeId, PlanError> {
-        if let Some(&id) = self.index.get(primitives.as_slice()) {
+        let ids: Vec<u32> = primitives
+            .iter()
+            .map(|f| match self.fact_ids.get(f) {
+                Some(&i) => i,
+                None => {
+                    let i = u32::try_from(self.facts.len()).expect("fewer than 2^32 facts");
+                    self.facts.push(f.clone());
+                    self.fact_ids.insert(f.clone(), i);
+                    i
+                }
+            })
+            .collect();
+        if let Some(&id) = self.index.get(ids.as_slice()) {
             return Ok(id);
         }
-        let state = self.domain.state(primitives.clone())?;
+        let state = self.domain.state(primitives)?;
         let reward = self.domain.reward();
         let node = Node {
             goal: reward.goal_holds(state.view()),
             reward: reward.value(state.view()),
-            state: OnceCell::from(state),
-            primitives: primitives.into(),
+            state: if self.lazy {
+                OnceCell::new()
+            } else {
+                OnceCell::from(state)
+            },
+            primitives: ids.into(),
             actions: None,
         };
         let id = NodeId(u32::try_from(self.nodes.len()).expect("fewer than 2^32 states"));
@@ -125,7 +162,7 @@ impl<'d, 'a> Space<'d, 'a> {
             .get_or_init(|| {
                 // `intern` built this state from the same facts already.
                 self.domain
-                    .state(node.primitives.to_vec())
+                    .state(self.primitives(id))
                     .expect("an interned state builds again")
             })
             .view()
@@ -139,8 +176,16 @@ impl<'d, 'a> Space<'d, 'a> {
     }
 
     /// The primitive facts of a state, sorted.
-    pub fn primitives(&self, id: NodeId) -> &[Fact] {
-        &self.nodes[id.index()].primitives
+    pub fn primitives(&self, id: NodeId) -> Vec<Fact> {
+        self.primitive_facts(id).cloned().collect()
+    }
+
+    /// The primitive facts of a state, sorted, without copying them.
+    pub fn primitive_facts(&self, id: NodeId) -> impl Iterator<Item = &Fact> + '_ {
+        self.nodes[id.index()]
+            .primitives
+            .iter()
+            .map(|&i| &self.facts[i as usize])
     }
 
     /// Does the goal hold?

@@ -162,7 +162,7 @@ fn the_replanner_continues_its_plan_only_while_it_holds() {
         .find(|b| !b.noise)
         .unwrap()
         .next;
-    let facts = space.primitives(next).to_vec();
+    let facts = space.primitives(next);
     let r2 = replan.plan(&domain, &Request::new(&facts, 3, 1)).unwrap();
     assert_eq!(r2.stop, StopReason::Reused);
     assert_eq!(names(&demo, &r2), DEMO_PLAN[1..]);

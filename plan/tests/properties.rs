@@ -150,7 +150,7 @@ fn random_goal(
             .unwrap()
             .next;
     }
-    let now = space.primitives(node).to_vec();
+    let now = space.primitives(node);
     let mut cands: Vec<_> = space
         .primitives(s)
         .iter()
@@ -190,7 +190,7 @@ fn no_planner_returns_an_action_without_a_unique_covering_rule() {
             let b = space.step(node, &Step::Act(a)).unwrap();
             node = Space::sample(&b, &mut rng).next;
         }
-        let facts = space.primitives(node).to_vec();
+        let facts = space.primitives(node);
         let goal = random_goal(&demo, &mut space, node, &mut rng);
         let domain =
             Domain::new(&demo.vocab, &demo.rules, Some(&goal), Semantics::default()).unwrap();

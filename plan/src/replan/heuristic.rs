@@ -214,7 +214,7 @@ impl<'g> Relaxed<'g> {
         for &id in &self.predicates {
             self.cost[slot((id, false))] = 0.0;
         }
-        for f in space.primitives(node) {
+        for f in space.primitive_facts(node) {
             if let Some(id) = self.g.atoms.get(&f.atom)
                 && self.g.atoms.kind(id) == AtomKind::Predicate
             {

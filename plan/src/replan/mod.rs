@@ -184,7 +184,7 @@ impl ReplanPolicy<'_, '_> {
         if let Some(s) = self.shared.borrow().fallback.get(&(node, t)) {
             return Ok(s.clone());
         }
-        let facts = space.primitives(node).to_vec();
+        let facts = space.primitives(node);
         let req = Request {
             start: &facts,
             horizon: self.horizon.saturating_sub(t).max(1),
@@ -272,7 +272,7 @@ impl Planner for Replan {
             return Err(PlanError::parameter("the A* weight must be >= 0"));
         }
         let clock = Clock::start(cfg.time_limit);
-        let mut space = Space::new(domain);
+        let mut space = Space::new(domain).lazy();
         let start = space.add(request.start)?;
         let grounding = Grounding::new(domain, space.view(start));
         let all = cfg.determinisation == Determinisation::AllOutcomes;
@@ -295,7 +295,7 @@ impl Planner for Replan {
         let mut reused = false;
         let mut initial: Rc<[PlanStep]> = Rc::from(Vec::new());
         if let Some(m) = &self.memory
-            && *m.expected == *space.primitives(start)
+            && m.expected.iter().eq(space.primitive_facts(start))
             && !m.rest.is_empty()
             && (!cfg.within_horizon || m.rest.len() <= request.horizon)
             && let Some(steps) = replay(&mut space, start, &m.rest)?
