@@ -10,6 +10,7 @@ use crate::error::PlanError;
 use hashbrown::HashMap;
 use rand::RngExt;
 use relkin_engine::{Fact, GroundAtom, State, StateView};
+use std::cell::OnceCell;
 use std::rc::Rc;
 
 /// A state of a [`Space`] (an index into its states).
@@ -41,8 +42,13 @@ pub struct Branch {
 }
 
 struct Node {
-    state: State,
-    primitives: Rc<[Fact]>,
+    /// The state with its derived facts and indexes (dropped by
+    /// [`Space::release`], built again when next viewed).
+    state: OnceCell<State>,
+    /// The primitive facts, as indices into the space's table of facts, in the facts'
+    /// sorted order (a fact of a wide domain is 40 bytes, and the states of
+    /// one search share nearly all of theirs).
+    primitives: Rc<[u32]>,
     goal: bool,
     reward: f64,
     actions: Option<Rc<[GroundAtom]>>,
@@ -52,7 +58,12 @@ struct Node {
 pub struct Space<'d, 'a> {
     domain: &'d Domain<'a>,
     nodes: Vec<Node>,
-    index: HashMap<Rc<[Fact]>, NodeId>,
+    /// Every primitive fact of an interned state, once.
+    facts: Vec<Fact>,
+    fact_ids: HashMap<Fact, u32>,
+    index: HashMap<Rc<[u32]>, NodeId>,
+    /// Build a state's index only when it is viewed ([`Space::lazy`]).
+    lazy: bool,
     steps: HashMap<(NodeId, Step), Rc<[Branch]>>,
 }
 
@@ -62,9 +73,22 @@ impl<'d, 'a> Space<'d, 'a> {
         Space {
             domain,
             nodes: Vec::new(),
+            facts: Vec::new(),
+            fact_ids: HashMap::new(),
             index: HashMap::new(),
+            lazy: false,
             steps: HashMap::new(),
         }
+    }
+
+    /// This space, keeping a state's index (its derived facts and lookup
+    /// tables) only from the first time it is viewed: a heuristic search
+    /// generates all successors of a state at once and expands few of
+    /// them, so its memory would be the indexes of states never looked at.
+    /// Costs a second build of each viewed state.
+    pub fn lazy(mut self) -> Space<'d, 'a> {
+        self.lazy = true;
+        self
     }
 
     /// The domain.
@@ -97,16 +121,32 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// Intern a state given its sorted, deduplicated primitive facts.
     fn intern(&mut self, primitives: Vec<Fact>) -> Result<NodeId, PlanError> {
-        if let Some(&id) = self.index.get(primitives.as_slice()) {
+        let ids: Vec<u32> = primitives
+            .iter()
+            .map(|f| match self.fact_ids.get(f) {
+                Some(&i) => i,
+                None => {
+                    let i = u32::try_from(self.facts.len()).expect("fewer than 2^32 facts");
+                    self.facts.push(f.clone());
+                    self.fact_ids.insert(f.clone(), i);
+                    i
+                }
+            })
+            .collect();
+        if let Some(&id) = self.index.get(ids.as_slice()) {
             return Ok(id);
         }
-        let state = self.domain.state(primitives.clone())?;
+        let state = self.domain.state(primitives)?;
         let reward = self.domain.reward();
         let node = Node {
             goal: reward.goal_holds(state.view()),
             reward: reward.value(state.view()),
-            state,
-            primitives: primitives.into(),
+            state: if self.lazy {
+                OnceCell::new()
+            } else {
+                OnceCell::from(state)
+            },
+            primitives: ids.into(),
             actions: None,
         };
         let id = NodeId(u32::try_from(self.nodes.len()).expect("fewer than 2^32 states"));
@@ -117,12 +157,35 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// The indexed state.
     pub fn view(&self, id: NodeId) -> StateView<'_> {
-        self.nodes[id.index()].state.view()
+        let node = &self.nodes[id.index()];
+        node.state
+            .get_or_init(|| {
+                // `intern` built this state from the same facts already.
+                self.domain
+                    .state(self.primitives(id))
+                    .expect("an interned state builds again")
+            })
+            .view()
+    }
+
+    /// Drop the indexed state of `id` (its primitive facts, goal and reward
+    /// stay; [`Space::view`] builds it again): a search generates many
+    /// states it never expands, and their indexes would dominate its memory.
+    pub fn release(&mut self, id: NodeId) {
+        self.nodes[id.index()].state.take();
     }
 
     /// The primitive facts of a state, sorted.
-    pub fn primitives(&self, id: NodeId) -> &[Fact] {
-        &self.nodes[id.index()].primitives
+    pub fn primitives(&self, id: NodeId) -> Vec<Fact> {
+        self.primitive_facts(id).cloned().collect()
+    }
+
+    /// The primitive facts of a state, sorted, without copying them.
+    pub fn primitive_facts(&self, id: NodeId) -> impl Iterator<Item = &Fact> + '_ {
+        self.nodes[id.index()]
+            .primitives
+            .iter()
+            .map(|&i| &self.facts[i as usize])
     }
 
     /// Does the goal hold?
@@ -147,7 +210,7 @@ impl<'d, 'a> Space<'d, 'a> {
         if let Some(a) = &node.actions {
             return a.clone();
         }
-        let a: Rc<[GroundAtom]> = self.domain.applicable(node.state.view()).into();
+        let a: Rc<[GroundAtom]> = self.domain.applicable(self.view(id)).into();
         self.nodes[id.index()].actions = Some(a.clone());
         a
     }
