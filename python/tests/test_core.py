@@ -202,6 +202,19 @@ def test_help_says_what_the_cli_help_says(cli):
 
 def test_keyboard_interrupt_stops_learning_with_the_report_so_far():
     d, vocab, data = _load("relational_learn")
+    # Python installs its Ctrl-C handler only if SIGINT was not ignored when
+    # it started; a process started in the background by a shell without
+    # job control (`cmd &` in a script, as CI runners and nohup jobs do)
+    # inherits SIGINT ignored, and the signal below would be dropped. The
+    # handler a terminal user gets is installed for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _interrupt_a_learn(vocab, data)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupt_a_learn(vocab, data):
     # Long enough to be interrupted: many restarts; the interrupt is sent
     # once learning has started (the first progress of the GIL-free call).
     # In the full suite on an idle machine the interrupt was once missed
