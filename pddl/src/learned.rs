@@ -74,23 +74,11 @@ fn never(domain: &Domain, params: &[ast::TypedName]) -> Formula {
                     .collect()
             })
             .collect();
-        let mut tuples: Vec<Vec<Term>> = vec![Vec::new()];
-        for choices in &fits {
-            tuples = tuples
-                .into_iter()
-                .flat_map(|t| {
-                    choices.iter().map(move |x| {
-                        let mut t = t.clone();
-                        t.push(Term::Var(x.name.clone()));
-                        t
-                    })
-                })
-                .collect();
-        }
-        pre.extend(tuples.into_iter().map(|args| {
+        let fits: Vec<&[&ast::TypedName]> = fits.iter().map(Vec::as_slice).collect();
+        pre.extend(crate::sim::product(&fits).into_iter().map(|args| {
             Formula::Atom(AtomF {
                 pred: p.name.clone(),
-                args,
+                args: args.iter().map(|x| Term::Var(x.name.clone())).collect(),
                 at: At::default(),
             })
         }));

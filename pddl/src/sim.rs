@@ -775,8 +775,8 @@ fn distinct(args: &[ObjectId]) -> bool {
 }
 
 /// The cartesian product of the domains, in lexicographic order.
-pub fn product(doms: &[&[ObjectId]]) -> Vec<Vec<ObjectId>> {
-    let mut out: Vec<Vec<ObjectId>> = vec![Vec::new()];
+pub fn product<T: Copy>(doms: &[&[T]]) -> Vec<Vec<T>> {
+    let mut out: Vec<Vec<T>> = vec![Vec::new()];
     for d in doms {
         let mut next = Vec::with_capacity(out.len() * d.len());
         for p in &out {

@@ -51,8 +51,9 @@ pub struct BenchDomainsArgs {
     pub no_planning: bool,
     /// Action space of training exploration: `mixed` (default: uniform
     /// draws from all ground actions with the no-ops' share capped at
-    /// `--max-no-op-share`; GLIB's "up to half no-ops" is 0.5), the `valid` ground actions (the ndr anchor's
-    /// random walks: no preconditions learned, the rules do not plan),
+    /// `--max-no-op-share`; GLIB's "up to half no-ops" is 0.5), the `valid`
+    /// ground actions (the ndr anchor's random walks: no preconditions
+    /// learned, the rules do not plan),
     /// `all` ground actions, or `pddlgym` (the domain's pddlgym action
     /// space, as GLIB's runner explores).
     #[arg(long, default_value = "mixed")]

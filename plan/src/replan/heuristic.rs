@@ -85,8 +85,6 @@ pub struct Relaxed<'g> {
     support: Vec<u32>,
     /// Per atom: the index of its formula (derived atoms).
     formula: Vec<u32>,
-    /// Heuristic evaluations so far.
-    calls: u64,
     /// Per operator: in the relaxed plan being extracted (all false
     /// between calls).
     used: Vec<bool>,
@@ -154,16 +152,10 @@ impl<'g> Relaxed<'g> {
             predicates,
             kind,
             formula,
-            calls: 0,
             used: Vec::new(),
             cost: vec![f64::INFINITY; 2 * g.atoms.len()],
             support: vec![NONE; 2 * g.atoms.len()],
         }
-    }
-
-    /// How many states [`Relaxed::value`] has evaluated.
-    pub fn calls(&self) -> u64 {
-        self.calls
     }
 
     fn lit_cost(&self, l: Lit) -> f64 {
@@ -256,7 +248,6 @@ impl<'g> Relaxed<'g> {
     /// The heuristic value of `node` (∞: the goal is unreachable even
     /// relaxed).
     pub fn value(&mut self, space: &Space<'_, '_>, node: NodeId) -> f64 {
-        self.calls += 1;
         let g = self.g;
         let goal: &[Lit] = match &g.goal {
             GoalForm::All(ls) => ls,
