@@ -230,7 +230,34 @@ impl<'a> Domain<'a> {
 
     /// The ground actions of `state` that a non-default rule explains (the
     /// actions a planner may choose), in ascending order.
+    ///
+    /// With an action set ([`Domain::with_actions`]) the candidates are
+    /// that set's actions over the state's objects, not every argument tuple
+    /// a rule generates: a learned rule without context generates every
+    /// tuple of objects (on gripper with 46 objects, 97,336 per action), and
+    /// a world's own action space is typed. The result is the same either
+    /// way ([`Domain::applicable_generated`]).
     pub fn applicable(&self, state: StateView<'_>) -> Vec<GroundAtom> {
+        let Some(allowed) = &self.allowed else {
+            return self.applicable_generated(state);
+        };
+        let objects = state.objects();
+        allowed
+            .iter()
+            .filter(|a| {
+                self.action_symbols.binary_search(&a.symbol).is_ok()
+                    && a.args.iter().all(|o| objects.binary_search(o).is_ok())
+                    && self.explaining(state, a).is_some()
+            })
+            .cloned()
+            .collect()
+    }
+
+    /// [`Domain::applicable`] found from the argument tuples the rules
+    /// generate in `state` (the projections of their contexts'
+    /// substitutions, every object for an action variable no context
+    /// literal binds), then filtered by the action set.
+    pub fn applicable_generated(&self, state: StateView<'_>) -> Vec<GroundAtom> {
         let mut candidates: BTreeSet<GroundAtom> = BTreeSet::new();
         for (i, r) in self.rules.rules.iter().enumerate() {
             if self.queries[i].is_none() {

@@ -206,13 +206,20 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// The ground actions a non-default rule explains in `id`.
     pub fn actions(&mut self, id: NodeId) -> Rc<[GroundAtom]> {
-        let node = &self.nodes[id.index()];
-        if let Some(a) = &node.actions {
-            return a.clone();
-        }
-        let a: Rc<[GroundAtom]> = self.domain.applicable(self.view(id)).into();
+        let a = self.actions_uncached(id);
         self.nodes[id.index()].actions = Some(a.clone());
         a
+    }
+
+    /// [`Space::actions`] without keeping them: a search expands each
+    /// state once and needs its actions only then, and where learned rules
+    /// explain thousands of actions per state (gripper's, without
+    /// contexts) the kept lists would hold most of its memory.
+    pub fn actions_uncached(&self, id: NodeId) -> Rc<[GroundAtom]> {
+        match &self.nodes[id.index()].actions {
+            Some(a) => a.clone(),
+            None => self.domain.applicable(self.view(id)).into(),
+        }
     }
 
     /// The choices of a planner in `id`: [`Step::Noop`] followed by the
@@ -226,6 +233,21 @@ impl<'d, 'a> Space<'d, 'a> {
 
     /// The outcomes of `step` in `id`, successors interned.
     pub fn step(&mut self, id: NodeId, step: &Step) -> Result<Rc<[Branch]>, PlanError> {
+        if let Some(b) = self.steps.get(&(id, step.clone())) {
+            return Ok(b.clone());
+        }
+        let branches = self.step_uncached(id, step)?;
+        self.steps.insert((id, step.clone()), branches.clone());
+        Ok(branches)
+    }
+
+    /// [`Space::step`] without keeping the outcomes (the successors are
+    /// interned all the same, in the same order): a search looks at the
+    /// outcomes of every action of a state once, and on gripper with
+    /// learned rules that is ~10,000 actions per expanded state, whose kept
+    /// outcomes held ~2 million entries (more than half a gigabyte) per
+    /// call.
+    pub fn step_uncached(&mut self, id: NodeId, step: &Step) -> Result<Rc<[Branch]>, PlanError> {
         if let Some(b) = self.steps.get(&(id, step.clone())) {
             return Ok(b.clone());
         }
@@ -263,7 +285,6 @@ impl<'d, 'a> Space<'d, 'a> {
                 v.into()
             }
         };
-        self.steps.insert((id, step.clone()), branches.clone());
         Ok(branches)
     }
 

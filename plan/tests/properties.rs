@@ -213,3 +213,125 @@ fn no_planner_returns_an_action_without_a_unique_covering_rule() {
     // Most calls return an action (the goals are reachable).
     assert!(returned > 30, "{returned}");
 }
+
+/// Every argument tuple over `objects` of every action symbol of `vocab`.
+fn all_tuples(demo: &Demo, objects: &[relkin_engine::ObjectId]) -> Vec<relkin_engine::GroundAtom> {
+    let mut out = Vec::new();
+    for (id, s) in demo.vocab.symbols() {
+        if s.kind != relkin_engine::SymbolKind::Action {
+            continue;
+        }
+        let n = s.arity as usize;
+        let mut idx = vec![0usize; n];
+        'tuples: loop {
+            out.push(relkin_engine::GroundAtom::new(
+                id,
+                idx.iter().map(|&i| objects[i]),
+            ));
+            for k in (0..n).rev() {
+                idx[k] += 1;
+                if idx[k] < objects.len() {
+                    continue 'tuples;
+                }
+                idx[k] = 0;
+            }
+            break;
+        }
+    }
+    out
+}
+
+/// With an action set, [`Domain::applicable`] lists that set's actions
+/// (not every tuple the rules generate) that a rule explains: on random
+/// states of the demo and random action sets — some with an object the
+/// state does not hold — it equals a brute-force filter of all tuples, and
+/// the generated path; without a set it equals the brute-force filter of
+/// all tuples.
+#[test]
+fn the_applicable_actions_of_an_action_set_equal_a_brute_force_filter() {
+    let demo = Demo::load();
+    let mut vocab = demo.vocab.clone();
+    let stranger = vocab.intern_object("999");
+    let plain = Domain::new(&vocab, &demo.rules, None, Semantics::default()).unwrap();
+    let mut space = Space::new(&plain);
+    let mut node = space.add(&demo.start).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut nonempty = 0;
+    for case in 0..30 {
+        let state = plain.state(space.primitives(node)).unwrap();
+        let mut objects = state.view().objects().to_vec();
+        let tuples = all_tuples(&demo, &objects);
+        objects.push(stranger);
+        let with_stranger = all_tuples(&demo, &objects);
+        let set: Vec<_> = with_stranger
+            .iter()
+            .filter(|_| rng.random_bool(0.5))
+            .cloned()
+            .collect();
+        let brute = |allowed: &dyn Fn(&relkin_engine::GroundAtom) -> bool| {
+            let mut v: Vec<_> = tuples
+                .iter()
+                .filter(|a| allowed(a) && explaining_rule(&demo.rules, state.view(), a).is_some())
+                .cloned()
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(
+            plain.applicable(state.view()),
+            brute(&|_| true),
+            "case {case}"
+        );
+        let limited = Domain::new(&vocab, &demo.rules, None, Semantics::default())
+            .unwrap()
+            .with_actions(set.iter().cloned());
+        let got = limited.applicable(state.view());
+        assert_eq!(got, brute(&|a| set.contains(a)), "case {case}");
+        assert_eq!(
+            got,
+            limited.applicable_generated(state.view()),
+            "case {case}"
+        );
+        nonempty += usize::from(!got.is_empty());
+        // Walk on.
+        let acts = space.actions(node);
+        if acts.is_empty() {
+            node = space.add(&demo.start).unwrap();
+        } else {
+            let a = acts[rng.random_range(0..acts.len())].clone();
+            let b = space.step(node, &Step::Act(a)).unwrap();
+            node = Space::sample(&b, &mut rng).next;
+        }
+    }
+    assert!(nonempty > 10, "{nonempty}");
+}
+
+/// [`Space::step_uncached`] and [`Space::actions_uncached`] give what the
+/// cached calls give, and interning through either leads to the same ids.
+#[test]
+fn uncached_steps_equal_cached_ones() {
+    let demo = Demo::load();
+    let domain = Domain::new(&demo.vocab, &demo.rules, None, Semantics::default()).unwrap();
+    let mut a = Space::new(&domain);
+    let mut b = Space::new(&domain).lazy();
+    let (mut na, mut nb) = (a.add(&demo.start).unwrap(), b.add(&demo.start).unwrap());
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    for _ in 0..40 {
+        let acts = a.actions(na);
+        assert_eq!(acts, b.actions_uncached(nb));
+        if acts.is_empty() {
+            break;
+        }
+        for act in acts.iter() {
+            let s = Step::Act(act.clone());
+            assert_eq!(a.step(na, &s).unwrap(), b.step_uncached(nb, &s).unwrap());
+        }
+        let act = acts[rng.random_range(0..acts.len())].clone();
+        let br = a.step(na, &Step::Act(act)).unwrap();
+        let k = Space::sample_index(&br, &mut rng);
+        na = br[k].next;
+        nb = na;
+        assert_eq!(a.len(), b.len());
+        assert!(a.primitives(na) == b.primitives(nb));
+    }
+}

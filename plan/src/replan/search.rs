@@ -142,8 +142,11 @@ pub fn successors(
     cfg: &SearchConfig,
 ) -> Result<Vec<(GroundAtom, f64, NodeId, f64)>, PlanError> {
     let mut out = Vec::new();
-    for a in space.actions(node).iter() {
-        let branches = space.step(node, &Step::Act(a.clone()))?;
+    // Nothing of the expansion is kept in the space but the successors: a
+    // search expands a state once, or again only when it reaches it in fewer
+    // steps or at a lower cost.
+    for a in space.actions_uncached(node).iter() {
+        let branches = space.step_uncached(node, &Step::Act(a.clone()))?;
         let useful = branches
             .iter()
             .filter(|b| !b.noise && !b.fail && b.next != node);
