@@ -3,7 +3,8 @@
 //! problems its domain makes easy.
 
 use relkin_lab::domains::{
-    BenchConfig, Learner, LoadedDomain, PlanSettings, plan_success, stream_seed, training_stream,
+    BenchConfig, Learner, LoadedDomain, PlanSettings, plan_model, plan_success, stream_seed,
+    training_stream,
 };
 use relkin_pddl::layout::domain_files;
 use relkin_rules::learn;
@@ -187,5 +188,161 @@ fn rules_learned_from_the_default_stream_plan_on_tireworld() {
     // Measured: 5 of 15 with the default cap 0.1, 15 of 15 with 0.5, 0 of
     // 15 with valid walks.
     assert!(solved > 0, "{solved} of 3 seeds × 5 runs reached the goal");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// pddlgym's gripper with typed parameters (pddlgym's own is untyped: its
+/// types are the unary predicates `ball`, `room`, `gripper`).
+const GRIPPER: &str = "(define (domain gripper-typed)
+  (:requirements :typing)
+  (:types room ball gripper)
+  (:predicates (at-robby ?r - room) (at ?b - ball ?r - room) (free ?g - gripper)
+    (carry ?o - ball ?g - gripper))
+  (:action move
+    :parameters (?from - room ?to - room)
+    :precondition (at-robby ?from)
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick
+    :parameters (?obj - ball ?room - room ?gripper - gripper)
+    :precondition (and (at ?obj ?room) (at-robby ?room) (free ?gripper))
+    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
+  (:action drop
+    :parameters (?obj - ball ?room - room ?gripper - gripper)
+    :precondition (and (carry ?obj ?gripper) (at-robby ?room))
+    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
+";
+
+/// `balls` balls in `rooma`, to be carried to `roomb`.
+fn gripper_problem(name: &str, balls: usize) -> String {
+    let mut objects = String::new();
+    let mut init = String::from("(at-robby rooma) (free left) (free right)");
+    let mut goal = String::new();
+    for i in 0..balls {
+        objects += &format!(" b{i}");
+        init += &format!(" (at b{i} rooma)");
+        goal += &format!(" (at b{i} roomb)");
+    }
+    format!(
+        "(define (problem {name}) (:domain gripper-typed)
+  (:objects rooma roomb - room{objects} - ball left right - gripper)
+  (:init {init})
+  (:goal (and{goal})))"
+    )
+}
+
+/// Gripper's rules learned from valid-action walks (no contexts: every
+/// example of an action is one where it applied), on a layout written by
+/// the test.
+fn gripper_rules(tag: &str, balls: usize) -> (PathBuf, LoadedDomain, relkin_rules::RuleSet) {
+    let dir = layout(tag, "gripper", GRIPPER, &gripper_problem("g", balls));
+    let mut d = LoadedDomain::load(&domain_files(&dir.join("gripper.pddl")).unwrap()).unwrap();
+    d.settings.action_space = relkin_lab::domains::ActionSpace::Valid;
+    let stream = training_stream(&d, 100, stream_seed(0, &d.name, 1)).unwrap();
+    let data = relkin_pddl::explore::to_experiences(&d.domain, &stream.transitions).unwrap();
+    let lc = Learner::pasula().config.with_seed(0);
+    let rules = learn(&d.domain.vocab, &data, &lc).unwrap().rules;
+    (dir, d, rules)
+}
+
+/// The planner grounds only the problem's action space: the actions it
+/// may choose in the start state are exactly those of all object tuples
+/// whose arguments have the operator's parameter types and are distinct
+/// (a brute-force filter) and that a learned rule explains — while the
+/// same rules without the action space explain ill-typed ones too
+/// (`pick(rooma, b0, left)`), so the filter is not vacuous.
+#[test]
+fn the_planner_chooses_among_the_typed_action_space_only() {
+    let (dir, d, rules) = gripper_rules("grip-typed", 3);
+    let inst = &d.test[0];
+    let goal = inst.goal.to_engine().unwrap();
+    let model = plan_model(&d, &rules, &goal, 0).unwrap();
+    let state = model.state(inst.init.facts()).unwrap();
+    let chosen = model.applicable(state.view());
+    let objects: Vec<_> = inst.objects.iter().map(|&(o, _)| o).collect();
+    let mut brute = Vec::new();
+    for sig in &d.domain.actions {
+        let n = sig.types.len();
+        let mut idx = vec![0usize; n];
+        'tuples: loop {
+            let args: Vec<_> = idx.iter().map(|&i| objects[i]).collect();
+            let typed = args
+                .iter()
+                .zip(&sig.types)
+                .all(|(o, &t)| inst.of_type(t).contains(o));
+            let distinct = (0..n).all(|i| (0..i).all(|j| args[i] != args[j]));
+            let a = relkin_engine::GroundAtom::new(sig.symbol, args);
+            if typed && distinct && model.explaining(state.view(), &a).is_some() {
+                brute.push(a);
+            }
+            for k in (0..n).rev() {
+                idx[k] += 1;
+                if idx[k] < objects.len() {
+                    continue 'tuples;
+                }
+                idx[k] = 0;
+            }
+            break;
+        }
+    }
+    brute.sort();
+    assert!(!chosen.is_empty());
+    assert_eq!(chosen, brute);
+    // The generated path of the same domain gives the same set.
+    assert_eq!(model.applicable_generated(state.view()), chosen);
+    // Without the action space the learned rules explain more, ill-typed
+    // actions among them.
+    let untyped = relkin_plan::Domain::new(
+        &d.domain.vocab,
+        &rules,
+        Some(&goal),
+        relkin_plan::Semantics::default(),
+    )
+    .unwrap();
+    let all = untyped.applicable(state.view());
+    assert!(
+        all.len() > chosen.len(),
+        "{} vs {}",
+        all.len(),
+        chosen.len()
+    );
+    assert!(chosen.iter().all(|a| all.contains(a)));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// When an action leaves the state unchanged (a learned rule without
+/// context plans `pick` of a ball in the other room, which does nothing in
+/// the true simulator), the benchmark takes the last plan's first action
+/// again instead of searching again: the runs are the same as when every
+/// step searches, with fewer planner calls.
+#[test]
+fn repeating_the_plan_of_an_unchanged_state_gives_the_same_runs() {
+    let (dir, d, rules) = gripper_rules("grip-repeat", 4);
+    let settings = PlanSettings {
+        runs: 3,
+        max_nodes: 300,
+        ..PlanSettings::default()
+    };
+    let again = PlanSettings {
+        search_again: true,
+        ..settings.clone()
+    };
+    let mut repeated = 0;
+    for seed in 0..3 {
+        let fast = plan_success(&d, &rules, &settings, seed);
+        let slow = plan_success(&d, &rules, &again, seed);
+        assert_eq!(fast.errors, 0, "{:?}", fast.first_error);
+        assert_eq!(slow.repeated, 0);
+        assert_eq!(
+            (fast.runs, fast.successes, fast.errors, fast.calls),
+            (slow.runs, slow.successes, slow.errors, slow.calls),
+            "seed {seed}"
+        );
+        assert!(fast.states <= slow.states);
+        repeated += fast.repeated;
+    }
+    assert!(
+        repeated > 0,
+        "no step repeated a plan: the test tests nothing"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }

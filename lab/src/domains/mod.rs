@@ -21,7 +21,7 @@ pub mod protocol;
 pub mod report;
 
 pub use metrics::{Distances, distances};
-pub use planning::{PlanOutcome, PlanSettings, plan_success};
+pub use planning::{PlanOutcome, PlanSettings, plan_model, plan_success};
 pub use protocol::{
     ActionSpace, DomainSettings, LoadedDomain, TestPair, TestSet, TrainStream, test_pairs,
     training_stream,
