@@ -59,7 +59,7 @@ pub use error::PlanError;
 pub use kind::{Budget, PlannerKind};
 pub use reward::Reward;
 pub use semantics::{NoiseModel, Objective, Semantics};
-pub use space::{Branch, NodeId, Space};
+pub use space::{Branch, NodeId, Space, Successors};
 pub use uct::Uct;
 pub mod evaluate;
 pub mod expectimax;

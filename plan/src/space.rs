@@ -54,6 +54,53 @@ struct Node {
     actions: Option<Rc<[GroundAtom]>>,
 }
 
+/// The successors of one state found so far, by the facts an outcome sets
+/// (`true`) or clears (`false`), sorted ([`Space::step_with`]).
+#[derive(Default)]
+pub struct Successors {
+    node: Option<NodeId>,
+    by_changes: HashMap<Vec<(GroundAtom, bool)>, NodeId>,
+}
+
+/// What the outcome `lits` under `binding` changes in `state`: the atoms
+/// whose truth it flips, sorted (`None` unless every literal sets or clears
+/// a binary primitive predicate, so that the changes determine the
+/// successor).
+fn changes(
+    domain: &Domain<'_>,
+    state: StateView<'_>,
+    lits: &[relkin_engine::Literal],
+    binding: &[relkin_engine::ObjectId],
+) -> Option<Vec<(GroundAtom, bool)>> {
+    let v = domain.vocab();
+    let mut last: Vec<(GroundAtom, bool)> = Vec::with_capacity(lits.len());
+    for l in lits {
+        let relkin_engine::Literal::Pred { positive, .. } = l else {
+            return None;
+        };
+        let a = l.atom()?;
+        let sym = a.symbol;
+        if sym.index() >= v.num_symbols()
+            || !v.is_primitive(sym)
+            || v.symbol(sym).range != relkin_engine::Range::Binary
+        {
+            return None;
+        }
+        // Literals whose atom is not ground under the binding change
+        // nothing (as in the successor).
+        let Some(g) = relkin_rules::outcomes::ground(a, binding) else {
+            continue;
+        };
+        match last.iter_mut().find(|(x, _)| *x == g) {
+            Some(e) => e.1 = *positive,
+            None => last.push((g, *positive)),
+        }
+    }
+    last.retain(|(g, t)| state.contains(g.symbol, &g.args) != *t);
+    last.sort();
+    Some(last)
+}
+
 /// Interned states and cached expansions of a [`Domain`].
 pub struct Space<'d, 'a> {
     domain: &'d Domain<'a>,
@@ -248,8 +295,29 @@ impl<'d, 'a> Space<'d, 'a> {
     /// outcomes held ~2 million entries (more than half a gigabyte) per
     /// call.
     pub fn step_uncached(&mut self, id: NodeId, step: &Step) -> Result<Rc<[Branch]>, PlanError> {
+        self.step_with(id, step, &mut Successors::default())
+    }
+
+    /// [`Space::step_uncached`], with the successors of `id` found so far
+    /// looked up in `memo` by the changes an outcome makes (only outcomes
+    /// that set or clear binary primitive predicates; others are computed):
+    /// where thousands of actions lead to a few hundred states (gripper's
+    /// learned rules: `pick(b, r, g)` of a ball not in `r` changes the same
+    /// facts for every such `r`), only the first of each builds and
+    /// interns its successor. The same outcomes and ids as
+    /// [`Space::step`].
+    pub fn step_with(
+        &mut self,
+        id: NodeId,
+        step: &Step,
+        memo: &mut Successors,
+    ) -> Result<Rc<[Branch]>, PlanError> {
         if let Some(b) = self.steps.get(&(id, step.clone())) {
             return Ok(b.clone());
+        }
+        if memo.node != Some(id) {
+            memo.node = Some(id);
+            memo.by_changes.clear();
         }
         let branches: Rc<[Branch]> = match step {
             Step::Noop => vec![Branch {
@@ -268,9 +336,20 @@ impl<'d, 'a> Space<'d, 'a> {
                 for b in &out.branches {
                     let next = match &b.effect {
                         crate::domain::Effect::None => id,
-                        e => {
-                            let facts = domain.successor(self.view(id), &out, e);
-                            self.intern(facts)?
+                        e @ crate::domain::Effect::Rule { rule, outcome } => {
+                            let lits = &domain.rules().rules[*rule].outcomes[*outcome].literals;
+                            let key = changes(domain, self.view(id), lits, &out.binding);
+                            match key.as_ref().and_then(|k| memo.by_changes.get(k)) {
+                                Some(&n) => n,
+                                None => {
+                                    let facts = domain.successor(self.view(id), &out, e);
+                                    let n = self.intern(facts)?;
+                                    if let Some(k) = key {
+                                        memo.by_changes.insert(k, n);
+                                    }
+                                    n
+                                }
+                            }
                         }
                     };
                     v.push(Branch {

@@ -306,8 +306,9 @@ fn the_applicable_actions_of_an_action_set_equal_a_brute_force_filter() {
     assert!(nonempty > 10, "{nonempty}");
 }
 
-/// [`Space::step_uncached`] and [`Space::actions_uncached`] give what the
-/// cached calls give, and interning through either leads to the same ids.
+/// [`Space::step_uncached`], [`Space::step_with`] (successors looked up by
+/// their changes) and [`Space::actions_uncached`] give what the cached
+/// calls give, and interning through either leads to the same ids.
 #[test]
 fn uncached_steps_equal_cached_ones() {
     let demo = Demo::load();
@@ -322,9 +323,12 @@ fn uncached_steps_equal_cached_ones() {
         if acts.is_empty() {
             break;
         }
+        let mut memo = relkin_plan::space::Successors::default();
         for act in acts.iter() {
             let s = Step::Act(act.clone());
-            assert_eq!(a.step(na, &s).unwrap(), b.step_uncached(nb, &s).unwrap());
+            let cached = a.step(na, &s).unwrap();
+            assert_eq!(cached, b.step_uncached(nb, &s).unwrap());
+            assert_eq!(cached, b.step_with(nb, &s, &mut memo).unwrap());
         }
         let act = acts[rng.random_range(0..acts.len())].clone();
         let br = a.step(na, &Step::Act(act)).unwrap();
@@ -333,5 +337,53 @@ fn uncached_steps_equal_cached_ones() {
         nb = na;
         assert_eq!(a.len(), b.len());
         assert!(a.primitives(na) == b.primitives(nb));
+    }
+}
+
+/// The replanner's state budget is counted while a state's successors are
+/// generated, not only before it is expanded: a call never holds more than
+/// the budget plus the outcomes of one action, and reports the budget as
+/// its stop reason (before, one expansion of the demo's start overshot a
+/// budget of 3 by all its successors).
+#[test]
+fn the_state_budget_holds_during_an_expansion() {
+    let demo = Demo::load();
+    let domain = demo.domain(Semantics::default());
+    let widest = demo
+        .rules
+        .rules
+        .iter()
+        .map(|r| r.outcomes.len() + 1)
+        .max()
+        .unwrap();
+    let mut space = Space::new(&domain);
+    let s0 = space.add(&demo.start).unwrap();
+    let first: usize = space
+        .actions(s0)
+        .iter()
+        .map(|a| space.step(s0, &Step::Act(a.clone())).unwrap().len())
+        .sum();
+    assert!(
+        first > 3 + widest,
+        "the start's expansion is too small: {first}"
+    );
+    for budget in [2, 3, 5, 8] {
+        let mut p = Replan::new(relkin_plan::ReplanConfig {
+            max_states: budget,
+            fallback: None,
+            ..relkin_plan::ReplanConfig::default()
+        });
+        let r = p
+            .plan(
+                &domain,
+                &Request::new(&demo.start, 4, 1).without_evaluation(),
+            )
+            .unwrap();
+        assert!(
+            r.states <= budget + widest,
+            "budget {budget}: {} states",
+            r.states
+        );
+        assert_eq!(r.stop, relkin_plan::StopReason::Budget, "budget {budget}");
     }
 }

@@ -6,7 +6,7 @@ use super::heuristic::Relaxed;
 use crate::domain::Step;
 use crate::error::PlanError;
 use crate::report::Clock;
-use crate::space::{NodeId, Space};
+use crate::space::{NodeId, Space, Successors};
 use hashbrown::HashMap;
 use relkin_engine::GroundAtom;
 use std::cmp::Ordering;
@@ -135,7 +135,10 @@ impl Ord for Entry {
     }
 }
 
-/// The determinised successors of `node`: `(action, prob, next, cost)`.
+/// The determinised successors of `node`: `(action, prob, next, cost)`,
+/// the actions taken in order until the space holds `cfg.max_states`
+/// states (counted as they are generated: one expansion of a state where
+/// learned rules explain every object tuple generates thousands).
 pub fn successors(
     space: &mut Space<'_, '_>,
     node: NodeId,
@@ -145,8 +148,9 @@ pub fn successors(
     // Nothing of the expansion is kept in the space but the successors: a
     // search expands a state once, or again only when it reaches it in fewer
     // steps or at a lower cost.
+    let mut memo = Successors::default();
     for a in space.actions_uncached(node).iter() {
-        let branches = space.step_uncached(node, &Step::Act(a.clone()))?;
+        let branches = space.step_with(node, &Step::Act(a.clone()), &mut memo)?;
         let useful = branches
             .iter()
             .filter(|b| !b.noise && !b.fail && b.next != node);
@@ -163,6 +167,9 @@ pub fn successors(
         for b in chosen {
             let c = cfg.cost.of(b.prob);
             out.push((a.clone(), b.prob, b.next, c));
+        }
+        if space.len() >= cfg.max_states {
+            break;
         }
     }
     Ok(out)
@@ -255,6 +262,9 @@ pub fn search(
             return Ok((Found::TimeLimit, expanded));
         }
         expanded += 1;
+        // A cut-short expansion is pushed as far as it went; the next
+        // expansion stops at the budget (a goal among these states is
+        // still found first).
         for (a, prob, next, c) in successors(space, e.node, cfg)? {
             let (g, d) = (e.g + c, depth_of(e.depth + 1));
             if seen.get(&next).is_some_and(|fr| fr.dominated(d, g)) {
