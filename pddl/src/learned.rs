@@ -28,7 +28,7 @@
 use crate::ast::{self, At, AtomF, Effect, Formula, Term};
 use crate::domain::{ActionMode, Domain};
 use crate::print;
-use relkin_engine::{Literal, ObjectId, SymbolId, VarId, Vocabulary};
+use relkin_engine::{Literal, SymbolId, VarId, Vocabulary};
 use relkin_rules::{Rule, RuleSet};
 
 /// What [`deterministic_domain`] writes for an operator that its rules do
@@ -126,23 +126,32 @@ fn atom_of(
 }
 
 /// The precondition and effect of `rule` over an operator's parameters and
-/// the domain's constants (`guards`: each constant's guard predicate).
+/// the domain's constants (named through their guards, `skip`ped with the
+/// type predicates). A negated atom that is ill-typed — some argument's
+/// type is no subtype of the predicate's argument type, which typed
+/// planners (unified-planning, Fast Downward) refuse — is dropped from the
+/// precondition (the safe method writes the negation of every atom over
+/// the arguments that never held).
 fn render(
-    vocab: &Vocabulary,
-    input: &ast::Domain,
+    domain: &Domain,
     skip: &[SymbolId],
-    guards: &[(ObjectId, SymbolId)],
     params: &[ast::TypedName],
     rule: &Rule,
 ) -> (Formula, Effect) {
+    let (vocab, input, types) = (&domain.vocab, &domain.ast, &domain.types);
+    let ty = |name: &str| types.lookup(name).unwrap_or(crate::ir::TypeId::OBJECT);
     // Variable → parameter (the first argument a variable fills), or the
-    // constant `c` of a deictic variable `Y` with `is-c(Y)` in the context.
-    let mut names: Vec<Option<Term>> = vec![None; rule.num_vars().max(params.len())];
+    // constant `c` of a deictic variable `Y` with `is-c(Y)` in the context;
+    // and its type.
+    let n = rule.num_vars().max(params.len());
+    let mut names: Vec<Option<Term>> = vec![None; n];
+    let mut of_type = vec![crate::ir::TypeId::OBJECT; n];
     for (t, p) in rule.action.args.iter().zip(params) {
         if let Some(v) = t.as_var()
             && names[v.index()].is_none()
         {
             names[v.index()] = Some(Term::Var(p.name.clone()));
+            of_type[v.index()] = ty(&p.ty);
         }
     }
     for l in &rule.context {
@@ -150,16 +159,35 @@ fn render(
             atom,
             positive: true,
         } = l
-            && let Some(&(c, _)) = guards.iter().find(|g| g.1 == atom.symbol)
+            && let Some(&(c, _)) = domain.constant_guards.iter().find(|g| g.1 == atom.symbol)
             && let Some(v) = atom.args.first().and_then(|t| t.as_var())
             && names[v.index()].is_none()
         {
             names[v.index()] = Some(Term::Name(vocab.object_name(c).to_string()));
+            of_type[v.index()] = domain.constant_type(c).unwrap_or(crate::ir::TypeId::OBJECT);
         }
     }
+    let well_typed = |l: &Literal| {
+        let Literal::Pred { atom, .. } = l else {
+            return true;
+        };
+        let name = &vocab.symbol(atom.symbol).name;
+        let Some(p) = input.predicates.iter().find(|p| &p.name == name) else {
+            return true;
+        };
+        atom.args.iter().zip(&p.params).all(|(t, a)| {
+            let (want, got) = (
+                ty(&a.ty),
+                t.as_var()
+                    .map_or(crate::ir::TypeId::OBJECT, |v| of_type[v.index()]),
+            );
+            types.is_subtype(got, want)
+        })
+    };
     let pre: Vec<Formula> = rule
         .context
         .iter()
+        .filter(|l| !l.is_negated_pred() || well_typed(l))
         .filter_map(|l| atom_of(vocab, input, skip, &names, l))
         .map(|(a, positive)| {
             if positive {
@@ -241,14 +269,7 @@ pub fn deterministic_domain(
             .and_then(|sym| rules.rules_for(sym).next())
             .map(|(_, r)| r);
         let (pre, eff) = match rule {
-            Some(r) => render(
-                vocab,
-                &domain.ast,
-                &skip,
-                &domain.constant_guards,
-                &a.params,
-                r,
-            ),
+            Some(r) => render(domain, &skip, &a.params, r),
             None => (
                 match unseen {
                     Unseen::Empty => Formula::And(Vec::new(), At::default()),
@@ -275,4 +296,57 @@ pub fn deterministic_domain(
         require(":typing");
     }
     Ok(print::domain(&out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use relkin_engine::{Atom, Term as RTerm};
+    use relkin_rules::Outcome;
+
+    #[test]
+    fn ill_typed_negations_are_dropped_from_the_precondition() {
+        let d = Domain::from_text(
+            "(define (domain g) (:requirements :typing) (:types rob loc - object dock - loc)
+               (:predicates (at ?r - rob ?l - loc) (gold ?l - loc) (free ?d - dock))
+               (:action move :parameters (?r - rob ?from - loc ?to - loc)
+                 :precondition (at ?r ?from) :effect (and (at ?r ?to) (not (at ?r ?from)))))",
+        )
+        .unwrap();
+        let sym = |n: &str| d.vocab.lookup(n).unwrap();
+        let x = |i: u32| RTerm::var(VarId(i));
+        let mut rule = Rule::empty(Rule::action_pattern(sym("move"), 3));
+        rule.context = vec![
+            Literal::pos(Atom::new(sym("at"), [x(0), x(1)])),
+            Literal::neg(Atom::new(sym("gold"), [x(2)])),
+            // A location where a robot belongs, and a robot as a location:
+            // ill-typed.
+            Literal::neg(Atom::new(sym("at"), [x(1), x(2)])),
+            Literal::neg(Atom::new(sym("at"), [x(0), x(0)])),
+            Literal::neg(Atom::new(sym("at"), [x(0), x(2)])),
+            // A location may be a dock, but typed planners want a dock.
+            Literal::neg(Atom::new(sym("free"), [x(2)])),
+        ];
+        rule.outcomes = vec![Outcome {
+            literals: vec![
+                Literal::pos(Atom::new(sym("at"), [x(0), x(2)])),
+                Literal::neg(Atom::new(sym("at"), [x(0), x(1)])),
+            ],
+            probability: 1.0,
+            reward: None,
+        }];
+        rule.noise = 0.0;
+        let rules = RuleSet {
+            rules: vec![rule],
+            ..RuleSet::default()
+        };
+        let text = deterministic_domain(&d, &rules, Unseen::Never).unwrap();
+        assert!(
+            text.contains(":precondition (and (at ?r ?from) (not (gold ?to)) (not (at ?r ?to)))"),
+            "{text}"
+        );
+        assert!(text.contains(":negative-preconditions"), "{text}");
+        // What is written parses back.
+        Domain::from_text(&text).unwrap();
+    }
 }

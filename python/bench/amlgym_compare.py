@@ -7,7 +7,8 @@ AMLGym's own metric functions (run by hand: AMLGym pulls in torch).
     /work/amlgym-venv/bin/python python/bench/amlgym_compare.py --out python/bench/results/amlgym
 
 For every domain and learner (``relkin`` = relkin.amlgym.RelkinLearner with
-its default, the conservative method; ``relkin-search`` = Pasula's search,
+its default, the conservative method; ``relkin-safe`` = its safe method,
+with SAM's negative preconditions; ``relkin-search`` = Pasula's search,
 stopped after 60 s with the rules found so far;
 ``sam``, ``offlam``, ``nolam``, ``rosame`` from AMLGym's registry) one job
 runs in a child process of its own, in a scratch directory of its own
@@ -46,7 +47,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-LEARNERS = ["relkin", "relkin-search", "sam", "offlam", "nolam", "rosame"]
+LEARNERS = ["relkin", "relkin-safe", "relkin-search", "sam", "offlam", "nolam", "rosame"]
 # relkin's search stops at this limit (seconds) with the rules found so far.
 SEARCH_LIMIT = 60.0
 COLS = ["precision", "recall", "solving", "false_plans", "app_precision", "app_recall",
@@ -54,11 +55,15 @@ COLS = ["precision", "recall", "solving", "false_plans", "app_precision", "app_r
 
 
 def make_learner(name):
-    """The learner called `name` (relkin's two methods or AMLGym's registry)."""
+    """The learner called `name` (relkin's three methods or AMLGym's registry)."""
     if name == "relkin":
         from relkin.amlgym import RelkinLearner
 
         return RelkinLearner()
+    if name == "relkin-safe":
+        from relkin.amlgym import RelkinLearner
+
+        return RelkinLearner(method="safe")
     if name == "relkin-search":
         from relkin.amlgym import RelkinLearner
 

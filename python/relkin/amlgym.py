@@ -14,20 +14,26 @@ and ``X != Y``. (AMLGym's own input domains, written by
 ``amlgym.util.util.empty_domain``, drop the ``(:constants …)`` no schema
 uses, e.g. childsnack's ``kitchen``: then no learner can name it.)
 The effect is the rule's most probable outcome. An operator without
-experiences gets, with the conservative method, a precondition that never
-holds and no effect: every positive literal over its parameters (what held
-in all of its zero pre-states, as SAM and OffLAM start) and the negation of
-the first, so that no planner applies an action nothing is known of
+experiences gets, with the conservative and safe methods, a precondition
+that never holds and no effect: every positive literal over its parameters
+(what held in all of its zero pre-states, as SAM and OffLAM start) and the
+negation of the first, so that no planner applies an action nothing is
+known of
 (unified-planning drops such an operator; one without effects it would
 write without ``:effect``, which Fast Downward refuses). With the search
 it gets ``(and)`` for both
 (``PddlDomain.deterministic_domain(rules, unseen=…)``).
 
-Two methods: ``"conservative"`` (the default) keeps, per action, every
+Three methods: ``"conservative"`` (the default) keeps, per action, every
 literal over its arguments that held in all of its pre-states (SAM's
-preconditions: sound on traces of successful actions), ``"search"`` is
-Pasula's search with its simplicity bias, which drops preconditions that no
-failed action contradicts (traces hold none). Register it with
+preconditions: sound on traces of successful actions); ``"safe"`` also
+keeps the negation of every well-typed atom over its arguments that held in
+none of them (SAM's negative preconditions: a plan of the learned domain
+never applies an action where a fact about its arguments differs from every
+trace, so an effect no trace showed cannot break it — at the price of
+preconditions the reference does not have, which lower syntactic
+precision); ``"search"`` is Pasula's search with its simplicity bias, which
+drops preconditions that no failed action contradicts (traces hold none). Register it with
 ``amlgym.algorithms.registry["relkin"] = RelkinLearner``.
 
 >>> from relkin.amlgym import RelkinLearner
@@ -43,14 +49,15 @@ class RelkinLearner:
     """AMLGym's passive learner interface: ``learn(domain_path,
     trajectory_paths) -> str`` (a PDDL domain).
 
-    ``method`` is ``"conservative"`` or ``"search"``; other keyword
+    ``method`` is ``"conservative"``, ``"safe"`` or ``"search"``; other keyword
     arguments go to :func:`relkin.learn` (score, alpha, p_min, seed,
     restarts, time_limit, …). The last call's :class:`relkin.LearnReport`
     is kept as ``report``."""
 
     def __init__(self, method="conservative", **learn_options):
-        if method not in ("conservative", "search"):
-            raise ValueError(f"method must be 'conservative' or 'search', got {method!r}")
+        if method not in ("conservative", "safe", "search"):
+            raise ValueError(
+                f"method must be 'conservative', 'safe' or 'search', got {method!r}")
         self.method = method
         self.learn_options = dict(learn_options)
         self.learn_options.setdefault("score", "pasula")
@@ -66,5 +73,5 @@ class RelkinLearner:
         options = dict(self.learn_options)
         options.setdefault("constants", domain.constants)
         self.report = _learn(domain.vocabulary, exps, method=self.method, **options)
-        unseen = "never" if self.method == "conservative" else "empty"
+        unseen = "empty" if self.method == "search" else "never"
         return domain.deterministic_domain(self.report.rules, unseen=unseen)

@@ -347,12 +347,13 @@ pub fn learn(
     constants: Option<Vec<(String, String)>>,
 ) -> PyResult<LearnReport> {
     let params = score_params(score.as_deref(), alpha, p_min, p_min_nid, beta)?;
-    let conservative = match method.as_deref().unwrap_or("search") {
-        "search" => false,
-        "conservative" => true,
+    let (conservative, safe) = match method.as_deref().unwrap_or("search") {
+        "search" => (false, false),
+        "conservative" => (true, false),
+        "safe" => (true, true),
         other => {
             return Err(value_error(format!(
-                "{} ({}) must be `search` or `conservative`, got `{other}`",
+                "{} ({}) must be `search`, `conservative` or `safe`, got `{other}`",
                 options::METHOD.name,
                 options::METHOD.flag
             )));
@@ -366,6 +367,7 @@ pub fn learn(
     .with_cancel(cancel.clone());
     let v = vocab.get().read().clone();
     let mut cfg = cfg;
+    cfg.safe = safe;
     for (c, g) in constants.unwrap_or_default() {
         let o = v
             .lookup_object(&c)

@@ -180,6 +180,55 @@ def test_the_search_keeps_a_subset_of_the_preconditions(benchmark):
         assert got[name][2] == eff, name
 
 
+def _pre_states(paths):
+    """Per operator of the trace files: its ground arguments and the state
+    before, for every step."""
+    out = {}
+    for p in paths:
+        items = _sexpr(open(p).read())[1:]
+        for before, act in zip(items[0::2], items[1::2]):
+            assert before[0] == ":state" and act[0] == ":action"
+            state = {tuple(a) for a in before[1:]}
+            out.setdefault(act[1][0], []).append((act[1][1:], state))
+    return out
+
+
+def test_the_safe_learner_negates_exactly_what_no_pre_state_held(benchmark):
+    import itertools
+
+    tmp, paths = benchmark
+    text = RelkinLearner(method="safe").learn(str(tmp / "domain.pddl"), paths)
+    assert ":negative-preconditions" in text
+    got, ref = _operators(text), _operators(_domain(True))
+    arity = {"on": 2, "ontable": 1, "clear": 1, "handempty": 0, "holding": 1}
+    steps = _pre_states(paths)
+    for name, (params, pre, eff) in ref.items():
+        # Brute force: every atom over the parameters (one may fill several
+        # arguments; one type here) that held before no step of `name`.
+        never = set()
+        for pred, k in arity.items():
+            for vs in itertools.product(range(len(params)), repeat=k):
+                if not any((pred, *[args[v] for v in vs]) in state
+                           for args, state in steps[name]):
+                    never.add(" ".join(["not", pred, *[f"?p{v}" for v in vs]]))
+        assert never, name
+        assert got[name][0] == params
+        assert got[name][1] == pre | never, (name, got[name][1] ^ (pre | never))
+        assert got[name][2] == eff, name
+    # The conservative method writes the positive part only.
+    plain = _operators(RelkinLearner().learn(str(tmp / "domain.pddl"), paths))
+    assert all(plain[n][1] == {x for x in got[n][1] if not x.startswith("not ")}
+               for n in ref)
+    pddl = pytest.importorskip("pddl")
+    from pddl import parse_domain
+
+    out = tmp / "learned.pddl"
+    out.write_text(text)
+    assert sorted(a.name for a in parse_domain(str(out)).actions) == sorted(OPS)
+    with pytest.raises(ValueError, match="'conservative', 'safe' or 'search'"):
+        RelkinLearner(method="sam")
+
+
 def test_an_operator_the_traces_never_show_is_never_applicable(tmp_path):
     (tmp_path / "domain.pddl").write_text(_domain(False))
     rng = random.Random(1)

@@ -324,16 +324,24 @@ def test_model_explains_the_experiences_it_took_in():
         m.explain(len(data))
 
 
+@pytest.mark.parametrize("method", ["conservative", "safe"])
 @pytest.mark.parametrize("name", DATASETS)
-def test_the_conservative_method_gives_the_cli_rules(tmp_path, cli_json, name):
+def test_the_conservative_method_gives_the_cli_rules(tmp_path, cli_json, name, method):
     d, vocab, data = _load(name)
     j = cli_json("learn", "--symbols", d / "symbols.dat", "--data", d / "data.dat",
-                 "--method", "conservative", "--score", "pasula", "-o", tmp_path / "cli.rk")
-    r = relkin.learn(vocab, data, method="conservative", score="pasula")
+                 "--method", method, "--score", "pasula", "-o", tmp_path / "cli.rk")
+    r = relkin.learn(vocab, data, method=method, score="pasula")
     r.rules.save(tmp_path / "py.rk")
     assert (tmp_path / "py.rk").read_bytes() == (tmp_path / "cli.rk").read_bytes()
     assert r.score == j["score"] and r.rounds == 0
     # One rule per action symbol of the data, none with a deictic reference.
     assert len(r.rules) == len({e.action.split("(")[0] for e in data}) == j["rules"]
-    with pytest.raises(ValueError, match="must be `search` or `conservative`"):
+    # The safe method adds negated literals, and only those.
+    plain = relkin.learn(vocab, data, method="conservative", score="pasula").rules
+    for rule, base in zip(r.rules, plain):
+        extra = [c for c in rule.context if c not in base.context]
+        assert base.context == rule.context[:len(base.context)]
+        assert all(c.startswith("-") for c in extra), extra
+        assert bool(extra) == (method == "safe"), extra
+    with pytest.raises(ValueError, match="must be `search`, `conservative` or `safe`"):
         relkin.learn(vocab, data, method="sam")

@@ -57,32 +57,32 @@ type Lifted = (SymbolId, Vec<u32>);
 /// bound to `args` (several when an object fills several action arguments);
 /// none if some object is not an argument.
 fn liftings(objects: &[ObjectId], args: &[ObjectId]) -> Vec<Vec<u32>> {
-    let mut out: Vec<Vec<u32>> = vec![Vec::new()];
-    for o in objects {
-        let vars: Vec<u32> = (0..args.len() as u32)
-            .filter(|&i| args[i as usize] == *o)
-            .collect();
-        if vars.is_empty() {
-            return Vec::new();
-        }
-        out = out
-            .into_iter()
-            .flat_map(|prefix| {
-                vars.iter().map(move |&v| {
-                    let mut p = prefix.clone();
-                    p.push(v);
-                    p
-                })
-            })
-            .collect();
+    let vars: Vec<Vec<u32>> = objects
+        .iter()
+        .map(|o| {
+            (0..args.len() as u32)
+                .filter(|&i| args[i as usize] == *o)
+                .collect()
+        })
+        .collect();
+    if vars.iter().any(Vec::is_empty) {
+        return Vec::new();
     }
-    out
+    let vars: Vec<&[u32]> = vars.iter().map(Vec::as_slice).collect();
+    product(&vars)
 }
 
 /// The conservative context of action symbol `action` on the experiences
 /// `indices` of `data` (those of positive weight count): every positive
 /// literal of a primitive predicate over the action variables whose
-/// grounding held in every pre-state. Sorted; `None` without experiences.
+/// grounding held in every pre-state, and with `negative` also the negation
+/// of every atom of such a predicate over the action variables (a variable
+/// may fill several arguments) whose grounding held in no pre-state — SAM's
+/// negative preconditions, which make the rule *safe*: it covers only
+/// (state, action) pairs whose every literal over the arguments is as in
+/// some experience, so the outcome is never applied where an unseen fact
+/// could change it. The positive literals come first, each part sorted;
+/// `None` without experiences.
 ///
 /// `constants` are objects the context may name, each with its guard: a
 /// unary predicate true of that object alone (relkin-pddl's `is-<c>` of a
@@ -96,6 +96,7 @@ pub fn conservative_context(
     data: &ExperienceSet,
     indices: &[usize],
     constants: &[(ObjectId, SymbolId)],
+    negative: bool,
 ) -> Option<Vec<Literal>> {
     let mut live = indices
         .iter()
@@ -121,21 +122,53 @@ pub fn conservative_context(
             kept.insert((f.atom.symbol, vars));
         }
     }
+    let ground = |vars: &[u32], args: &[ObjectId]| -> Vec<ObjectId> {
+        vars.iter().map(|&v| args[v as usize]).collect()
+    };
+    // Every atom over the terms that is false in the first pre-state.
+    let mut absent: BTreeSet<Lifted> = BTreeSet::new();
+    if negative {
+        let state = data.pre(first);
+        let n = args.len() as u32;
+        for (s, sym) in vocab.symbols().filter(|&(s, _)| is_pred(s)) {
+            let slots: Vec<Vec<u32>> = vec![(0..n).collect(); sym.arity as usize];
+            let slots: Vec<&[u32]> = slots.iter().map(Vec::as_slice).collect();
+            for vars in product(&slots) {
+                if !state.contains(s, &ground(&vars, args)) {
+                    absent.insert((s, vars));
+                }
+            }
+        }
+    }
     for i in live {
         let state = data.pre(i);
         let args = &terms(i);
-        kept.retain(|(s, vars)| {
-            let ground: Vec<ObjectId> = vars.iter().map(|&v| args[v as usize]).collect();
-            state.contains(*s, &ground)
-        });
+        kept.retain(|(s, vars)| state.contains(*s, &ground(vars, args)));
+        absent.retain(|(s, vars)| !state.contains(*s, &ground(vars, args)));
     }
+    let lift = |(s, vars): Lifted| Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v))));
     Some(
         kept.into_iter()
-            .map(|(s, vars)| {
-                Literal::pos(Atom::new(s, vars.into_iter().map(|v| Term::var(VarId(v)))))
-            })
+            .map(|a| Literal::pos(lift(a)))
+            .chain(absent.into_iter().map(|a| Literal::neg(lift(a))))
             .collect(),
     )
+}
+
+/// Every tuple with its `k`-th element from `slots[k]`, in lexicographic
+/// order (one empty tuple for no slots).
+fn product(slots: &[&[u32]]) -> Vec<Vec<u32>> {
+    slots.iter().fold(vec![Vec::new()], |acc, slot| {
+        acc.into_iter()
+            .flat_map(|prefix| {
+                slot.iter().map(move |&x| {
+                    let mut t = prefix.clone();
+                    t.push(x);
+                    t
+                })
+            })
+            .collect()
+    })
 }
 
 /// The conservative (SAM) effect of action symbol `action` on the
@@ -259,17 +292,18 @@ pub fn conservative_effect(
 }
 
 /// One rule per action symbol of `data` with its [`conservative_context`]
-/// (naming `constants`) and no outcomes yet (noise 1), in the order of the
-/// action symbols.
+/// (naming `constants`, with negated literals if `negative`) and no
+/// outcomes yet (noise 1), in the order of the action symbols.
 pub fn conservative_rules(
     vocab: &Vocabulary,
     data: &ExperienceSet,
     constants: &[(ObjectId, SymbolId)],
+    negative: bool,
 ) -> Vec<Rule> {
     by_action(data)
         .into_iter()
         .filter_map(|(a, idx)| {
-            let context = conservative_context(vocab, data, &idx, constants)?;
+            let context = conservative_context(vocab, data, &idx, constants, negative)?;
             let arity = vocab.symbol(a).arity as usize;
             let mut r = Rule::empty(Rule::action_pattern(a, arity));
             r.context = context;
@@ -281,8 +315,8 @@ pub fn conservative_rules(
 /// Learn the conservative rules of `data`: for every action symbol its
 /// [`conservative_context`], with outcomes, their probabilities and the
 /// default rule fitted under `cfg`'s score as the search fits them (only
-/// `cfg.score`, `cfg.compress`, `cfg.function_gate` and `cfg.constants`
-/// matter; there is no search, so the stop reason is `LocalOptimum` and no
+/// `cfg.score`, `cfg.compress`, `cfg.function_gate`, `cfg.constants` and
+/// `cfg.safe` matter; there is no search, so the stop reason is `LocalOptimum` and no
 /// rounds are run).
 pub fn learn_conservative(
     vocab: &Vocabulary,
@@ -298,7 +332,7 @@ pub fn learn_conservative(
     for (a, idx) in by_action(data) {
         let p = ActionData::new(vocab, data, a, &idx, cfg.compress, usize::MAX)?;
         let ev = Evaluator::new(&p, &cfg.score, cfg.function_gate);
-        let init: Vec<Rule> = conservative_context(vocab, data, &idx, &cfg.constants)
+        let init: Vec<Rule> = conservative_context(vocab, data, &idx, &cfg.constants, cfg.safe)
             .map(|context| {
                 let mut r = Rule::empty(Rule::action_pattern(a, vocab.symbol(a).arity as usize));
                 r.context = context;
@@ -499,6 +533,60 @@ mod tests {
                 .contains(&Literal::pos(Atom::new(sym("full"), [x]))),
             "{:?}",
             best.literals
+        );
+    }
+
+    #[test]
+    fn the_safe_context_negates_what_held_in_no_pre_state() {
+        use relkin_engine::io::{Syntax, read_experiences, read_symbols};
+        let symbols = "move 2 action binary\nat 1 primitive binary\nclear 1 primitive binary\n\
+                       gold 1 primitive binary\nlink 2 primitive binary\n";
+        let mut vocab = read_symbols(symbols, Syntax::LibPrada, None).unwrap();
+        // gold(c) names no argument; clear(X) held before one move only.
+        let text = "at(a) link(a,b) gold(c) clear(a)\nmove(a,b)\nat(b) link(a,b) gold(c) clear(a)\n1\n\
+                    at(b) link(b,c)\nmove(b,c)\nat(c) link(b,c)\n1\n";
+        let data = read_experiences(text, Syntax::LibPrada, &mut vocab, None, None)
+            .unwrap()
+            .experiences;
+        let sym = |n: &str| vocab.lookup(n).unwrap();
+        let (x, y) = (Term::var(VarId(0)), Term::var(VarId(1)));
+        let pos = |s: &str, a: &[Term]| Literal::pos(Atom::new(sym(s), a.iter().copied()));
+        let neg = |s: &str, a: &[Term]| Literal::neg(Atom::new(sym(s), a.iter().copied()));
+        let plain = vec![pos("at", &[x]), pos("link", &[x, y])];
+        let all: Vec<usize> = (0..data.len()).collect();
+        assert_eq!(
+            conservative_context(&vocab, &data, &all, &[], false),
+            Some(plain.clone())
+        );
+        let mut safe = plain.clone();
+        safe.extend([
+            neg("at", &[y]),
+            neg("clear", &[y]),
+            neg("gold", &[x]),
+            neg("gold", &[y]),
+            neg("link", &[x, x]),
+            neg("link", &[y, x]),
+            neg("link", &[y, y]),
+        ]);
+        assert_eq!(
+            conservative_context(&vocab, &data, &all, &[], true),
+            Some(safe.clone())
+        );
+        // The learned rule keeps that context and the same outcome.
+        let cfg = LearnConfig {
+            safe: true,
+            ..LearnConfig::default()
+        };
+        let r = learn_conservative(&vocab, &data, &cfg).unwrap();
+        let plain_rules = learn_conservative(&vocab, &data, &LearnConfig::default()).unwrap();
+        assert_eq!(r.rules.rules[0].context, safe);
+        assert_eq!(
+            r.rules.rules[0].outcomes,
+            plain_rules.rules.rules[0].outcomes
+        );
+        assert_eq!(
+            conservative_rules(&vocab, &data, &[], true)[0].context,
+            safe
         );
     }
 }

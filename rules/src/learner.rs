@@ -159,6 +159,14 @@ pub struct LearnConfig {
     /// [`crate::conservative_context`]. The search ignores it (it finds
     /// such deictic references itself). Default: none.
     pub constants: Vec<(ObjectId, SymbolId)>,
+    /// The conservative method's contexts also hold the negation of every
+    /// atom over the action's arguments that held in none of its
+    /// pre-states (SAM's negative preconditions; `negative` of
+    /// [`crate::conservative_context`]): a *safe* model, which applies an
+    /// action only where every literal over its arguments is as in some
+    /// experience, at the price of many preconditions the true action does
+    /// not need. The search ignores it. Default: off.
+    pub safe: bool,
 }
 
 impl Default for LearnConfig {
@@ -182,6 +190,7 @@ impl Default for LearnConfig {
             kicks: 0,
             cancel: None,
             constants: Vec::new(),
+            safe: false,
         }
     }
 }

@@ -90,7 +90,10 @@ pub const METHOD: OptionDoc = OptionDoc {
 references, several rules per action); `conservative`, one rule per action whose context is \
 every primitive literal over the action's arguments that held in all of its pre-states \
 (SAM's preconditions: sound on successful actions, no simplicity bias), its outcomes learned \
-as in the search.",
+as in the search; `safe`, the conservative rules with also the negation of every atom over \
+the action's arguments that held in none of its pre-states (SAM's negative preconditions: the \
+action applies only where every fact about its arguments is as in some experience, at the \
+price of preconditions the true action does not need).",
 };
 
 /// `--seed`.

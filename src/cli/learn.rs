@@ -33,6 +33,8 @@ pub enum MethodArg {
     Search,
     /// SAM-style contexts, no search.
     Conservative,
+    /// SAM-style contexts with negative preconditions, no search.
+    Safe,
 }
 
 /// Score options shared by `learn` and `score` (help texts:
@@ -214,9 +216,10 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     if let Some((_, p)) = &bar {
         cfg = cfg.with_progress(p.clone());
     }
+    cfg.safe = a.method == MethodArg::Safe;
     let report = match a.method {
         MethodArg::Search => learn(&v, &d, &cfg),
-        MethodArg::Conservative => learn_conservative(&v, &d, &cfg),
+        MethodArg::Conservative | MethodArg::Safe => learn_conservative(&v, &d, &cfg),
     };
     if let Some((pb, _)) = &bar {
         pb.finish_and_clear();
