@@ -146,6 +146,54 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
             .collect()
     };
     assert_eq!(strip(&out), strip(&out2));
+    // protocol.json says how the learners were set: the defaults, then
+    // what the flags give.
+    let settings = |out: &Path| -> serde_json::Value {
+        let p: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("protocol.json")).unwrap())
+                .unwrap();
+        p["learner_settings"].clone()
+    };
+    let given = settings(&out);
+    assert_eq!(given[0]["name"], "pasula", "{given}");
+    assert_eq!(given[1]["name"], "ts", "{given}");
+    for l in given.as_array().unwrap() {
+        assert_eq!(
+            (l["alpha"].as_f64(), l["restarts"].as_u64()),
+            (Some(0.5), Some(8)),
+            "{l}"
+        );
+    }
+    let out3 = dir.join("out3");
+    ok(&relkin(&[
+        "bench-domains",
+        "--domain-dir",
+        s(&dir),
+        "--domains",
+        "tire",
+        "--train",
+        "5",
+        "--seeds",
+        "1",
+        "--no-planning",
+        "--restarts",
+        "1",
+        "--alpha",
+        "0.1",
+        "--p-min",
+        "1e-8",
+        "--out",
+        s(&out3),
+    ]));
+    for l in settings(&out3).as_array().unwrap() {
+        assert_eq!(l["restarts"], 1, "{l}");
+        assert_eq!(l["alpha"], 0.1, "{l}");
+        assert_eq!(
+            (l["p_min"].as_f64(), l["p_min_nid"].as_f64()),
+            (Some(1e-8), Some(1e-8)),
+            "{l}"
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

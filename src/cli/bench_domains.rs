@@ -73,6 +73,10 @@ pub struct BenchDomainsArgs {
     /// learners (default: the ICRA 2014 value).
     #[arg(long)]
     pub p_min: Option<f64>,
+    /// Independent search runs per action of both learners; the best is
+    /// kept (default: the learner's, 8).
+    #[arg(long)]
+    pub restarts: Option<usize>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -124,6 +128,9 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
         }
         if let Some(x) = a.p_min {
             l.config.score = l.config.score.clone().with_p_min(x).with_p_min_nid(x);
+        }
+        if let Some(r) = a.restarts {
+            l.config.restarts = r.max(1);
         }
     }
     std::fs::create_dir_all(&a.out)

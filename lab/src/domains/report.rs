@@ -110,6 +110,9 @@ pub struct DomainInfo {
 pub struct BenchResults {
     /// The learners' names, in order.
     pub learners: Vec<String>,
+    /// The learners' settings, in the same order: α, p_min, p_min of the
+    /// default rule and search runs per action.
+    pub learner_settings: Vec<Value>,
     /// The training sizes, ascending.
     pub train: Vec<usize>,
     /// The seeds.
@@ -239,6 +242,19 @@ pub(crate) fn assemble(
         .collect();
     BenchResults {
         learners: cfg.learners.iter().map(|l| l.name.clone()).collect(),
+        learner_settings: cfg
+            .learners
+            .iter()
+            .map(|l| {
+                json!({
+                    "name": l.name,
+                    "alpha": l.config.score.alpha,
+                    "p_min": l.config.score.p_min,
+                    "p_min_nid": l.config.score.p_min_nid,
+                    "restarts": l.config.restarts,
+                })
+            })
+            .collect(),
         train: train.to_vec(),
         seeds: seeds.to_vec(),
         test_per_action: cfg.test_per_action,
@@ -444,6 +460,7 @@ impl BenchResults {
             "seeds": self.seeds,
             "train": self.train,
             "learners": self.learners,
+            "learner_settings": self.learner_settings,
             "test_pairs_per_action": self.test_per_action,
             "plan_runs_per_problem": self.plan_runs,
             "domains": Value::Object(top),
