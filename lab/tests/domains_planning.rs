@@ -262,9 +262,8 @@ fn the_planner_chooses_among_the_typed_action_space_only() {
     let mut brute = Vec::new();
     for sig in &d.domain.actions {
         let n = sig.types.len();
-        let mut idx = vec![0usize; n];
-        'tuples: loop {
-            let args: Vec<_> = idx.iter().map(|&i| objects[i]).collect();
+        let doms = vec![objects.as_slice(); n];
+        for args in relkin_pddl::sim::product(&doms) {
             let typed = args
                 .iter()
                 .zip(&sig.types)
@@ -274,14 +273,6 @@ fn the_planner_chooses_among_the_typed_action_space_only() {
             if typed && distinct && model.explaining(state.view(), &a).is_some() {
                 brute.push(a);
             }
-            for k in (0..n).rev() {
-                idx[k] += 1;
-                if idx[k] < objects.len() {
-                    continue 'tuples;
-                }
-                idx[k] = 0;
-            }
-            break;
         }
     }
     brute.sort();
