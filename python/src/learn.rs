@@ -290,7 +290,7 @@ pub fn learn_doc() -> String {
             ),
             (
                 "constants",
-                "Objects the conservative method may name, as (object, guard) pairs: the guard \
+                "Objects the conservative and safe methods may name, as (object, guard) pairs: the guard \
 is a unary predicate true of that object alone (relkin.PddlDomain.constants). The search \
 ignores them.",
             ),
