@@ -9,7 +9,8 @@ AMLGym's own metric functions (run by hand: AMLGym pulls in torch).
 For every domain and learner (``relkin`` = relkin.amlgym.RelkinLearner with
 its default, the conservative method; ``relkin-safe`` = its safe method,
 with SAM's negative preconditions; ``relkin-search`` = Pasula's search,
-stopped after 60 s with the rules found so far;
+stopped after 60 s with the rules found so far; ``reference`` = the
+reference domain itself, the protocol's ceiling;
 ``sam``, ``offlam``, ``nolam``, ``rosame`` from AMLGym's registry) one job
 runs in a child process of its own, in a scratch directory of its own
 (AMLGym's learners create and delete ``tmp/`` in the working directory),
@@ -54,6 +55,18 @@ COLS = ["precision", "recall", "solving", "false_plans", "app_precision", "app_r
         "eff_precision", "eff_recall", "learn_s"]
 
 
+class Reference:
+    """The ceiling: "learns" the reference domain itself (its text, set by
+    the job), so that its row shows what the protocol allows — e.g. a
+    solving problem that Fast Downward does not solve within the limit
+    even with the true model."""
+
+    path = None
+
+    def learn(self, domain_path, trajectory_paths):
+        return Path(self.path).read_text()
+
+
 def make_learner(name):
     """The learner called `name` (relkin's three methods or AMLGym's registry)."""
     if name == "relkin":
@@ -64,6 +77,8 @@ def make_learner(name):
         from relkin.amlgym import RelkinLearner
 
         return RelkinLearner(method="safe")
+    if name == "reference":
+        return Reference()
     if name == "relkin-search":
         from relkin.amlgym import RelkinLearner
 
@@ -145,6 +160,8 @@ def job(a):
     if a.with_constants:
         with_constants(ref, "input_domain.pddl")
     learner = make_learner(name)
+    if isinstance(learner, Reference):
+        learner.path = ref
     t0 = time.perf_counter()
     text = learner.learn("input_domain.pddl", traces)
     secs = time.perf_counter() - t0
