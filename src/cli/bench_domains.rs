@@ -146,14 +146,7 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
         BenchProgress::Evaluated { done, total } => bar.tick("evaluating", done, total),
     };
     let go = || domains::run(&cfg, &progress);
-    let res = match a.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(CliError::other)?
-            .install(go),
-        None => go(),
-    };
+    let res = super::with_threads(a.threads, go)?;
     bar.finish();
     let res = res.map_err(|e| match e {
         domains::BenchError::Load(_)

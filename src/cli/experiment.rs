@@ -236,15 +236,7 @@ fn run_suite(which: Suite, o: &Options, title: &str, total_time: bool) -> CliRes
     let bars = Bars::new("episodes");
     let t = Instant::now();
     let run = || reproduce::run(which, &opts, &|s, d, n| bars.tick(s, d, n));
-    let mut res = match o.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(CliError::other)?
-            .install(run),
-        None => run(),
-    }
-    .map_err(CliError::other)?;
+    let mut res = super::with_threads(o.threads, run)?.map_err(CliError::other)?;
     bars.finish();
     if total_time {
         res.report.push_str(&format!(

@@ -53,3 +53,19 @@ impl fmt::Display for CliError {
 
 /// Result of a subcommand.
 pub type CliResult = Result<(), CliError>;
+
+/// Run `f` on a rayon pool of `threads` workers (at least one), or on the
+/// global pool (all cores) for `None`.
+pub fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, CliError> {
+    match threads {
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(CliError::other)?
+            .install(f)),
+        None => Ok(f()),
+    }
+}

@@ -281,15 +281,7 @@ fn run_cell(r: &RunCellArgs) -> CliResult {
         return Ok(());
     }
     let go = || local::run_cell(&sweep, index, &|_, _| {});
-    let rec = match r.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(CliError::other)?
-            .install(go),
-        None => go(),
-    }
-    .map_err(err)?;
+    let rec = super::with_threads(r.threads, go)?.map_err(err)?;
     let secs = rec.timings.get("wall_seconds").copied().unwrap_or(0.0);
     match rec.status {
         Status::Complete => {
