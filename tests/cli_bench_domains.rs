@@ -88,24 +88,29 @@ fn check_outputs(out: &Path, domain: &str, sizes: &[&str], seeds: u64) -> serde_
 #[test]
 fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
     let dir = tire_folder("run");
+    // `relkin bench-domains` on the tire folder into `out`.
+    let bench = |out: &Path, args: &[&str]| {
+        let mut all = vec![
+            "bench-domains",
+            "--domain-dir",
+            s(&dir),
+            "--domains",
+            "tire",
+        ];
+        all.extend(args);
+        all.extend(["--out", s(out)]);
+        ok(&relkin(&all))
+    };
     let out = dir.join("out");
-    let stdout = ok(&relkin(&[
-        "bench-domains",
-        "--domain-dir",
-        s(&dir),
-        "--domains",
-        "tire",
-        "--train",
-        "20,5",
+    let common = [
         "--seeds",
         "2",
         "--test-per-action",
         "20",
         "--plan-runs",
         "2",
-        "--out",
-        s(&out),
-    ]));
+    ];
+    let stdout = bench(&out, &[&["--train", "20,5"][..], &common].concat());
     assert!(stdout.contains("# relkin: the PDDL benchmark"), "{stdout}");
     let summary = check_outputs(&out, "tire", &["5", "20"], 2);
     // The true model reaches l3 on every run.
@@ -115,25 +120,8 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
     );
     // The same run again writes the same results (times aside).
     let out2 = dir.join("out2");
-    ok(&relkin(&[
-        "bench-domains",
-        "--domain-dir",
-        s(&dir),
-        "--domains",
-        "tire",
-        "--train",
-        "5,20",
-        "--seeds",
-        "2",
-        "--test-per-action",
-        "20",
-        "--plan-runs",
-        "2",
-        "--threads",
-        "1",
-        "--out",
-        s(&out2),
-    ]));
+    let reordered = ["--train", "5,20", "--threads", "1"];
+    bench(&out2, &[&reordered[..], &common].concat());
     let strip = |p: &Path| -> Vec<String> {
         std::fs::read_to_string(p.join("results.csv"))
             .unwrap()
@@ -165,26 +153,22 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
         );
     }
     let out3 = dir.join("out3");
-    ok(&relkin(&[
-        "bench-domains",
-        "--domain-dir",
-        s(&dir),
-        "--domains",
-        "tire",
-        "--train",
-        "5",
-        "--seeds",
-        "1",
-        "--no-planning",
-        "--restarts",
-        "1",
-        "--alpha",
-        "0.1",
-        "--p-min",
-        "1e-8",
-        "--out",
-        s(&out3),
-    ]));
+    bench(
+        &out3,
+        &[
+            "--train",
+            "5",
+            "--seeds",
+            "1",
+            "--no-planning",
+            "--restarts",
+            "1",
+            "--alpha",
+            "0.1",
+            "--p-min",
+            "1e-8",
+        ],
+    );
     for l in settings(&out3).as_array().unwrap() {
         assert_eq!(l["restarts"], 1, "{l}");
         assert_eq!(l["alpha"], 0.1, "{l}");
