@@ -136,13 +136,10 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
     assert_eq!(strip(&out), strip(&out2));
     // protocol.json says how the learners were set: the defaults, then
     // what the flags give.
-    let settings = |out: &Path| -> serde_json::Value {
-        let p: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("protocol.json")).unwrap())
-                .unwrap();
-        p["learner_settings"].clone()
+    let protocol = |out: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("protocol.json")).unwrap()).unwrap()
     };
-    let given = settings(&out);
+    let given = protocol(&out)["learner_settings"].clone();
     assert_eq!(given[0]["name"], "pasula", "{given}");
     assert_eq!(given[1]["name"], "ts", "{given}");
     for l in given.as_array().unwrap() {
@@ -167,9 +164,17 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
             "0.1",
             "--p-min",
             "1e-8",
+            "--plan-search",
+            "greedy",
         ],
     );
-    for l in settings(&out3).as_array().unwrap() {
+    // And how the planner was set: the default search, then the flag's.
+    let planner = protocol(&out)["planner_settings"].clone();
+    assert_eq!(planner["search"], "astar:1", "{planner}");
+    assert_eq!(planner["max_states"], 50_000, "{planner}");
+    let planner = protocol(&out3)["planner_settings"].clone();
+    assert_eq!(planner["search"], "greedy", "{planner}");
+    for l in protocol(&out3)["learner_settings"].as_array().unwrap() {
         assert_eq!(l["restarts"], 1, "{l}");
         assert_eq!(l["alpha"], 0.1, "{l}");
         assert_eq!(
@@ -190,6 +195,9 @@ fn bench_domains_bad_input_exits_2_with_one_line() {
         vec!["--domains", "tire", "--train", "0"],
         vec!["--domains", "tire", "--train-actions", "some"],
         vec!["--domains", "tire", "--test-actions", "none"],
+        vec!["--domains", "tire", "--plan-search", "bfs"],
+        vec!["--domains", "tire", "--plan-search", "astar:-1"],
+        vec!["--domains", "tire", "--plan-search", "astar:x"],
     ] {
         let mut all = vec!["bench-domains", "--domain-dir", s(&dir)];
         all.extend(args.iter().copied());

@@ -7,6 +7,7 @@ use relkin_lab::domains::{
     training_stream,
 };
 use relkin_pddl::layout::domain_files;
+use relkin_plan::replan::Search;
 use relkin_rules::learn;
 use std::path::PathBuf;
 
@@ -335,5 +336,40 @@ fn repeating_the_plan_of_an_unchanged_state_gives_the_same_runs() {
         repeated > 0,
         "no step repeated a plan: the test tests nothing"
     );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A* (weight 1) with `h_FF` searches gripper's plateaus breadth-first:
+/// with the true model and 1,000 expansions it plans no 7-ball problem
+/// (the first call stops at the budget), while greedy best-first (FF's
+/// search) and weighted A* find a plan within the 25 steps of the horizon
+/// and reach the goal (docs/benchmarks.md §4.3).
+#[test]
+fn greedy_search_plans_a_gripper_problem_that_a_star_does_not_within_the_budget() {
+    let dir = layout("grip-search", "gripper", GRIPPER, &gripper_problem("g", 7));
+    let d = LoadedDomain::load(&domain_files(&dir.join("gripper.pddl")).unwrap()).unwrap();
+    let truth = d.domain.rules().unwrap();
+    let with = |search| {
+        let settings = PlanSettings {
+            runs: 1,
+            max_nodes: 1_000,
+            search,
+            ..PlanSettings::default()
+        };
+        let out = plan_success(&d, truth, &settings, 7);
+        assert_eq!(out.errors, 0, "{:?}", out.first_error);
+        out
+    };
+    let astar = with(Search::AStar { weight: 1.0 });
+    assert_eq!(
+        (astar.runs, astar.successes, astar.calls),
+        (1, 0, 1),
+        "{astar:?}"
+    );
+    for search in [Search::Greedy, Search::AStar { weight: 5.0 }] {
+        let out = with(search);
+        assert_eq!(out.successes, 1, "{search:?}: {out:?}");
+        assert!(out.calls <= d.settings.horizon, "{out:?}");
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }

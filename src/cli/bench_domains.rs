@@ -4,6 +4,7 @@
 use super::experiment::Bars;
 use super::{CliError, CliResult};
 use relkin::lab::domains::{self, BenchConfig, BenchProgress, Learner};
+use relkin::plan::replan::Search;
 use std::path::PathBuf;
 
 /// Arguments of `relkin bench-domains`.
@@ -46,6 +47,10 @@ pub struct BenchDomainsArgs {
     /// States the replanner holds per planning call (bounds its memory).
     #[arg(long, default_value_t = 50_000)]
     pub plan_states: usize,
+    /// The replanner's search: `astar` (weight 1), `astar:W` (weighted
+    /// A*, W ≥ 0) or `greedy` (greedy best-first, as FF-Replan).
+    #[arg(long, default_value = "astar")]
+    pub plan_search: String,
     /// Skip planning.
     #[arg(long)]
     pub no_planning: bool,
@@ -82,6 +87,19 @@ pub struct BenchDomainsArgs {
     pub threads: Option<usize>,
 }
 
+/// `--plan-search`: `astar`, `astar:W` or `greedy`.
+fn parse_search(s: &str) -> Result<Search, String> {
+    match s.split_once(':') {
+        None if s == "astar" => Ok(Search::AStar { weight: 1.0 }),
+        None if s == "greedy" => Ok(Search::Greedy),
+        Some(("astar", w)) => match w.parse::<f64>() {
+            Ok(w) if w.is_finite() && w >= 0.0 => Ok(Search::AStar { weight: w }),
+            _ => Err(format!("the A* weight `{w}` is not a number >= 0")),
+        },
+        _ => Err(format!("`{s}` is not astar, astar:W or greedy")),
+    }
+}
+
 /// Run `relkin bench-domains`.
 pub fn run(a: &BenchDomainsArgs) -> CliResult {
     let dir = match &a.domain_dir {
@@ -99,6 +117,8 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     cfg.plan.runs = a.plan_runs;
     cfg.plan.max_nodes = a.plan_nodes;
     cfg.plan.max_states = a.plan_states;
+    cfg.plan.search =
+        parse_search(&a.plan_search).map_err(|e| CliError::input(format!("--plan-search: {e}")))?;
     cfg.skip_planning = a.no_planning;
     let space = |s: &str, flag: &str| match s {
         "pddlgym" => Ok(None),

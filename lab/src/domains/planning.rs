@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use relkin_engine::GroundAtom;
 use relkin_engine::io::Goal;
 use relkin_plan::online::mix_seed;
+use relkin_plan::replan::Search;
 use relkin_plan::{
     Domain as PlanDomain, PlanError, PlanReport, Planner, Replan, ReplanConfig, Request, Semantics,
     StopReason,
@@ -23,6 +24,10 @@ pub struct PlanSettings {
     pub max_nodes: usize,
     /// States the replanner holds per call (bounds its memory and time).
     pub max_states: usize,
+    /// The replanner's search: A* with weight 1 (the most likely plan if
+    /// `h_FF` does not mislead), weighted A*, or greedy best-first (FF's
+    /// and FF-Replan's choice, docs/benchmarks.md §4.3).
+    pub search: Search,
     /// Call the planner at every step, even when the state did not change
     /// since its last search (the result is the same; for tests).
     pub search_again: bool,
@@ -30,13 +35,25 @@ pub struct PlanSettings {
 
 impl Default for PlanSettings {
     /// 5 runs per problem, 10,000 expansions per search, 50,000 states
-    /// per call.
+    /// per call, A* (weight 1).
     fn default() -> Self {
         PlanSettings {
             runs: 5,
             max_nodes: 10_000,
             max_states: 50_000,
+            search: Search::AStar { weight: 1.0 },
             search_again: false,
+        }
+    }
+}
+
+impl PlanSettings {
+    /// The search as `relkin bench-domains --plan-search` spells it:
+    /// `astar:W` or `greedy`.
+    pub fn search_name(&self) -> String {
+        match self.search {
+            Search::AStar { weight } => format!("astar:{weight}"),
+            Search::Greedy => "greedy".into(),
         }
     }
 }
@@ -78,7 +95,8 @@ impl PlanOutcome {
 }
 
 /// The replanner used: determinised replanning (all outcomes, `−ln p`
-/// costs, A* with `h_FF`) within the steps left, no PRADA fallback — when
+/// costs, `h_FF`, the settings' search) within the steps left, no PRADA
+/// fallback — when
 /// the search finds no plan the run fails at once (waiting changes nothing
 /// and the search is deterministic, so every later call would find none
 /// either).
@@ -86,6 +104,7 @@ pub fn planner(settings: &PlanSettings) -> Replan {
     Replan::new(ReplanConfig {
         max_nodes: settings.max_nodes,
         max_states: settings.max_states,
+        search: settings.search,
         fallback: None,
         ..ReplanConfig::default()
     })

@@ -121,6 +121,9 @@ pub struct BenchResults {
     pub test_per_action: usize,
     /// Planning runs per test problem (0: planning skipped).
     pub plan_runs: usize,
+    /// The replanner's settings: runs, expansions and states per call, and
+    /// its search (`astar:W` or `greedy`).
+    pub planner_settings: Value,
     /// Per domain, in order.
     pub domains: Vec<DomainInfo>,
     /// One row per (domain, seed, learner, size), in that order.
@@ -259,6 +262,12 @@ pub(crate) fn assemble(
         seeds: seeds.to_vec(),
         test_per_action: cfg.test_per_action,
         plan_runs: if cfg.skip_planning { 0 } else { cfg.plan.runs },
+        planner_settings: json!({
+            "runs": if cfg.skip_planning { 0 } else { cfg.plan.runs },
+            "max_nodes": cfg.plan.max_nodes,
+            "max_states": cfg.plan.max_states,
+            "search": cfg.plan.search_name(),
+        }),
         domains: infos,
         rows,
         machine: String::new(),
@@ -463,6 +472,7 @@ impl BenchResults {
             "learner_settings": self.learner_settings,
             "test_pairs_per_action": self.test_per_action,
             "plan_runs_per_problem": self.plan_runs,
+            "planner_settings": self.planner_settings,
             "domains": Value::Object(top),
         })
     }
@@ -545,7 +555,7 @@ impl BenchResults {
         let mut s = String::from("# relkin: the PDDL benchmark (GLIB's domains)\n\n");
         let _ = writeln!(
             s,
-            "Learners {}; training sizes {}; seeds {}; {} test pairs per action symbol; {} planning runs per test problem (determinised replanner, no fallback). Files: `results.csv`, `summary.json`, `protocol.json`, one `<domain>.png` per domain. Protocol and metrics: `docs/benchmarks.md`.\n",
+            "Learners {}; training sizes {}; seeds {}; {} test pairs per action symbol; {} planning runs per test problem (determinised replanner, search `{}`, no fallback). Files: `results.csv`, `summary.json`, `protocol.json`, one `<domain>.png` per domain. Protocol and metrics: `docs/benchmarks.md`.\n",
             self.learners.join(", "),
             self.train
                 .iter()
@@ -558,7 +568,8 @@ impl BenchResults {
                 .collect::<Vec<_>>()
                 .join(", "),
             self.test_per_action,
-            self.plan_runs
+            self.plan_runs,
+            self.planner_settings["search"].as_str().unwrap_or("?")
         );
         if !self.machine.is_empty() {
             let _ = writeln!(
