@@ -58,6 +58,7 @@ pub mod io;
 pub mod literal;
 pub mod matcher;
 pub mod state;
+pub mod tuples;
 pub mod value;
 pub mod vocab;
 

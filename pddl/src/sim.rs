@@ -30,6 +30,7 @@ use crate::domain::Domain;
 use crate::instance::{Instance, State};
 use crate::ir::{Cond, Eff, Operator, RAtom, RTerm, VarDecl};
 use rand::{Rng, RngExt};
+pub use relkin_engine::tuples::product;
 use relkin_engine::{GroundAtom, ObjectId};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -772,21 +773,4 @@ impl<'a> Simulator<'a> {
 /// Are the objects pairwise distinct?
 fn distinct(args: &[ObjectId]) -> bool {
     args.iter().enumerate().all(|(i, a)| !args[..i].contains(a))
-}
-
-/// The cartesian product of the domains, in lexicographic order.
-pub fn product<T: Copy>(doms: &[&[T]]) -> Vec<Vec<T>> {
-    let mut out: Vec<Vec<T>> = vec![Vec::new()];
-    for d in doms {
-        let mut next = Vec::with_capacity(out.len() * d.len());
-        for p in &out {
-            for &o in d.iter() {
-                let mut q = p.clone();
-                q.push(o);
-                next.push(q);
-            }
-        }
-        out = next;
-    }
-    out
 }

@@ -283,7 +283,7 @@ impl<'d, 'a> Space<'d, 'a> {
         if let Some(b) = self.steps.get(&(id, step.clone())) {
             return Ok(b.clone());
         }
-        let branches = self.step_uncached(id, step)?;
+        let branches = self.compute_step(id, step, &mut Successors::default())?;
         self.steps.insert((id, step.clone()), branches.clone());
         Ok(branches)
     }
@@ -315,6 +315,17 @@ impl<'d, 'a> Space<'d, 'a> {
         if let Some(b) = self.steps.get(&(id, step.clone())) {
             return Ok(b.clone());
         }
+        self.compute_step(id, step, memo)
+    }
+
+    /// The outcomes of `step` in `id`, computed (not looked up in the
+    /// kept ones), successors looked up in `memo` first.
+    fn compute_step(
+        &mut self,
+        id: NodeId,
+        step: &Step,
+        memo: &mut Successors,
+    ) -> Result<Rc<[Branch]>, PlanError> {
         if memo.node != Some(id) {
             memo.node = Some(id);
             memo.by_changes.clear();

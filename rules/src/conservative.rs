@@ -69,7 +69,7 @@ fn liftings(objects: &[ObjectId], args: &[ObjectId]) -> Vec<Vec<u32>> {
         return Vec::new();
     }
     let vars: Vec<&[u32]> = vars.iter().map(Vec::as_slice).collect();
-    product(&vars)
+    relkin_engine::tuples::product(&vars)
 }
 
 /// The conservative context of action symbol `action` on the experiences
@@ -133,7 +133,7 @@ pub fn conservative_context(
         for (s, sym) in vocab.symbols().filter(|&(s, _)| is_pred(s)) {
             let slots: Vec<Vec<u32>> = vec![(0..n).collect(); sym.arity as usize];
             let slots: Vec<&[u32]> = slots.iter().map(Vec::as_slice).collect();
-            for vars in product(&slots) {
+            for vars in relkin_engine::tuples::product(&slots) {
                 if !state.contains(s, &ground(&vars, args)) {
                     absent.insert((s, vars));
                 }
@@ -153,22 +153,6 @@ pub fn conservative_context(
             .chain(absent.into_iter().map(|a| Literal::neg(lift(a))))
             .collect(),
     )
-}
-
-/// Every tuple with its `k`-th element from `slots[k]`, in lexicographic
-/// order (one empty tuple for no slots).
-fn product(slots: &[&[u32]]) -> Vec<Vec<u32>> {
-    slots.iter().fold(vec![Vec::new()], |acc, slot| {
-        acc.into_iter()
-            .flat_map(|prefix| {
-                slot.iter().map(move |&x| {
-                    let mut t = prefix.clone();
-                    t.push(x);
-                    t
-                })
-            })
-            .collect()
-    })
 }
 
 /// The conservative (SAM) effect of action symbol `action` on the

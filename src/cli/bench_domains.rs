@@ -87,19 +87,6 @@ pub struct BenchDomainsArgs {
     pub threads: Option<usize>,
 }
 
-/// `--plan-search`: `astar`, `astar:W` or `greedy`.
-fn parse_search(s: &str) -> Result<Search, String> {
-    match s.split_once(':') {
-        None if s == "astar" => Ok(Search::AStar { weight: 1.0 }),
-        None if s == "greedy" => Ok(Search::Greedy),
-        Some(("astar", w)) => match w.parse::<f64>() {
-            Ok(w) if w.is_finite() && w >= 0.0 => Ok(Search::AStar { weight: w }),
-            _ => Err(format!("the A* weight `{w}` is not a number >= 0")),
-        },
-        _ => Err(format!("`{s}` is not astar, astar:W or greedy")),
-    }
-}
-
 /// Run `relkin bench-domains`.
 pub fn run(a: &BenchDomainsArgs) -> CliResult {
     let dir = match &a.domain_dir {
@@ -117,8 +104,10 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     cfg.plan.runs = a.plan_runs;
     cfg.plan.max_nodes = a.plan_nodes;
     cfg.plan.max_states = a.plan_states;
-    cfg.plan.search =
-        parse_search(&a.plan_search).map_err(|e| CliError::input(format!("--plan-search: {e}")))?;
+    cfg.plan.search = a
+        .plan_search
+        .parse::<Search>()
+        .map_err(|e| CliError::input(format!("--plan-search: {e}")))?;
     cfg.skip_planning = a.no_planning;
     let space = |s: &str, flag: &str| match s {
         "pddlgym" => Ok(None),

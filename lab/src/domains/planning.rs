@@ -47,17 +47,6 @@ impl Default for PlanSettings {
     }
 }
 
-impl PlanSettings {
-    /// The search as `relkin bench-domains --plan-search` spells it:
-    /// `astar:W` or `greedy`.
-    pub fn search_name(&self) -> String {
-        match self.search {
-            Search::AStar { weight } => format!("astar:{weight}"),
-            Search::Greedy => "greedy".into(),
-        }
-    }
-}
-
 /// What the planning runs achieved.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlanOutcome {
@@ -72,7 +61,8 @@ pub struct PlanOutcome {
     pub errors: usize,
     /// The first planner error.
     pub first_error: Option<String>,
-    /// Planner calls made (one per step of every run).
+    /// Steps planned (one per step of every run, those that repeated the
+    /// last plan's action without calling the planner included).
     pub calls: usize,
     /// States the calls interned, summed over the calls.
     pub states: usize,

@@ -4,7 +4,7 @@
 //! model's), a figure per domain and `REPORT.md`.
 
 use super::protocol::{LoadedDomain, TestSet, TrainStream};
-use super::{BenchConfig, BenchError, Evaluation};
+use super::{BenchConfig, BenchError, Evaluation, PlanSettings};
 use crate::report::{Figure, Series, mean_sd};
 use relkin_engine::io::write_atomic;
 use serde_json::{Map, Value, json};
@@ -121,9 +121,9 @@ pub struct BenchResults {
     pub test_per_action: usize,
     /// Planning runs per test problem (0: planning skipped).
     pub plan_runs: usize,
-    /// The replanner's settings: runs, expansions and states per call, and
-    /// its search (`astar:W` or `greedy`).
-    pub planner_settings: Value,
+    /// The replanner's settings (its `runs` as asked, even when planning
+    /// was skipped: [`BenchResults::plan_runs`] says what was done).
+    pub plan: PlanSettings,
     /// Per domain, in order.
     pub domains: Vec<DomainInfo>,
     /// One row per (domain, seed, learner, size), in that order.
@@ -262,12 +262,7 @@ pub(crate) fn assemble(
         seeds: seeds.to_vec(),
         test_per_action: cfg.test_per_action,
         plan_runs: if cfg.skip_planning { 0 } else { cfg.plan.runs },
-        planner_settings: json!({
-            "runs": if cfg.skip_planning { 0 } else { cfg.plan.runs },
-            "max_nodes": cfg.plan.max_nodes,
-            "max_states": cfg.plan.max_states,
-            "search": cfg.plan.search_name(),
-        }),
+        plan: cfg.plan.clone(),
         domains: infos,
         rows,
         machine: String::new(),
@@ -472,7 +467,12 @@ impl BenchResults {
             "learner_settings": self.learner_settings,
             "test_pairs_per_action": self.test_per_action,
             "plan_runs_per_problem": self.plan_runs,
-            "planner_settings": self.planner_settings,
+            "planner_settings": {
+                "runs": self.plan_runs,
+                "max_nodes": self.plan.max_nodes,
+                "max_states": self.plan.max_states,
+                "search": self.plan.search.to_string(),
+            },
             "domains": Value::Object(top),
         })
     }
@@ -569,7 +569,7 @@ impl BenchResults {
                 .join(", "),
             self.test_per_action,
             self.plan_runs,
-            self.planner_settings["search"].as_str().unwrap_or("?")
+            self.plan.search
         );
         if !self.machine.is_empty() {
             let _ = writeln!(

@@ -65,6 +65,33 @@ pub enum Search {
     },
 }
 
+impl std::fmt::Display for Search {
+    /// `astar:W` or `greedy` (what its `FromStr` reads back).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Search::AStar { weight } => write!(f, "astar:{weight}"),
+            Search::Greedy => f.write_str("greedy"),
+        }
+    }
+}
+
+impl std::str::FromStr for Search {
+    type Err = String;
+
+    /// `astar` (weight 1), `astar:W` (W a finite number ≥ 0) or `greedy`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.split_once(':') {
+            None if s == "astar" => Ok(Search::AStar { weight: 1.0 }),
+            None if s == "greedy" => Ok(Search::Greedy),
+            Some(("astar", w)) => match w.parse::<f64>() {
+                Ok(w) if w.is_finite() && w >= 0.0 => Ok(Search::AStar { weight: w }),
+                _ => Err(format!("the A* weight `{w}` is not a number >= 0")),
+            },
+            _ => Err(format!("`{s}` is not astar, astar:W or greedy")),
+        }
+    }
+}
+
 /// One step of a determinised plan: the action, the outcome's probability,
 /// and the state it leads to.
 #[derive(Clone, Debug, PartialEq)]
@@ -298,4 +325,33 @@ pub fn search(
         }
     }
     Ok((Found::Exhausted, expanded))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Search;
+
+    #[test]
+    fn a_search_reads_back_what_it_prints() {
+        for s in [
+            Search::Greedy,
+            Search::AStar { weight: 1.0 },
+            Search::AStar { weight: 0.0 },
+            Search::AStar { weight: 2.5 },
+        ] {
+            assert_eq!(s.to_string().parse::<Search>(), Ok(s));
+        }
+        assert_eq!("astar".parse(), Ok(Search::AStar { weight: 1.0 }));
+        for bad in [
+            "bfs",
+            "astar:",
+            "astar:-1",
+            "astar:inf",
+            "astar:x",
+            "greedy:2",
+            "",
+        ] {
+            assert!(bad.parse::<Search>().is_err(), "{bad}");
+        }
+    }
 }
