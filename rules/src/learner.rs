@@ -449,7 +449,7 @@ pub(crate) fn run_action(
         .iter()
         .map(|j| run_job(j, &ev, &mut cache, cfg, deadline))
         .collect();
-    search::free_in_background(cache);
+    cache.free();
     results
 }
 

@@ -193,7 +193,23 @@ pub struct Cache {
 
 const CACHE_BYTES: usize = 512 << 20;
 
+/// Caches at most this large are freed on the learning thread itself: a
+/// thread of its own costs more than freeing them (its frees return to the
+/// learning thread's pages, which collects them on its next allocations),
+/// and only caches of many megabytes take long enough to free to delay
+/// the learner (see [`free_in_background`]).
+const FREE_INLINE_BYTES: usize = 16 << 20;
+
 impl Cache {
+    /// Free the cache: inline when small, on a thread of its own when large.
+    pub fn free(self) {
+        if self.bytes <= FREE_INLINE_BYTES {
+            drop(self);
+        } else {
+            free_in_background(self);
+        }
+    }
+
     fn insert(&mut self, k: u128, v: Option<Arc<RuleEval>>) {
         let sz = 64
             + v.as_ref().map_or(0, |e| {
