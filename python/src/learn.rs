@@ -10,9 +10,8 @@ use crate::vocab::{Vocabulary, action_text};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use relkin_rules::{
-    Cancel, LearnConfig, LearnError, RoundLog, ScoreParams, ScoreParts as EScoreParts,
-    StopReason as EStop, cover as ecover, learn as elearn, learn_conservative, options,
-    score_rules,
+    Cancel, LearnConfig, LearnError, Method, RoundLog, ScoreParams, ScoreParts as EScoreParts,
+    StopReason as EStop, cover as ecover, learn as elearn, options, score_rules,
 };
 use std::path::PathBuf;
 use std::sync::mpsc;
@@ -347,18 +346,13 @@ pub fn learn(
     constants: Option<Vec<(String, String)>>,
 ) -> PyResult<LearnReport> {
     let params = score_params(score.as_deref(), alpha, p_min, p_min_nid, beta)?;
-    let (conservative, safe) = match method.as_deref().unwrap_or("search") {
-        "search" => (false, false),
-        "conservative" => (true, false),
-        "safe" => (true, true),
-        other => {
-            return Err(value_error(format!(
-                "{} ({}) must be `search`, `conservative` or `safe`, got `{other}`",
-                options::METHOD.name,
-                options::METHOD.flag
-            )));
-        }
-    };
+    let method: Method = method.as_deref().unwrap_or("search").parse().map_err(|e| {
+        value_error(format!(
+            "{} ({}) {e}",
+            options::METHOD.name,
+            options::METHOD.flag
+        ))
+    })?;
     let data = experience_set(py, &vocab, experiences)?;
     let cancel = Cancel::new();
     let cfg = learn_config(
@@ -367,7 +361,7 @@ pub fn learn(
     .with_cancel(cancel.clone());
     let v = vocab.get().read().clone();
     let mut cfg = cfg;
-    cfg.safe = safe;
+    cfg.method = method;
     for (c, g) in constants.unwrap_or_default() {
         let o = v
             .lookup_object(&c)
@@ -378,13 +372,7 @@ pub fn learn(
             .ok_or_else(|| value_error(format!("constants: `{g}` is no unary predicate")))?;
         cfg.constants.push((o, s));
     }
-    let (r, interrupt) = interruptible(py, &cancel, || {
-        if conservative {
-            learn_conservative(&v, &data, &cfg)
-        } else {
-            elearn(&v, &data, &cfg)
-        }
-    });
+    let (r, interrupt) = interruptible(py, &cancel, || elearn(&v, &data, &cfg));
     let r = report(py, &vocab, r.map_err(learn_error)?)?;
     if let Some(e) = interrupt {
         let _ = e.value(py).setattr("report", Py::new(py, r)?);

@@ -300,7 +300,8 @@ pub fn conservative_rules(
 /// [`conservative_context`], with outcomes, their probabilities and the
 /// default rule fitted under `cfg`'s score as the search fits them (only
 /// `cfg.score`, `cfg.compress`, `cfg.function_gate`, `cfg.constants` and
-/// `cfg.safe` matter; there is no search, so the stop reason is `LocalOptimum` and no
+/// `cfg.method` matter: [`Method::Safe`](crate::Method::Safe) adds the negative preconditions,
+/// any other method gives the conservative context; there is no search, so the stop reason is `LocalOptimum` and no
 /// rounds are run).
 pub fn learn_conservative(
     vocab: &Vocabulary,
@@ -316,13 +317,19 @@ pub fn learn_conservative(
     for (a, idx) in by_action(data) {
         let p = ActionData::new(vocab, data, a, &idx, cfg.compress, usize::MAX)?;
         let ev = Evaluator::new(&p, &cfg.score, cfg.function_gate);
-        let init: Vec<Rule> = conservative_context(vocab, data, &idx, &cfg.constants, cfg.safe)
-            .map(|context| {
-                let mut r = Rule::empty(Rule::action_pattern(a, vocab.symbol(a).arity as usize));
-                r.context = context;
-                vec![r]
-            })
-            .unwrap_or_default();
+        let init: Vec<Rule> = conservative_context(
+            vocab,
+            data,
+            &idx,
+            &cfg.constants,
+            cfg.method == crate::Method::Safe,
+        )
+        .map(|context| {
+            let mut r = Rule::empty(Rule::action_pattern(a, vocab.symbol(a).arity as usize));
+            r.context = context;
+            vec![r]
+        })
+        .unwrap_or_default();
         let (evaluated, _) = warm_start(&ev, &init);
         let state = SearchState::new(&p, &ev.params, ev.scorer.as_ref(), evaluated);
         let mut learned: Vec<Rule> = state.rules.iter().map(|r| r.rule.clone()).collect();
@@ -558,7 +565,7 @@ mod tests {
         );
         // The learned rule keeps that context and the same outcome.
         let cfg = LearnConfig {
-            safe: true,
+            method: crate::Method::Safe,
             ..LearnConfig::default()
         };
         let r = learn_conservative(&vocab, &data, &cfg).unwrap();
@@ -568,6 +575,20 @@ mod tests {
             r.rules.rules[0].outcomes,
             plain_rules.rules.rules[0].outcomes
         );
+        // `learn` follows the method: the safe rules, the conservative ones,
+        // and the search's (which keeps no precondition these experiences
+        // do not force: not the conservative context).
+        assert_eq!(crate::learn(&vocab, &data, &cfg).unwrap().rules, r.rules);
+        let conservative = LearnConfig {
+            method: crate::Method::Conservative,
+            ..LearnConfig::default()
+        };
+        assert_eq!(
+            crate::learn(&vocab, &data, &conservative).unwrap().rules,
+            plain_rules.rules
+        );
+        let searched = crate::learn(&vocab, &data, &LearnConfig::default()).unwrap();
+        assert_ne!(searched.rules, plain_rules.rules);
         assert_eq!(
             conservative_rules(&vocab, &data, &[], true)[0].context,
             safe

@@ -159,14 +159,56 @@ pub struct LearnConfig {
     /// [`crate::conservative_context`]. The search ignores it (it finds
     /// such deictic references itself). Default: none.
     pub constants: Vec<(ObjectId, SymbolId)>,
-    /// The conservative method's contexts also hold the negation of every
-    /// atom over the action's arguments that held in none of its
-    /// pre-states (SAM's negative preconditions; `negative` of
-    /// [`crate::conservative_context`]): a *safe* model, which applies an
-    /// action only where every literal over its arguments is as in some
-    /// experience, at the price of many preconditions the true action does
-    /// not need. The search ignores it. Default: off.
-    pub safe: bool,
+    /// How the rules are found: the search (default), or the conservative
+    /// or safe contexts without a search. [`learn`] follows it.
+    pub method: Method,
+}
+
+/// How [`learn`] finds the rules of each action.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Hill climbing over rule sets (docs/algorithm.md).
+    #[default]
+    Search,
+    /// No search: per action one rule whose context is every literal over
+    /// the action's arguments that held in all of its pre-states (SAM's
+    /// preconditions; [`crate::learn_conservative`]).
+    Conservative,
+    /// The conservative context plus the negation of every atom over the
+    /// action's arguments that held in none of its pre-states (SAM's
+    /// negative preconditions; `negative` of [`crate::conservative_context`]):
+    /// a *safe* model, which applies an action only where every literal over
+    /// its arguments is as in some experience, at the price of many
+    /// preconditions the true action does not need.
+    Safe,
+}
+
+impl Method {
+    /// Every method, in the order of its documentation.
+    pub const ALL: [Method; 3] = [Method::Search, Method::Conservative, Method::Safe];
+}
+
+impl std::fmt::Display for Method {
+    /// `search`, `conservative` or `safe` (what [`Method`]'s `FromStr` reads).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Method::Search => "search",
+            Method::Conservative => "conservative",
+            Method::Safe => "safe",
+        })
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+
+    /// `search`, `conservative` or `safe`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.to_string() == s)
+            .ok_or_else(|| format!("must be `search`, `conservative` or `safe`, got `{s}`"))
+    }
 }
 
 impl Default for LearnConfig {
@@ -190,7 +232,7 @@ impl Default for LearnConfig {
             kicks: 0,
             cancel: None,
             constants: Vec::new(),
-            safe: false,
+            method: Method::Search,
         }
     }
 }
@@ -514,7 +556,9 @@ fn run_job(
     }
 }
 
-/// Learn a rule set for every action symbol of `data`.
+/// Learn a rule set for every action symbol of `data`, by `cfg.method`
+/// (the search by default; [`crate::learn_conservative`] for the
+/// conservative and safe methods).
 ///
 /// Turning a key opens it; turning anything else changes nothing:
 ///
@@ -543,6 +587,9 @@ pub fn learn(
     data: &ExperienceSet,
     cfg: &LearnConfig,
 ) -> Result<LearnReport, LearnError> {
+    if cfg.method != Method::Search {
+        return crate::learn_conservative(vocab, data, cfg);
+    }
     let init = BTreeMap::new();
     learn_from(vocab, data, cfg, &init, None)
 }
@@ -774,6 +821,23 @@ fn write_log(log: &RoundLog, rows: &[RoundRow]) -> Result<(), std::io::Error> {
                 .map_err(|_| std::io::Error::other("poisoned log writer"))?;
             g.write_all(buf.as_bytes())?;
             g.flush()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Method;
+
+    #[test]
+    fn a_method_reads_back_what_it_prints() {
+        for m in Method::ALL {
+            assert_eq!(m.to_string().parse::<Method>(), Ok(m));
+        }
+        assert_eq!("safe".parse(), Ok(Method::Safe));
+        for bad in ["", "Search", "sam", "safe "] {
+            let e = bad.parse::<Method>().unwrap_err();
+            assert!(e.contains(&format!("`{bad}`")), "{e}");
         }
     }
 }

@@ -43,8 +43,8 @@ pub use conservative::{
 };
 pub use coverage::{Cover, cover};
 pub use learner::{
-    ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, RoundLog, learn,
-    learn_from_rules,
+    ActionReport, LearnConfig, LearnError, LearnReport, LogFormat, LogTarget, Method, RoundLog,
+    learn, learn_from_rules,
 };
 pub use model::{Explanation, Model, Prediction, UpdateMode, UpdateReport, ValueReading};
 pub use operators::{OperatorKind, OperatorWeights};

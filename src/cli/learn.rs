@@ -8,8 +8,8 @@ use relkin::engine::io::{self, Syntax, write_atomic};
 use relkin::engine::{ExperienceSet, GroundAtom, State, Vocabulary};
 use relkin::rules::io as rules_io;
 use relkin::rules::{
-    Effects, ExportOptions, LearnConfig, Numbers, Progress, ProgressEvent, RoundLog, RuleSet,
-    ScoreParams, ScoreParts, cover, learn, learn_conservative, options, score_rules,
+    Effects, ExportOptions, LearnConfig, Method, Numbers, Progress, ProgressEvent, RoundLog,
+    RuleSet, ScoreParams, ScoreParts, cover, learn, options, score_rules,
 };
 use serde_json::json;
 use std::io::IsTerminal;
@@ -216,11 +216,12 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     if let Some((_, p)) = &bar {
         cfg = cfg.with_progress(p.clone());
     }
-    cfg.safe = a.method == MethodArg::Safe;
-    let report = match a.method {
-        MethodArg::Search => learn(&v, &d, &cfg),
-        MethodArg::Conservative | MethodArg::Safe => learn_conservative(&v, &d, &cfg),
+    cfg.method = match a.method {
+        MethodArg::Search => Method::Search,
+        MethodArg::Conservative => Method::Conservative,
+        MethodArg::Safe => Method::Safe,
     };
+    let report = learn(&v, &d, &cfg);
     if let Some((pb, _)) = &bar {
         pb.finish_and_clear();
     }
