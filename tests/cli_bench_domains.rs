@@ -198,6 +198,7 @@ fn bench_domains_bad_input_exits_2_with_one_line() {
         vec!["--domains", "tire", "--plan-search", "bfs"],
         vec!["--domains", "tire", "--plan-search", "astar:-1"],
         vec!["--domains", "tire", "--plan-search", "astar:x"],
+        vec!["--domains", "tire", "--plan-search", "anytime:1"],
     ] {
         let mut all = vec!["bench-domains", "--domain-dir", s(&dir)];
         all.extend(args.iter().copied());

@@ -48,7 +48,9 @@ pub struct BenchDomainsArgs {
     #[arg(long, default_value_t = 50_000)]
     pub plan_states: usize,
     /// The replanner's search: `astar` (weight 1), `astar:W` (weighted
-    /// A*, W ≥ 0) or `greedy` (greedy best-first, as FF-Replan).
+    /// A*, W ≥ 0), `greedy` (greedy best-first, as FF-Replan) or `anytime`
+    /// (greedy's first plan, then A* within the same budget for a cheaper
+    /// one).
     #[arg(long, default_value = "astar")]
     pub plan_search: String,
     /// Skip planning.

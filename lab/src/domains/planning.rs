@@ -25,8 +25,9 @@ pub struct PlanSettings {
     /// States the replanner holds per call (bounds its memory and time).
     pub max_states: usize,
     /// The replanner's search: A* with weight 1 (the most likely plan if
-    /// `h_FF` does not mislead), weighted A*, or greedy best-first (FF's
-    /// and FF-Replan's choice, docs/benchmarks.md §4.3).
+    /// `h_FF` does not mislead), weighted A*, greedy best-first (FF's
+    /// and FF-Replan's choice), or greedy then A* for a cheaper plan
+    /// (anytime; docs/benchmarks.md §4.3).
     pub search: Search,
     /// Call the planner at every step, even when the state did not change
     /// since its last search (the result is the same; for tests).

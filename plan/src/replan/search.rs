@@ -1,6 +1,7 @@
 //! Forward search in a determinisation of the rules, over concrete states
 //! (so an action's precondition is exactly "a non-default rule explains
-//! it", checked in each state): greedy best-first or weighted A*.
+//! it", checked in each state): greedy best-first, weighted A*, or both in
+//! turn ([`Search::Anytime`]).
 
 use super::heuristic::Relaxed;
 use crate::domain::Step;
@@ -63,14 +64,21 @@ pub enum Search {
         /// The weight `w` of the heuristic.
         weight: f64,
     },
+    /// Greedy best-first until it finds a plan, then A* (weight 1) with
+    /// the expansions and states left of the same budget, for a plan
+    /// cheaper than greedy's: a state is kept only if its cost so far is
+    /// below the plan's (on `g` alone: `h_FF` overestimates, so `g + h`
+    /// would prune cheaper plans). The cheaper plan found, else greedy's.
+    Anytime,
 }
 
 impl std::fmt::Display for Search {
-    /// `astar:W` or `greedy` (what its `FromStr` reads back).
+    /// `astar:W`, `greedy` or `anytime` (what its `FromStr` reads back).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Search::AStar { weight } => write!(f, "astar:{weight}"),
             Search::Greedy => f.write_str("greedy"),
+            Search::Anytime => f.write_str("anytime"),
         }
     }
 }
@@ -78,16 +86,18 @@ impl std::fmt::Display for Search {
 impl std::str::FromStr for Search {
     type Err = String;
 
-    /// `astar` (weight 1), `astar:W` (W a finite number ≥ 0) or `greedy`.
+    /// `astar` (weight 1), `astar:W` (W a finite number ≥ 0), `greedy` or
+    /// `anytime`.
     fn from_str(s: &str) -> Result<Self, String> {
         match s.split_once(':') {
             None if s == "astar" => Ok(Search::AStar { weight: 1.0 }),
             None if s == "greedy" => Ok(Search::Greedy),
+            None if s == "anytime" => Ok(Search::Anytime),
             Some(("astar", w)) => match w.parse::<f64>() {
                 Ok(w) if w.is_finite() && w >= 0.0 => Ok(Search::AStar { weight: w }),
                 _ => Err(format!("the A* weight `{w}` is not a number >= 0")),
             },
-            _ => Err(format!("`{s}` is not astar, astar:W or greedy")),
+            _ => Err(format!("`{s}` is not astar, astar:W, greedy or anytime")),
         }
     }
 }
@@ -222,7 +232,10 @@ impl Front {
 /// Search from `start` to a goal state in at most `cfg.max_depth` steps. A
 /// state is searched again only when reached with fewer steps or at a
 /// lower cost than every time before (with a bounded depth, a state reached
-/// late may be useless where the same state reached early is not).
+/// late may be useless where the same state reached early is not). The
+/// budgets (`cfg.max_nodes`, `cfg.max_states`, `clock`) hold for the whole
+/// call, both passes of [`Search::Anytime`] together; the count returned is
+/// the states expanded.
 pub fn search(
     space: &mut Space<'_, '_>,
     relaxed: &mut Relaxed<'_>,
@@ -230,23 +243,86 @@ pub fn search(
     cfg: &SearchConfig,
     clock: &Clock,
 ) -> Result<(Found, usize), PlanError> {
+    let mut work = Work::default();
+    let mut pass = |order: Order, bound: f64, work: &mut Work| {
+        best_first(space, relaxed, start, cfg, clock, order, bound, work)
+    };
+    let found = match cfg.search {
+        Search::Greedy => pass(Order::Greedy, f64::INFINITY, &mut work)?,
+        Search::AStar { weight } => pass(Order::AStar(weight), f64::INFINITY, &mut work)?,
+        Search::Anytime => match pass(Order::Greedy, f64::INFINITY, &mut work)? {
+            Found::Plan(first) if !first.is_empty() => {
+                let bound = first.iter().map(|s| cfg.cost.of(s.prob)).sum();
+                match pass(Order::AStar(1.0), bound, &mut work)? {
+                    Found::Plan(cheaper) => Found::Plan(cheaper),
+                    _ => Found::Plan(first),
+                }
+            }
+            other => other,
+        },
+    };
+    Ok((found, work.expanded))
+}
+
+/// What the passes of one search share: the expansions so far and the
+/// heuristic values computed.
+#[derive(Default)]
+struct Work {
+    expanded: usize,
+    h: HashMap<NodeId, f64>,
+}
+
+/// The order in which one pass expands states.
+#[derive(Clone, Copy)]
+enum Order {
+    /// Lowest `h`.
+    Greedy,
+    /// Lowest `g + w·h`.
+    AStar(f64),
+}
+
+impl Order {
+    fn f(self, g: f64, h: f64) -> f64 {
+        match self {
+            Order::Greedy => h,
+            Order::AStar(w) => g + w * h,
+        }
+    }
+}
+
+/// One best-first pass in `order`, keeping only states reached at a cost
+/// below `bound` (so with a finite bound, only plans cheaper than it), and
+/// counting its expansions on `work.expanded` against `cfg.max_nodes`.
+#[allow(clippy::too_many_arguments)]
+fn best_first(
+    space: &mut Space<'_, '_>,
+    relaxed: &mut Relaxed<'_>,
+    start: NodeId,
+    cfg: &SearchConfig,
+    clock: &Clock,
+    order_by: Order,
+    bound: f64,
+    work: &mut Work,
+) -> Result<Found, PlanError> {
     type Key = (NodeId, u32);
     let bounded = cfg.max_depth != usize::MAX;
     let depth_of = |d: u32| if bounded { d } else { 0 };
+    // Equal costs summed along another path may differ in the last bits.
+    let below = |g: f64| g + 1e-12 < bound;
     let mut seen: HashMap<NodeId, Front> = HashMap::new();
     let mut parent: HashMap<Key, (Key, GroundAtom, f64)> = HashMap::new();
-    let mut h_cache: HashMap<NodeId, f64> = HashMap::new();
+    let h_cache = &mut work.h;
     let mut heap = BinaryHeap::new();
     let mut order = 0u64;
-    let h0 = relaxed.value(space, start);
-    if !h0.is_finite() {
-        return Ok((Found::Exhausted, 0));
+    let h0 = match h_cache.get(&start) {
+        Some(&h) => h,
+        None => relaxed.value(space, start),
+    };
+    if !h0.is_finite() || !below(0.0) {
+        return Ok(Found::Exhausted);
     }
     h_cache.insert(start, h0);
-    let f = |g: f64, h: f64| match cfg.search {
-        Search::Greedy => h,
-        Search::AStar { weight } => g + weight * h,
-    };
+    let f = |g: f64, h: f64| order_by.f(g, h);
     seen.entry(start).or_default().insert(0, 0.0);
     heap.push(Entry {
         f: f(0.0, h0),
@@ -256,7 +332,6 @@ pub fn search(
         depth: 0,
         g: 0.0,
     });
-    let mut expanded = 0;
     let mut closed: HashMap<NodeId, Front> = HashMap::new();
     while let Some(e) = heap.pop() {
         let k = (e.node, depth_of(e.depth));
@@ -277,24 +352,24 @@ pub fn search(
                 at = *p;
             }
             steps.reverse();
-            return Ok((Found::Plan(steps), expanded));
+            return Ok(Found::Plan(steps));
         }
         if e.depth as usize >= cfg.max_depth {
             continue;
         }
-        if expanded >= cfg.max_nodes || space.len() >= cfg.max_states {
-            return Ok((Found::Budget, expanded));
+        if work.expanded >= cfg.max_nodes || space.len() >= cfg.max_states {
+            return Ok(Found::Budget);
         }
-        if expanded.is_multiple_of(16) && clock.expired() {
-            return Ok((Found::TimeLimit, expanded));
+        if work.expanded.is_multiple_of(16) && clock.expired() {
+            return Ok(Found::TimeLimit);
         }
-        expanded += 1;
+        work.expanded += 1;
         // A cut-short expansion is pushed as far as it went; the next
         // expansion stops at the budget (a goal among these states is
         // still found first).
         for (a, prob, next, c) in successors(space, e.node, cfg)? {
             let (g, d) = (e.g + c, depth_of(e.depth + 1));
-            if seen.get(&next).is_some_and(|fr| fr.dominated(d, g)) {
+            if !below(g) || seen.get(&next).is_some_and(|fr| fr.dominated(d, g)) {
                 continue;
             }
             let h = match h_cache.get(&next) {
@@ -324,12 +399,17 @@ pub fn search(
             });
         }
     }
-    Ok((Found::Exhausted, expanded))
+    Ok(Found::Exhausted)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::Search;
+    use super::*;
+    use crate::domain::Domain;
+    use crate::ground::Grounding;
+    use crate::replan::Heuristic;
+    use crate::semantics::Semantics;
+    use relkin_engine::io::{self, Syntax};
 
     #[test]
     fn a_search_reads_back_what_it_prints() {
@@ -338,10 +418,12 @@ mod tests {
             Search::AStar { weight: 1.0 },
             Search::AStar { weight: 0.0 },
             Search::AStar { weight: 2.5 },
+            Search::Anytime,
         ] {
             assert_eq!(s.to_string().parse::<Search>(), Ok(s));
         }
         assert_eq!("astar".parse(), Ok(Search::AStar { weight: 1.0 }));
+        assert_eq!("anytime".parse(), Ok(Search::Anytime));
         for bad in [
             "bfs",
             "astar:",
@@ -349,9 +431,83 @@ mod tests {
             "astar:inf",
             "astar:x",
             "greedy:2",
+            "anytime:1",
             "",
         ] {
             assert!(bad.parse::<Search>().is_err(), "{bad}");
         }
+    }
+
+    /// From 1, a jump reaches the goal 3 with p 0.3 (else the pit 4, where
+    /// nothing applies: `h` is infinite there); two walks through 2 reach
+    /// it with 0.975² ≈ 0.95 (tireworld's risky road against the safe one).
+    const SYMBOLS: &str = "jump 1 action binary\nwalk 1 action binary\nat 1 primitive binary\nstart 1 primitive binary\nmid 1 primitive binary\ntarget 1 primitive binary\npit 1 primitive binary\n";
+    const RULES: &str = "ACTION:\n  default()\nCONTEXT:\n  --\nOUTCOMES:\n  1 <no-change>\n  0 <noise>\n\n\
+        ACTION:\n  jump(X)\nCONTEXT:\n  at(X) start(X) target(Y) pit(Z)\nOUTCOMES:\n  0.3 -at(X) at(Y)\n  0.7 -at(X) at(Z)\n  0 <noise>\n\n\
+        ACTION:\n  walk(X)\nCONTEXT:\n  at(X) start(X) mid(Y) pit(Z)\nOUTCOMES:\n  0.975 -at(X) at(Y)\n  0.025 -at(X) at(Z)\n  0 <noise>\n\n\
+        ACTION:\n  walk(X)\nCONTEXT:\n  at(X) mid(X) target(Y) pit(Z)\nOUTCOMES:\n  0.975 -at(X) at(Y)\n  0.025 -at(X) at(Z)\n  0 <noise>\n";
+
+    /// The plan `search` finds from 1, as action names, and the states it
+    /// expanded.
+    fn plan(search: Search, max_nodes: usize) -> (Option<Vec<String>>, usize) {
+        let mut vocab = io::read_symbols(SYMBOLS, Syntax::LibPrada, None).unwrap();
+        let rules =
+            relkin_rules::io::read_rules(RULES, Syntax::LibPrada, &mut vocab, None).unwrap();
+        let state = "at(1) start(1) mid(2) target(3) pit(4)";
+        let start = io::read_state(state, Syntax::LibPrada, &mut vocab, None).unwrap();
+        let goal = io::read_goal("1\nat(3)\n", Syntax::LibPrada, &mut vocab, None).unwrap();
+        let d = Domain::new(&vocab, &rules, Some(&goal), Semantics::default()).unwrap();
+        let mut space = Space::new(&d).lazy();
+        let s0 = space.add(&start).unwrap();
+        let g = Grounding::new(&d, space.view(s0));
+        let mut relaxed = Relaxed::new(&g, Heuristic::FF, true, true);
+        let cfg = SearchConfig {
+            determinisation: Determinisation::AllOutcomes,
+            cost: Cost::NegLogProb,
+            search,
+            max_nodes,
+            max_states: 1_000,
+            max_depth: usize::MAX,
+        };
+        let (found, n) =
+            super::search(&mut space, &mut relaxed, s0, &cfg, &Clock::start(None)).unwrap();
+        let names = match found {
+            Found::Plan(p) => Some(
+                p.iter()
+                    .map(|s| vocab.symbol(s.action.symbol).name.clone())
+                    .collect(),
+            ),
+            _ => None,
+        };
+        (names, n)
+    }
+
+    #[test]
+    fn anytime_search_finds_the_cheaper_plan_greedy_misses() {
+        let (jump, walk) = (vec!["jump".to_string()], vec!["walk".to_string(); 2]);
+        // Greedy takes the first goal it generates: the jump (p 0.3).
+        let (greedy, n_greedy) = plan(Search::Greedy, 100);
+        assert_eq!(greedy.as_ref(), Some(&jump));
+        // A* and the anytime search's second pass walk (p 0.95).
+        assert_eq!(
+            plan(Search::AStar { weight: 1.0 }, 100).0,
+            Some(walk.clone())
+        );
+        let (anytime, n) = plan(Search::Anytime, 100);
+        assert_eq!(anytime, Some(walk));
+        assert!(n > n_greedy, "{n} vs {n_greedy}");
+    }
+
+    #[test]
+    fn anytime_search_keeps_greedys_plan_when_the_budget_is_spent() {
+        let (jump, walk) = (vec!["jump".to_string()], vec!["walk".to_string(); 2]);
+        // One expansion: greedy's pass spends it and plans the jump; A*
+        // alone stops at the budget before it reaches the goal.
+        assert_eq!(plan(Search::AStar { weight: 1.0 }, 1), (None, 1));
+        assert_eq!(plan(Search::Anytime, 1), (Some(jump.clone()), 1));
+        // Two: enough for A* alone, not for A* after greedy's expansion
+        // (the passes share the budget).
+        assert_eq!(plan(Search::AStar { weight: 1.0 }, 2), (Some(walk), 2));
+        assert_eq!(plan(Search::Anytime, 2), (Some(jump), 2));
     }
 }
