@@ -159,6 +159,23 @@ fn bad_input_is_one_line_and_exit_status_2() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("relkin: "), "{err}");
     }
+    // The replanner's options with another planner, and bad values.
+    for args in [
+        vec!["--search", "greedy"],
+        vec!["--max-nodes", "100"],
+        vec!["--planner", "replan", "--search", "bfs"],
+        vec!["--planner", "replan", "--search", "astar:-1"],
+        vec!["--planner", "replan", "--max-nodes", "0"],
+    ] {
+        let out = plan(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains("--search") || err.contains("--max-nodes"),
+            "{err}"
+        );
+    }
     // A goal over an action symbol.
     let dir = std::env::temp_dir().join(format!("relkin-plan-goal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -168,5 +185,64 @@ fn bad_input_is_one_line_and_exit_status_2() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("action"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// From 1, `jump` reaches the goal 3 with p 0.3 (else the pit 4); two
+/// `walk`s through 2 reach it with 0.975² ≈ 0.95: greedy best-first jumps,
+/// A* (the default) and the anytime search walk.
+#[test]
+fn the_replanners_search_is_chosen_on_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("relkin-plan-search-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let symbols = file(
+        "symbols.dat",
+        "jump 1 action binary\nwalk 1 action binary\nat 1 primitive binary\n\
+         start 1 primitive binary\nmid 1 primitive binary\ntarget 1 primitive binary\n\
+         pit 1 primitive binary\n",
+    );
+    let rules = file(
+        "rules.dat",
+        "ACTION:\n  default()\nCONTEXT:\n  --\nOUTCOMES:\n  1 <no-change>\n  0 <noise>\n\n\
+         ACTION:\n  jump(X)\nCONTEXT:\n  at(X) start(X) target(Y) pit(Z)\n\
+         OUTCOMES:\n  0.3 -at(X) at(Y)\n  0.7 -at(X) at(Z)\n  0 <noise>\n\n\
+         ACTION:\n  walk(X)\nCONTEXT:\n  at(X) start(X) mid(Y) pit(Z)\n\
+         OUTCOMES:\n  0.975 -at(X) at(Y)\n  0.025 -at(X) at(Z)\n  0 <noise>\n\n\
+         ACTION:\n  walk(X)\nCONTEXT:\n  at(X) mid(X) target(Y) pit(Z)\n\
+         OUTCOMES:\n  0.975 -at(X) at(Y)\n  0.025 -at(X) at(Z)\n  0 <noise>\n",
+    );
+    let state = file("state.dat", "at(1) start(1) mid(2) target(3) pit(4)\n");
+    let goal = file("goal.dat", "1\nat(3)\n");
+    let planned = |search: &[&str]| -> Vec<String> {
+        let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
+            .args(["plan", "--symbols", &symbols, "--rules", &rules])
+            .args(["--state", &state, "--goal", &goal])
+            .args(["--planner", "replan", "--horizon", "4", "--json"])
+            .args(search)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["plan"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap().to_string())
+            .collect()
+    };
+    let walk = ["walk(1)", "walk(2)"];
+    assert_eq!(planned(&[]), walk);
+    assert_eq!(planned(&["--search", "astar"]), walk);
+    assert_eq!(planned(&["--search", "anytime"]), walk);
+    assert_eq!(planned(&["--search", "greedy"]), ["jump(1)"]);
     std::fs::remove_dir_all(&dir).ok();
 }

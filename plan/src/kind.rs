@@ -3,6 +3,7 @@
 //! Python package (`relkin.plan(planner=…)`), the planning agents
 //! (relkin-agents) and the lab choose a planner.
 
+use crate::replan::Search;
 use crate::{APrada, Expectimax, Planner, Prada, Replan, ReplanConfig, Uct};
 use std::time::Duration;
 
@@ -47,6 +48,9 @@ pub struct Budget {
     /// A time limit per call (also for the replanner's PRADA fallback).
     /// With one, a planner's answer depends on the machine.
     pub time_limit: Option<Duration>,
+    /// The replanner's search (default A* with weight 1, see
+    /// [`ReplanConfig`]); not used by the others. `relkin plan --search`.
+    pub search: Option<Search>,
 }
 
 impl PlannerKind {
@@ -103,7 +107,7 @@ impl PlannerKind {
     /// ```
     /// use relkin_plan::{Budget, PlannerKind};
     /// for k in PlannerKind::ALL {
-    ///     let b = Budget { samples: Some(10), max_nodes: Some(100), time_limit: None };
+    ///     let b = Budget { samples: Some(10), max_nodes: Some(100), ..Budget::default() };
     ///     assert_eq!(k.build(b).name(), k.name());
     ///     assert_eq!(PlannerKind::from_name(k.name()), Some(k));
     /// }
@@ -143,6 +147,7 @@ fn replan(budget: Budget) -> ReplanConfig {
     ReplanConfig {
         estimate_runs: budget.samples.unwrap_or(d.estimate_runs),
         max_nodes: budget.max_nodes.unwrap_or(d.max_nodes),
+        search: budget.search.unwrap_or(d.search),
         time_limit: budget.time_limit,
         fallback: d.fallback.map(|p| Prada {
             time_limit: budget.time_limit,
@@ -159,13 +164,16 @@ mod tests {
     #[test]
     fn the_budget_reaches_the_fields_it_names() {
         let limit = Some(Duration::from_secs(3));
+        let greedy = Some(Search::Greedy);
         let b = Budget {
             samples: Some(7),
             max_nodes: Some(11),
             time_limit: limit,
+            search: greedy,
         };
         let r = replan(b);
         assert_eq!((r.estimate_runs, r.max_nodes, r.time_limit), (7, 11, limit));
+        assert_eq!(Some(r.search), greedy);
         assert_eq!(r.fallback.map(|p| p.time_limit), Some(limit));
         let p = prada(b);
         assert_eq!((p.samples, p.time_limit), (7, limit));
@@ -173,8 +181,8 @@ mod tests {
         let d = ReplanConfig::default();
         let r = replan(Budget::default());
         assert_eq!(
-            (r.estimate_runs, r.max_nodes),
-            (d.estimate_runs, d.max_nodes)
+            (r.estimate_runs, r.max_nodes, r.search),
+            (d.estimate_runs, d.max_nodes, d.search)
         );
         assert_eq!(prada(Budget::default()).samples, Prada::default().samples);
         // BUDGETED is ALL without expectimax; the default is the replanner.

@@ -216,4 +216,5 @@ def plan(vocab: Vocabulary, rules: RuleSet, state: _StateLike, goal: Optional[Un
          planner: str = "prada", horizon: int = 4, samples: Optional[int] = None,
          time_limit: Optional[float] = None, seed: int = 1, discount: float = 0.95,
          noise: str = "no-change", kappa: float = 1.0, objective: str = "absorbing",
-         outcome_rewards: bool = True) -> PlanReport: ...
+         outcome_rewards: bool = True, search: Optional[str] = None,
+         max_nodes: Optional[int] = None) -> PlanReport: ...

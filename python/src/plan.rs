@@ -5,6 +5,7 @@ use crate::rules::RuleSet;
 use crate::vocab::{Vocabulary, ground_literals};
 use pyo3::prelude::*;
 use relkin_engine::io::Goal;
+use relkin_plan::replan::Search;
 use relkin_plan::{
     Budget, Domain, NoiseModel, Objective, PlannerKind, Request, Semantics, Step, show_step,
 };
@@ -62,13 +63,17 @@ impl PlanReport {
 /// `aprada`, `uct`, `replan`, `expectimax`; `samples` PRADA's sequences,
 /// UCT's episodes or the replanner's estimate runs; `noise` one of
 /// `no-change`, `fail`, `renormalise`; `objective` `absorbing` or
-/// `cumulative`. Runs with the interpreter released.
+/// `cumulative`. With `planner="replan"`, `search` is its search (`astar`,
+/// the default; `astar:W`, weighted A*; `greedy`; `anytime`: greedy's first
+/// plan, then A* within the same budget for a cheaper one) and `max_nodes`
+/// its expanded states per search (default 10000). Runs with the
+/// interpreter released.
 #[pyfunction]
 #[pyo3(
     signature = (vocab, rules, state, goal = None, *, planner = None, horizon = 4, samples = None,
                  time_limit = None, seed = 1, discount = 0.95, noise = None, kappa = 1.0,
-                 objective = None, outcome_rewards = true),
-    text_signature = "(vocab, rules, state, goal=None, *, planner='prada', horizon=4, samples=None, time_limit=None, seed=1, discount=0.95, noise='no-change', kappa=1.0, objective='absorbing', outcome_rewards=True)"
+                 objective = None, outcome_rewards = true, search = None, max_nodes = None),
+    text_signature = "(vocab, rules, state, goal=None, *, planner='prada', horizon=4, samples=None, time_limit=None, seed=1, discount=0.95, noise='no-change', kappa=1.0, objective='absorbing', outcome_rewards=True, search=None, max_nodes=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
@@ -87,6 +92,8 @@ pub fn plan(
     kappa: f64,
     objective: Option<String>,
     outcome_rewards: bool,
+    search: Option<String>,
+    max_nodes: Option<usize>,
 ) -> PyResult<PlanReport> {
     if !rules.vocab.is(&vocab) {
         return Err(value_error("the rules belong to another vocabulary"));
@@ -119,6 +126,21 @@ pub fn plan(
             )));
         }
     };
+    if kind != PlannerKind::Replan && (search.is_some() || max_nodes.is_some()) {
+        return Err(value_error(
+            "search and max_nodes are the replanner's: use them with planner=\"replan\"",
+        ));
+    }
+    if max_nodes == Some(0) {
+        return Err(value_error("max_nodes must be at least 1"));
+    }
+    let search = match search {
+        None => None,
+        Some(s) => Some(
+            s.parse::<Search>()
+                .map_err(|e| value_error(format!("search: {e}")))?,
+        ),
+    };
     let limit = options::time_limit(time_limit).map_err(value_error)?;
     let goal = match goal {
         None => None,
@@ -143,8 +165,9 @@ pub fn plan(
         let domain = Domain::new(&v, &r, goal.as_ref(), sem)?;
         let mut p = kind.build(Budget {
             samples,
-            max_nodes: None,
+            max_nodes,
             time_limit: limit,
+            search,
         });
         p.plan(&domain, &Request::new(&facts, horizon, seed))
     });

@@ -262,15 +262,22 @@ def test_learning_releases_the_gil():
     assert ticks >= 20, ticks
 
 
-@pytest.mark.parametrize("planner", ["prada", "uct"])
-def test_planning_agrees_with_the_cli(cli_json, planner):
+def planner_demo():
+    """The reference's planner demo: its folder, vocabulary, rules, start state, and the
+    arguments of `relkin plan` that load them with its reward file as the goal."""
     d = LIBPRADA / "planner"
     vocab = relkin.load_symbols(d / "symbols.dat")
     rules = relkin.load_rules(d / "rules.dat", vocab)
     state = relkin.load_state(d / "state.dat", vocab)
-    j = cli_json("plan", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
-                 "--state", d / "state.dat", "--goal", d / "reward.dat", "--planner", planner,
-                 "--horizon", 3, "--samples", 100, "--seed", 2)
+    args = ("plan", "--symbols", d / "symbols.dat", "--rules", d / "rules.dat",
+            "--state", d / "state.dat", "--goal", d / "reward.dat")
+    return vocab, rules, state, args
+
+
+@pytest.mark.parametrize("planner", ["prada", "uct"])
+def test_planning_agrees_with_the_cli(cli_json, planner):
+    vocab, rules, state, args = planner_demo()
+    j = cli_json(*args, "--planner", planner, "--horizon", 3, "--samples", 100, "--seed", 2)
     r = relkin.plan(vocab, rules, state, "on(66, 69), on(69, 67)", planner=planner,
                     horizon=3, samples=100, seed=2)
     assert r.planner == j["planner"]
@@ -282,6 +289,23 @@ def test_planning_agrees_with_the_cli(cli_json, planner):
     assert r.stop_reason == j["stop_reason"]
     with pytest.raises(ValueError, match="planner must be one of"):
         relkin.plan(vocab, rules, state, "on(66, 69)", planner="astar")
+
+
+@pytest.mark.parametrize("search", ["astar", "astar:2", "greedy", "anytime"])
+def test_the_replanners_search_agrees_with_the_cli(cli_json, search):
+    vocab, rules, state, args = planner_demo()
+    j = cli_json(*args, "--planner", "replan", "--horizon", 3, "--samples", 50, "--seed", 2,
+                 "--search", search, "--max-nodes", 500)
+    r = relkin.plan(vocab, rules, state, "on(66, 69), on(69, 67)", planner="replan",
+                    horizon=3, samples=50, seed=2, search=search, max_nodes=500)
+    assert (r.plan, r.value, r.work, r.stop_reason) == (j["plan"], j["value"], j["work"],
+                                                         j["stop_reason"])
+    with pytest.raises(ValueError, match="search: `bfs` is not"):
+        relkin.plan(vocab, rules, state, "on(66, 69)", planner="replan", search="bfs")
+    with pytest.raises(ValueError, match="replanner's"):
+        relkin.plan(vocab, rules, state, "on(66, 69)", planner="prada", search=search)
+    with pytest.raises(ValueError, match="max_nodes must be at least 1"):
+        relkin.plan(vocab, rules, state, "on(66, 69)", planner="replan", max_nodes=0)
 
 
 def test_pddl_domains_problems_and_models(cli):

@@ -7,6 +7,7 @@ use super::{CliError, CliResult};
 use relkin::engine::io::{self, Goal, Syntax};
 use relkin::engine::{Fact, Vocabulary};
 use relkin::plan::online::{OnlineConfig, OnlineReport, simulate_with};
+use relkin::plan::replan::Search;
 use relkin::plan::{
     Budget, Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind, Request,
     Semantics, show_step,
@@ -87,6 +88,16 @@ pub struct PlanArgs {
     /// Time limit per planning call, in seconds.
     #[arg(long)]
     pub time_limit: Option<f64>,
+    /// The replanner's search (with --planner replan): `astar` (weight 1,
+    /// the default), `astar:W` (weighted A*, W ≥ 0), `greedy` (greedy
+    /// best-first, as FF-Replan) or `anytime` (greedy's first plan, then A*
+    /// within the same budget for a cheaper one).
+    #[arg(long)]
+    pub search: Option<String>,
+    /// The replanner's expanded states per search (with --planner replan;
+    /// default 10000).
+    #[arg(long)]
+    pub max_nodes: Option<usize>,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -179,10 +190,26 @@ fn planner(a: &PlanArgs) -> Result<Box<dyn Planner>, CliError> {
             ));
         }
     };
+    if a.planner.0 != PlannerKind::Replan && (a.search.is_some() || a.max_nodes.is_some()) {
+        return Err(CliError::input(
+            "--search and --max-nodes are the replanner's: use them with --planner replan",
+        ));
+    }
+    if a.max_nodes == Some(0) {
+        return Err(CliError::input("--max-nodes must be at least 1"));
+    }
+    let search = match &a.search {
+        None => None,
+        Some(s) => Some(
+            s.parse::<Search>()
+                .map_err(|e| CliError::input(format!("--search: {e}")))?,
+        ),
+    };
     Ok(a.planner.0.build(Budget {
         samples: a.samples,
-        max_nodes: None,
+        max_nodes: a.max_nodes,
         time_limit: limit,
+        search,
     }))
 }
 

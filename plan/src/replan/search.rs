@@ -52,11 +52,12 @@ impl Cost {
     }
 }
 
-/// The search algorithm.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+/// The search algorithm. Two are equal when their A* weights are equal bit
+/// for bit (so that a search can key a configuration: `Eq` and `Hash`).
+#[derive(Clone, Copy, Debug, Default)]
 pub enum Search {
     /// Greedy best-first: expand the state with the lowest heuristic value
-    /// (ties: lower cost so far, then first generated).
+    /// (ties: the first generated).
     #[default]
     Greedy,
     /// Weighted A*: expand the lowest `g + w·h`.
@@ -70,6 +71,31 @@ pub enum Search {
     /// below the plan's (on `g` alone: `h_FF` overestimates, so `g + h`
     /// would prune cheaper plans). The cheaper plan found, else greedy's.
     Anytime,
+}
+
+impl Search {
+    /// The variant and the weight's bits: what equality and hashing compare.
+    fn key(self) -> (u8, u64) {
+        match self {
+            Search::Greedy => (0, 0),
+            Search::AStar { weight } => (1, weight.to_bits()),
+            Search::Anytime => (2, 0),
+        }
+    }
+}
+
+impl PartialEq for Search {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+
+impl Eq for Search {}
+
+impl std::hash::Hash for Search {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.key().hash(state);
+    }
 }
 
 impl std::fmt::Display for Search {
@@ -424,6 +450,18 @@ mod tests {
         }
         assert_eq!("astar".parse(), Ok(Search::AStar { weight: 1.0 }));
         assert_eq!("anytime".parse(), Ok(Search::Anytime));
+        // Equality (and so hashing) tells the variants and weights apart.
+        assert_ne!(Search::AStar { weight: 1.0 }, Search::AStar { weight: 2.0 });
+        assert_ne!(Search::Greedy, Search::Anytime);
+        let set: std::collections::HashSet<Search> = [
+            Search::Greedy,
+            Search::AStar { weight: 1.0 },
+            Search::AStar { weight: 1.0 },
+            Search::Anytime,
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(set.len(), 3);
         for bad in [
             "bfs",
             "astar:",
