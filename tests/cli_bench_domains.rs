@@ -166,8 +166,42 @@ fn bench_domains_writes_csv_summary_protocol_plot_and_report() {
             "1e-8",
             "--plan-search",
             "greedy",
+            "--save-rules",
         ],
     );
+    // --save-rules keeps each learned rule set, in a file `relkin check`
+    // reads back, with as many rules as results.csv counts; without it
+    // there are none.
+    let csv = std::fs::read_to_string(out3.join("results.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let counted: std::collections::BTreeMap<String, usize> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (
+                c[col("learner")].to_string(),
+                c[col("rules")].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(!out.join("rules").exists());
+    let saved: Vec<String> = std::fs::read_dir(out3.join("rules/tire"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert_eq!(saved, ["pasula-5-seed0.rk", "ts-5-seed0.rk"]);
+    for f in &saved {
+        let p = out3.join("rules/tire").join(f);
+        let text = std::fs::read_to_string(&p).unwrap();
+        let learner = f.split('-').next().unwrap();
+        let rules = text.lines().filter(|l| l.starts_with("  rule ")).count();
+        assert_eq!(rules, counted[learner], "{text}");
+        ok(&relkin(&["check", s(&p)]));
+    }
     // And how the planner was set: the default search, then the flag's.
     let planner = protocol(&out)["planner_settings"].clone();
     assert_eq!(planner["search"], "astar:1", "{planner}");

@@ -84,6 +84,10 @@ pub struct BenchDomainsArgs {
     /// kept (default: the learner's, 8).
     #[arg(long)]
     pub restarts: Option<usize>,
+    /// Also write every learned rule set, in the native syntax, to
+    /// `rules/<domain>/<learner>-<size>-seed<seed>.rk` under --out.
+    #[arg(long)]
+    pub save_rules: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -122,6 +126,7 @@ pub fn run(a: &BenchDomainsArgs) -> CliResult {
     cfg.train_actions = space(&a.train_actions, "--train-actions")?;
     cfg.test_actions = space(&a.test_actions, "--test-actions")?;
     cfg.max_no_op_share = a.max_no_op_share;
+    cfg.save_rules = a.save_rules;
     cfg.learners = a
         .learners
         .iter()

@@ -158,6 +158,10 @@ pub struct BenchConfig {
     /// The cap of `mixed` walks: the largest share of invalid actions
     /// (default [`protocol::MAX_NO_OP_SHARE`], 0.1).
     pub max_no_op_share: f64,
+    /// Keep every learned rule set in the results
+    /// ([`BenchResults::learned_rules`], written under `rules/`; default:
+    /// no).
+    pub save_rules: bool,
 }
 
 impl BenchConfig {
@@ -176,6 +180,7 @@ impl BenchConfig {
             train_actions: Some(ActionSpace::Mixed),
             test_actions: Some(ActionSpace::Valid),
             max_no_op_share: protocol::MAX_NO_OP_SHARE,
+            save_rules: false,
         }
     }
 }
@@ -440,6 +445,22 @@ pub fn run(
             .collect::<Vec<_>>(),
         &true_eval,
     );
+    if cfg.save_rules {
+        for j in &learned {
+            let p = &prepared[j.domain];
+            let text = relkin_rules::io::write_rules(
+                &p.d.domain.vocab,
+                &j.rules,
+                relkin_engine::io::Syntax::Native,
+            )
+            .map_err(|e| BenchError::Protocol(format!("{}: {e}", p.d.name)))?;
+            let name = format!(
+                "rules/{}/{}-{}-seed{}.rk",
+                p.d.name, cfg.learners[j.learner].name, j.train, seeds[j.seed]
+            );
+            results.learned_rules.push((PathBuf::from(name), text));
+        }
+    }
     results.machine = report::describe_machine(&machine_before, &crate::bench::machine());
     results.wall_seconds = started.elapsed().as_secs_f64();
     Ok(results)

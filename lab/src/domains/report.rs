@@ -132,6 +132,11 @@ pub struct BenchResults {
     pub machine: String,
     /// Wall time of the whole run.
     pub wall_seconds: f64,
+    /// With [`BenchConfig::save_rules`](super::BenchConfig::save_rules),
+    /// every learned rule set in the native syntax, by its path under the
+    /// output folder (`rules/<domain>/<learner>-<size>-seed<seed>.rk`),
+    /// in the order of [`BenchResults::rows`]; empty otherwise.
+    pub learned_rules: Vec<(std::path::PathBuf, String)>,
 }
 
 /// One line on the machine: cores, CPU, load averages before and after.
@@ -267,6 +272,7 @@ pub(crate) fn assemble(
         rows,
         machine: String::new(),
         wall_seconds: f64::NAN,
+        learned_rules: Vec::new(),
     }
 }
 
@@ -667,6 +673,13 @@ impl BenchResults {
         ];
         for (name, text) in files {
             let p = out.join(name);
+            write_atomic(&p, text).map_err(|e| io(&p, &e))?;
+        }
+        for (name, text) in &self.learned_rules {
+            let p = out.join(name);
+            if let Some(dir) = p.parent() {
+                std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
+            }
             write_atomic(&p, text).map_err(|e| io(&p, &e))?;
         }
         #[cfg(feature = "render")]
