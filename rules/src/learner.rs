@@ -598,7 +598,7 @@ pub fn learn(
 /// the data is learned; each starts from its rules in `init`, re-evaluated on
 /// the data, overlapping ones dropped). The search then only accepts strict
 /// improvements, so the result scores at least as well as `init` re-learned
-/// on the data.
+/// on the data. Always the search: `cfg.method` is not read.
 pub fn learn_from_rules(
     vocab: &Vocabulary,
     data: &ExperienceSet,
