@@ -53,6 +53,37 @@ pub struct Budget {
     pub search: Option<Search>,
 }
 
+/// Why a [`Budget`] does not fit a planner ([`Budget::check`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BudgetError {
+    /// `search` or `max_nodes` is set, and the planner is not the replanner.
+    NotReplanner,
+    /// `max_nodes` is 0: no search could expand a state.
+    NoNodes,
+}
+
+impl Budget {
+    /// Whether every field set applies to `kind` and is usable: the one
+    /// check of the command line and the Python package, each of which
+    /// words the error with its own names of the fields.
+    ///
+    /// ```
+    /// use relkin_plan::{Budget, BudgetError, PlannerKind};
+    /// let b = Budget { max_nodes: Some(0), ..Budget::default() };
+    /// assert_eq!(b.check(PlannerKind::Replan), Err(BudgetError::NoNodes));
+    /// assert_eq!(b.check(PlannerKind::Uct), Err(BudgetError::NotReplanner));
+    /// ```
+    pub fn check(&self, kind: PlannerKind) -> Result<(), BudgetError> {
+        if kind != PlannerKind::Replan && (self.search.is_some() || self.max_nodes.is_some()) {
+            return Err(BudgetError::NotReplanner);
+        }
+        if self.max_nodes == Some(0) {
+            return Err(BudgetError::NoNodes);
+        }
+        Ok(())
+    }
+}
+
 impl PlannerKind {
     /// Every kind, in the order the documentation lists them.
     pub const ALL: [PlannerKind; 5] = [

@@ -56,7 +56,7 @@ pub mod uct;
 
 pub use domain::{Domain, Step, parse_step, show_step};
 pub use error::PlanError;
-pub use kind::{Budget, PlannerKind};
+pub use kind::{Budget, BudgetError, PlannerKind};
 pub use reward::Reward;
 pub use semantics::{NoiseModel, Objective, Semantics};
 pub use space::{Branch, NodeId, Space, Successors};

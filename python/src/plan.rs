@@ -7,7 +7,8 @@ use pyo3::prelude::*;
 use relkin_engine::io::Goal;
 use relkin_plan::replan::Search;
 use relkin_plan::{
-    Budget, Domain, NoiseModel, Objective, PlannerKind, Request, Semantics, Step, show_step,
+    Budget, BudgetError, Domain, NoiseModel, Objective, PlannerKind, Request, Semantics, Step,
+    show_step,
 };
 use relkin_rules::options;
 
@@ -126,14 +127,6 @@ pub fn plan(
             )));
         }
     };
-    if kind != PlannerKind::Replan && (search.is_some() || max_nodes.is_some()) {
-        return Err(value_error(
-            "search and max_nodes are the replanner's: use them with planner=\"replan\"",
-        ));
-    }
-    if max_nodes == Some(0) {
-        return Err(value_error("max_nodes must be at least 1"));
-    }
     let search = match search {
         None => None,
         Some(s) => Some(
@@ -142,6 +135,20 @@ pub fn plan(
         ),
     };
     let limit = options::time_limit(time_limit).map_err(value_error)?;
+    let budget = Budget {
+        samples,
+        max_nodes,
+        time_limit: limit,
+        search,
+    };
+    budget.check(kind).map_err(|e| {
+        value_error(match e {
+            BudgetError::NotReplanner => {
+                "search and max_nodes are the replanner's: use them with planner=\"replan\""
+            }
+            BudgetError::NoNodes => "max_nodes must be at least 1",
+        })
+    })?;
     let goal = match goal {
         None => None,
         Some(g) => {
@@ -163,12 +170,7 @@ pub fn plan(
     };
     let report = py.detach(|| {
         let domain = Domain::new(&v, &r, goal.as_ref(), sem)?;
-        let mut p = kind.build(Budget {
-            samples,
-            max_nodes,
-            time_limit: limit,
-            search,
-        });
+        let mut p = kind.build(budget);
         p.plan(&domain, &Request::new(&facts, horizon, seed))
     });
     let report = report.map_err(value_error)?;

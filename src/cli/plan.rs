@@ -9,8 +9,8 @@ use relkin::engine::{Fact, Vocabulary};
 use relkin::plan::online::{OnlineConfig, OnlineReport, simulate_with};
 use relkin::plan::replan::Search;
 use relkin::plan::{
-    Budget, Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind, Request,
-    Semantics, show_step,
+    Budget, BudgetError, Domain, Method, NoiseModel, Objective, PlanReport, Planner, PlannerKind,
+    Request, Semantics, show_step,
 };
 use relkin::rules::RuleSet;
 use serde_json::{Value as Json, json};
@@ -190,14 +190,6 @@ fn planner(a: &PlanArgs) -> Result<Box<dyn Planner>, CliError> {
             ));
         }
     };
-    if a.planner.0 != PlannerKind::Replan && (a.search.is_some() || a.max_nodes.is_some()) {
-        return Err(CliError::input(
-            "--search and --max-nodes are the replanner's: use them with --planner replan",
-        ));
-    }
-    if a.max_nodes == Some(0) {
-        return Err(CliError::input("--max-nodes must be at least 1"));
-    }
     let search = match &a.search {
         None => None,
         Some(s) => Some(
@@ -205,12 +197,21 @@ fn planner(a: &PlanArgs) -> Result<Box<dyn Planner>, CliError> {
                 .map_err(|e| CliError::input(format!("--search: {e}")))?,
         ),
     };
-    Ok(a.planner.0.build(Budget {
+    let budget = Budget {
         samples: a.samples,
         max_nodes: a.max_nodes,
         time_limit: limit,
         search,
-    }))
+    };
+    budget.check(a.planner.0).map_err(|e| {
+        CliError::input(match e {
+            BudgetError::NotReplanner => {
+                "--search and --max-nodes are the replanner's: use them with --planner replan"
+            }
+            BudgetError::NoNodes => "--max-nodes must be at least 1",
+        })
+    })?;
+    Ok(a.planner.0.build(budget))
 }
 
 fn steps_json(v: &Vocabulary, r: &PlanReport) -> Vec<String> {
