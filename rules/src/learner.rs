@@ -186,16 +186,31 @@ pub enum Method {
 impl Method {
     /// Every method, in the order of its documentation.
     pub const ALL: [Method; 3] = [Method::Search, Method::Conservative, Method::Safe];
-}
 
-impl std::fmt::Display for Method {
-    /// `search`, `conservative` or `safe` (what [`Method`]'s `FromStr` reads).
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+    /// The name (`search`, `conservative`, `safe`): what `Display` prints and
+    /// `FromStr` reads.
+    pub fn name(self) -> &'static str {
+        match self {
             Method::Search => "search",
             Method::Conservative => "conservative",
             Method::Safe => "safe",
-        })
+        }
+    }
+
+    /// One line on what the method does (the command line's help).
+    pub fn summary(self) -> &'static str {
+        match self {
+            Method::Search => "Hill climbing over rule sets",
+            Method::Conservative => "SAM-style contexts, no search",
+            Method::Safe => "SAM-style contexts with negative preconditions, no search",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    /// [`Method::name`] (what [`Method`]'s `FromStr` reads).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -206,7 +221,7 @@ impl std::str::FromStr for Method {
     fn from_str(s: &str) -> Result<Self, String> {
         Method::ALL
             .into_iter()
-            .find(|m| m.to_string() == s)
+            .find(|m| m.name() == s)
             .ok_or_else(|| format!("must be `search`, `conservative` or `safe`, got `{s}`"))
     }
 }

@@ -25,16 +25,24 @@ pub enum ScoreArg {
     Ts,
 }
 
-/// How `relkin learn` finds rules.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum MethodArg {
-    /// Hill climbing over rule sets.
-    #[default]
-    Search,
-    /// SAM-style contexts, no search.
-    Conservative,
-    /// SAM-style contexts with negative preconditions, no search.
-    Safe,
+/// How `relkin learn` finds rules: relkin-rules' [`Method`], its names and
+/// summaries as the flag's possible values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct MethodArg(pub Method);
+
+impl clap::ValueEnum for MethodArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [MethodArg; 3] = [
+            MethodArg(Method::ALL[0]),
+            MethodArg(Method::ALL[1]),
+            MethodArg(Method::ALL[2]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.summary()))
+    }
 }
 
 /// Score options shared by `learn` and `score` (help texts:
@@ -113,7 +121,7 @@ pub struct LearnArgs {
     #[command(flatten)]
     pub score: ScoreOpts,
     /// How rules are found.
-    #[arg(long, value_enum, default_value_t = MethodArg::Search, help = options::METHOD.help)]
+    #[arg(long, value_enum, default_value_t = MethodArg(Method::Search), help = options::METHOD.help)]
     pub method: MethodArg,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1, help = options::SEED.help)]
@@ -216,11 +224,7 @@ pub fn run_learn(a: &LearnArgs) -> CliResult {
     if let Some((_, p)) = &bar {
         cfg = cfg.with_progress(p.clone());
     }
-    cfg.method = match a.method {
-        MethodArg::Search => Method::Search,
-        MethodArg::Conservative => Method::Conservative,
-        MethodArg::Safe => Method::Safe,
-    };
+    cfg.method = a.method.0;
     let report = learn(&v, &d, &cfg);
     if let Some((pb, _)) = &bar {
         pb.finish_and_clear();
