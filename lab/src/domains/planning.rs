@@ -42,7 +42,7 @@ impl Default for PlanSettings {
             runs: 5,
             max_nodes: 10_000,
             max_states: 50_000,
-            search: Search::AStar { weight: 1.0 },
+            search: ReplanConfig::default().search,
             search_again: false,
         }
     }

@@ -54,11 +54,10 @@ impl Cost {
 
 /// The search algorithm. Two are equal when their A* weights are equal bit
 /// for bit (so that a search can key a configuration: `Eq` and `Hash`).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub enum Search {
     /// Greedy best-first: expand the state with the lowest heuristic value
     /// (ties: the first generated).
-    #[default]
     Greedy,
     /// Weighted A*: expand the lowest `g + w·h`.
     AStar {
@@ -81,6 +80,13 @@ impl Search {
             Search::AStar { weight } => (1, weight.to_bits()),
             Search::Anytime => (2, 0),
         }
+    }
+}
+
+impl Default for Search {
+    /// A* with weight 1, the replanner's default ([`ReplanConfig`](super::ReplanConfig)).
+    fn default() -> Self {
+        Search::AStar { weight: 1.0 }
     }
 }
 
@@ -450,6 +456,7 @@ mod tests {
         }
         assert_eq!("astar".parse(), Ok(Search::AStar { weight: 1.0 }));
         assert_eq!("anytime".parse(), Ok(Search::Anytime));
+        assert_eq!(Search::default(), crate::ReplanConfig::default().search);
         // Equality (and so hashing) tells the variants and weights apart.
         assert_ne!(Search::AStar { weight: 1.0 }, Search::AStar { weight: 2.0 });
         assert_ne!(Search::Greedy, Search::Anytime);
