@@ -246,3 +246,97 @@ fn default_learn_never_loses_to_single_runs() {
         );
     }
 }
+
+/// Without `--symbols`, the vocabulary is the input's own `symbols:` section
+/// (native files) or the `symbols.dat` beside it; the rules and scores are
+/// those of the explicit flag, and a file with neither is refused, naming
+/// the file.
+#[test]
+fn symbols_default_to_the_inputs_own_section_or_the_file_beside_them() {
+    let (syms, data) = (demo("symbols.dat"), demo("data.dat"));
+    let learn = |extra: &[&str], data: &str, out: &str| {
+        let mut args = vec![
+            "learn", "--data", data, "--score", "ts", "--seed", "3", "-o", out, "--json",
+        ];
+        args.extend_from_slice(extra);
+        json(&relkin(&args))
+    };
+    // libPRADA data: symbols.dat beside it.
+    let (a, b) = (tmp("flag.rk"), tmp("beside.rk"));
+    let with_flag = learn(&["--symbols", &syms], &data, a.to_str().unwrap());
+    let beside = learn(&[], &data, b.to_str().unwrap());
+    assert_eq!(with_flag["score"], beside["score"]);
+    let rules_flag = std::fs::read_to_string(&a).unwrap();
+    assert_eq!(rules_flag, std::fs::read_to_string(&b).unwrap());
+
+    // Native data with its own symbols section, in a folder without
+    // symbols.dat: the same experiences, so the same rules.
+    let dir = tmp("own");
+    std::fs::create_dir_all(&dir).unwrap();
+    let native = dir.join("data.rk");
+    let conv = relkin(&[
+        "convert",
+        "--symbols",
+        &syms,
+        &data,
+        "--to",
+        "native",
+        "-o",
+        native.to_str().unwrap(),
+    ]);
+    assert!(
+        conv.status.success(),
+        "{}",
+        String::from_utf8_lossy(&conv.stderr)
+    );
+    assert!(
+        std::fs::read_to_string(&native)
+            .unwrap()
+            .contains("symbols:")
+    );
+    let c = tmp("own.rk");
+    let own = learn(&[], native.to_str().unwrap(), c.to_str().unwrap());
+    assert_eq!(own["score"], with_flag["score"]);
+    assert_eq!(own["rules"], with_flag["rules"]);
+    // score and cover take the rules file's section too.
+    let scored = json(&relkin(&[
+        "score",
+        "--rules",
+        c.to_str().unwrap(),
+        "--data",
+        native.to_str().unwrap(),
+        "--score",
+        "ts",
+        "--json",
+    ]));
+    let (s, l) = (
+        scored["score"].as_f64().unwrap(),
+        own["score"].as_f64().unwrap(),
+    );
+    assert!((s - l).abs() < 1e-9 * l.abs().max(1.0), "{s} vs {l}");
+
+    // libPRADA data alone in a folder: exit 2, one line naming the file.
+    let lonely_dir = tmp("lonely");
+    std::fs::create_dir_all(&lonely_dir).unwrap();
+    let lonely = lonely_dir.join("data.dat");
+    std::fs::copy(&data, &lonely).unwrap();
+    let out = relkin(&[
+        "learn",
+        "--data",
+        lonely.to_str().unwrap(),
+        "-o",
+        "/dev/null",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("data.dat: needs a vocabulary: pass --symbols"),
+        "{err}"
+    );
+    for p in [&a, &b, &c] {
+        let _ = std::fs::remove_file(p);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&lonely_dir);
+}

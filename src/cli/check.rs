@@ -4,8 +4,7 @@
 
 use super::{CliError, CliResult};
 use relkin::engine::io::{
-    self, DataFile, DataLayout, FileKind, Goal, LoadError, Syntax, detect_kind, detect_syntax,
-    read_text,
+    self, DataFile, DataLayout, FileKind, Goal, Syntax, detect_kind, detect_syntax, read_text,
 };
 use relkin::engine::{Fact, SymbolKind, Vocabulary};
 use relkin::rules::RuleSet;
@@ -146,35 +145,15 @@ pub struct LoadOptions<'a> {
     pub layout: Option<DataLayout>,
 }
 
-fn load_error(e: LoadError) -> CliError {
-    match e {
-        LoadError::Parse(p) => CliError::input(p),
-        io @ LoadError::Io { .. } => CliError::other(io),
-    }
-}
-
-/// The vocabulary for a file that needs one: `--symbols`, else `symbols.dat`
-/// or `symbols.rk` beside it.
+/// The vocabulary for a file that needs one: `--symbols`, else
+/// `symbols.dat` or `symbols.rk` beside it.
 fn vocabulary_for(path: &Path, symbols: Option<&Path>) -> Result<Vocabulary, CliError> {
-    if let Some(s) = symbols {
-        return io::load_symbols(s, None).map_err(load_error);
-    }
-    let dir = path.parent().unwrap_or(Path::new(""));
-    for name in ["symbols.dat", "symbols.rk"] {
-        let cand = dir.join(name);
-        if cand.is_file() && cand != path {
-            return io::load_symbols(&cand, None).map_err(load_error);
-        }
-    }
-    Err(CliError::input(format!(
-        "{}: needs a vocabulary: pass --symbols FILE (there is no symbols.dat beside it)",
-        path.display()
-    )))
+    super::symbols::vocabulary(symbols, None, &[path])
 }
 
 /// Load any model file.
 pub fn load(path: &Path, opts: &LoadOptions<'_>) -> Result<Loaded, CliError> {
-    let text = read_text(path).map_err(load_error)?;
+    let text = read_text(path).map_err(super::symbols::load_error)?;
     let syntax = opts
         .syntax
         .unwrap_or_else(|| detect_syntax(Some(path), &text));

@@ -80,16 +80,25 @@ impl ScoreOpts {
 /// Input files shared by the commands.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Inputs {
-    /// Symbols file (libPRADA or native).
+    /// Symbols file, libPRADA or native (default: the first input file's
+    /// own `symbols:` section, else `symbols.dat` or `symbols.rk` beside it).
     #[arg(long)]
-    pub symbols: PathBuf,
+    pub symbols: Option<PathBuf>,
     /// Syntax of the input files (detected by default).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
 }
 
-fn vocab(i: &Inputs) -> Result<Vocabulary, CliError> {
-    io::load_symbols(&i.symbols, i.format.map(Syntax::from)).map_err(CliError::input)
+impl Inputs {
+    /// The vocabulary of a command that reads `files`, in that order
+    /// (see [`super::symbols::vocabulary`]).
+    pub fn vocabulary(&self, files: &[&Path]) -> Result<Vocabulary, CliError> {
+        super::symbols::vocabulary(
+            self.symbols.as_deref(),
+            self.format.map(Syntax::from),
+            files,
+        )
+    }
 }
 
 fn data(i: &Inputs, path: &Path, v: &mut Vocabulary) -> Result<ExperienceSet, CliError> {
@@ -209,7 +218,7 @@ fn progress_bar() -> (ProgressBar, Progress) {
 
 /// Run `relkin learn`.
 pub fn run_learn(a: &LearnArgs) -> CliResult {
-    let mut v = vocab(&a.inputs)?;
+    let mut v = a.inputs.vocabulary(&[&a.data])?;
     let d = data(&a.inputs, &a.data, &mut v)?;
     let time_limit = options::time_limit(a.time_limit).map_err(CliError::input)?;
     let mut cfg = LearnConfig::with_score(a.score.params()?)
@@ -276,7 +285,7 @@ pub struct ScoreArgs {
 
 /// Run `relkin score`.
 pub fn run_score(a: &ScoreArgs) -> CliResult {
-    let mut v = vocab(&a.inputs)?;
+    let mut v = a.inputs.vocabulary(&[&a.rules, &a.data])?;
     let r = rules(&a.inputs, &a.rules, &mut v)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
     let p = score_rules(&v, &d, &r, &a.score.params()?);
@@ -322,7 +331,7 @@ fn action_text(v: &Vocabulary, a: &GroundAtom) -> String {
 
 /// Run `relkin cover`.
 pub fn run_cover(a: &CoverArgs) -> CliResult {
-    let mut v = vocab(&a.inputs)?;
+    let mut v = a.inputs.vocabulary(&[&a.rules, &a.data])?;
     let r = rules(&a.inputs, &a.rules, &mut v)?;
     let d = data(&a.inputs, &a.data, &mut v)?;
     let mut out = String::new();
@@ -414,7 +423,7 @@ fn parse_action(v: &Vocabulary, text: &str) -> Result<GroundAtom, CliError> {
 
 /// Run `relkin predict`.
 pub fn run_predict(a: &PredictArgs) -> CliResult {
-    let mut v = vocab(&a.inputs)?;
+    let mut v = a.inputs.vocabulary(&[&a.rules, &a.state])?;
     let r = rules(&a.inputs, &a.rules, &mut v)?;
     let facts = io::load_state(&a.state, a.inputs.format.map(Syntax::from), &mut v)
         .map_err(CliError::input)?;
@@ -499,7 +508,7 @@ pub struct ExportArgs {
 
 /// Run `relkin export`.
 pub fn run_export(a: &ExportArgs) -> CliResult {
-    let mut v = vocab(&a.inputs)?;
+    let mut v = a.inputs.vocabulary(&[&a.ppddl])?;
     let r = rules(&a.inputs, &a.ppddl, &mut v)?;
     let opts = ExportOptions::default()
         .with_effects(if a.fond {

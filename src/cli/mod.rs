@@ -11,6 +11,7 @@ pub mod pddl;
 pub mod plan;
 pub mod sim;
 pub mod sweep;
+pub mod symbols;
 
 use std::fmt;
 

@@ -141,7 +141,7 @@ struct Loaded {
 
 fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
     let syntax = a.inputs.format.map(Syntax::from);
-    let mut vocab = io::load_symbols(&a.inputs.symbols, syntax).map_err(CliError::input)?;
+    let mut vocab = a.inputs.vocabulary(&[&a.rules, &a.state])?;
     let rules =
         relkin::rules::io::load_rules(&a.rules, syntax, &mut vocab).map_err(CliError::input)?;
     let world = match &a.true_rules {
