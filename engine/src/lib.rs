@@ -58,6 +58,7 @@ pub mod io;
 pub mod literal;
 pub mod matcher;
 pub mod state;
+pub mod translate;
 pub mod tuples;
 pub mod value;
 pub mod vocab;
@@ -68,6 +69,7 @@ pub use ids::{ObjectId, StateId, SymbolId, VarId};
 pub use literal::{Args, Atom, Fact, GroundAtom, Literal, Term};
 pub use matcher::{NegationMode, Query, QueryError, SymbolStats, Unique};
 pub use state::{State, StateError, StatePool, StateView, Tuples};
+pub use translate::{TranslateError, Translation};
 pub use value::{Cmp, Value};
 pub use vocab::{
     Definition, MAX_ARITY, Quantifier, Range, Symbol, SymbolKind, VocabError, Vocabulary,

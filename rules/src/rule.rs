@@ -1,6 +1,8 @@
 //! NID rules (noisy indeterministic deictic rules) and rule sets.
 
-use relkin_engine::{Atom, Literal, SymbolId, Term, VarId};
+use relkin_engine::{
+    Atom, Literal, SymbolId, Term, TranslateError, Translation, VarId, Vocabulary,
+};
 use std::collections::BTreeMap;
 
 /// One non-noise outcome of a rule: the literals that change (an empty list
@@ -167,6 +169,47 @@ impl RuleNumbers {
 }
 
 impl RuleSet {
+    /// The rule set over vocabulary `to`, for one read over `from`: every
+    /// symbol by name (it must be in `to` with the same arity and kind),
+    /// objects interned into `to` by name. Rule order and numbers are kept.
+    pub fn translate(
+        &self,
+        from: &Vocabulary,
+        to: &mut Vocabulary,
+    ) -> Result<RuleSet, TranslateError> {
+        let mut t = Translation::new(from, to);
+        let mut rules = Vec::with_capacity(self.rules.len());
+        for r in &self.rules {
+            let lits =
+                |t: &mut Translation, ls: &[Literal]| -> Result<Vec<Literal>, TranslateError> {
+                    ls.iter().map(|l| t.literal(l)).collect()
+                };
+            let mut outcomes = Vec::with_capacity(r.outcomes.len());
+            for o in &r.outcomes {
+                outcomes.push(Outcome {
+                    literals: lits(&mut t, &o.literals)?,
+                    ..o.clone()
+                });
+            }
+            rules.push(Rule {
+                action: t.atom(&r.action)?,
+                context: lits(&mut t, &r.context)?,
+                outcomes,
+                ..r.clone()
+            });
+        }
+        let mut action_defaults = BTreeMap::new();
+        for (&a, d) in &self.action_defaults {
+            action_defaults.insert(t.symbol(a)?, d.clone());
+        }
+        Ok(RuleSet {
+            default: self.default.clone(),
+            action_defaults,
+            rules,
+            numbers: self.numbers.clone(),
+        })
+    }
+
     /// The default rule that explains experiences of action `a`.
     pub fn default_for(&self, a: SymbolId) -> &DefaultRule {
         self.action_defaults.get(&a).unwrap_or(&self.default)

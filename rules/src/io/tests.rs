@@ -198,3 +198,36 @@ fn a_numbered_default_rule_keeps_its_number_in_every_syntax() {
     .unwrap_err();
     assert!(e.to_string().contains("expected `:`"), "{e}");
 }
+
+/// Translating a rule set to a vocabulary that declares the same symbols in
+/// another order changes every id but not one character of the printed
+/// rules (print ∘ translate = print), on every fixture.
+#[test]
+fn translated_rules_print_the_same_over_a_reordered_vocabulary() {
+    use relkin_engine::{Range, SymbolKind};
+    for (syms, rules, _) in RULES {
+        let mut from = load_symbols(&fixture(syms), None).unwrap();
+        let text = std::fs::read_to_string(fixture(rules)).unwrap();
+        let rs = read_rules(&text, Syntax::LibPrada, &mut from, None).unwrap();
+        let mut to = Vocabulary::new();
+        to.declare("zz_unrelated", 1, SymbolKind::Primitive, Range::Binary)
+            .unwrap();
+        let all: Vec<_> = from.symbols().map(|(_, s)| s.clone()).collect();
+        for s in all.iter().rev() {
+            to.declare(&s.name, s.arity, s.kind, s.range.clone())
+                .unwrap();
+        }
+        let moved = rs.translate(&from, &mut to).unwrap();
+        if let Some(r) = rs.rules.first() {
+            assert_ne!(r.action.symbol, moved.rules[0].action.symbol, "{rules}");
+        }
+        let printed = native::write_rules(&from, &rs, false);
+        if let Some(r) = rs.rules.first() {
+            assert!(
+                printed.contains(&from.symbol(r.action.symbol).name),
+                "{printed}"
+            );
+        }
+        assert_eq!(printed, native::write_rules(&to, &moved, false), "{rules}");
+    }
+}
