@@ -246,3 +246,113 @@ fn the_replanners_search_is_chosen_on_the_command_line() {
     assert_eq!(planned(&["--search", "greedy"]), ["jump(1)"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--domain D.pddl --problem P.pddl`: the problem's start, goal and action
+/// space, the domain's exact rules as the model (tire: the first move
+/// flattens the tire with probability 0.8, so the goal two steps away is
+/// reached with probability 0.2 within 2 steps and, changing the spare, 1
+/// within 3); a rules file whose `symbols:` section lists the same symbols
+/// in another order is moved into the domain's vocabulary by name and plans
+/// the same; a rules file with a symbol the domain lacks is refused.
+#[test]
+fn plans_pddl_problems_with_exact_or_given_rules() {
+    let pddl = |f: &str| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/pddl")
+            .join(f)
+            .display()
+            .to_string()
+    };
+    let (d, p) = (pddl("tire.pddl"), pddl("tire-p1.pddl"));
+    let run = |extra: &[&str]| -> Output {
+        Command::new(env!("CARGO_BIN_EXE_relkin"))
+            .args(["plan", "--domain", &d, "--problem", &p])
+            .args(extra)
+            .output()
+            .expect("run relkin")
+    };
+    let ok = |extra: &[&str]| -> Value {
+        let out = run(extra);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).expect("JSON")
+    };
+    let exact = |h: &str, extra: &[&str]| {
+        let mut args = vec!["--planner", "expectimax", "--horizon", h, "--json"];
+        args.extend_from_slice(extra);
+        ok(&args)
+    };
+    let two = exact("2", &[]);
+    let three = exact("3", &[]);
+    let gp = |v: &Value| v["exact_goal_probability"].as_f64().unwrap();
+    assert!((gp(&two) - 0.2).abs() < 1e-12, "{two}");
+    assert!((gp(&three) - 1.0).abs() < 1e-12, "{three}");
+    assert_eq!(
+        three["plan"],
+        serde_json::json!(["movecar(l2)", "changetire(l2)", "movecar(l3)"])
+    );
+
+    // The exact rules written out, their symbols listed in reverse order.
+    let dir = std::env::temp_dir().join(format!("relkin-cli-plan-pddl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rk = dir.join("tire.rk");
+    let conv = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(["convert", &d, "-o", rk.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        conv.status.success(),
+        "{}",
+        String::from_utf8_lossy(&conv.stderr)
+    );
+    let text = std::fs::read_to_string(&rk).unwrap();
+    let (head, rest) = text.split_once("symbols:\n").unwrap();
+    let (decls, tail) = rest.split_once("\n\n").unwrap();
+    let mut lines: Vec<&str> = decls.lines().collect();
+    lines.reverse();
+    let reordered = format!("{head}symbols:\n{}\n\n{tail}", lines.join("\n"));
+    assert_ne!(reordered, text);
+    let moved = dir.join("reordered.rk");
+    std::fs::write(&moved, &reordered).unwrap();
+    for (h, want) in [("2", &two), ("3", &three)] {
+        let got = exact(h, &["--rules", moved.to_str().unwrap()]);
+        for k in ["plan", "exact_goal_probability", "exact_value"] {
+            assert_eq!(got[k], want[k], "{k} at horizon {h}");
+        }
+    }
+
+    // Online in the exact simulator: the replanner always arrives.
+    let sim = ok(&[
+        "--planner",
+        "replan",
+        "--horizon",
+        "3",
+        "--simulate",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(sim["runs"], 20);
+    assert_eq!(sim["success_rate"], 1.0);
+
+    // A symbol the domain does not have.
+    let alien = dir.join("alien.rk");
+    std::fs::write(&alien, text.replace("vehicle-at", "car-at")).unwrap();
+    let out = run(&["--rules", alien.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("symbol `car-at` is not in the target vocabulary"),
+        "{err}"
+    );
+    // --problem needs --domain.
+    let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(["plan", "--problem", &p])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -28,7 +28,8 @@ pub fn is_pddl(path: &Path) -> bool {
     code.is_some_and(|l| l.to_ascii_lowercase().starts_with("(define"))
 }
 
-fn load_error(e: LoadError) -> CliError {
+/// A PDDL load error as a CLI error: bad input exits 2, an unreadable file 1.
+pub(crate) fn load_error(e: LoadError) -> CliError {
     match e {
         LoadError::Pddl(p) => CliError::input(p),
         io @ LoadError::Io { .. } => CliError::other(io),

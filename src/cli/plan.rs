@@ -5,7 +5,7 @@
 use super::learn::Inputs;
 use super::{CliError, CliResult};
 use relkin::engine::io::{self, Goal, Syntax};
-use relkin::engine::{Fact, Vocabulary};
+use relkin::engine::{Fact, GroundAtom, Vocabulary};
 use relkin::plan::online::{OnlineConfig, OnlineReport, simulate_with};
 use relkin::plan::replan::Search;
 use relkin::plan::{
@@ -15,7 +15,7 @@ use relkin::plan::{
 use relkin::rules::RuleSet;
 use serde_json::{Value as Json, json};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// Which planner: relkin-plan's [`PlannerKind`], its names and summaries as
@@ -66,15 +66,26 @@ pub struct PlanArgs {
     /// Inputs.
     #[command(flatten)]
     pub inputs: Inputs,
-    /// Rules file (the planner's model).
-    #[arg(long)]
-    pub rules: PathBuf,
+    /// Rules file (the planner's model; with --domain, default: the
+    /// domain's exact rules).
+    #[arg(long, required_unless_present = "domain")]
+    pub rules: Option<PathBuf>,
     /// Start state file.
-    #[arg(long)]
-    pub state: PathBuf,
+    #[arg(long, required_unless_present = "problem")]
+    pub state: Option<PathBuf>,
     /// Goal (reward) file; without one, only the rules' outcome rewards count.
     #[arg(long)]
     pub goal: Option<PathBuf>,
+    /// A PDDL/PPDDL domain (with --problem): its vocabulary, which --rules
+    /// are moved into by name; its exact rules as the model without --rules
+    /// and as the simulated world of --simulate without --true-rules.
+    #[arg(long, requires = "problem")]
+    pub domain: Option<PathBuf>,
+    /// A PDDL problem of --domain: the start state and goal (instead of
+    /// --state and --goal); the planner chooses among the problem's ground
+    /// actions (each action on distinct objects of its parameters' types).
+    #[arg(long, requires = "domain", conflicts_with_all = ["state", "goal"])]
+    pub problem: Option<PathBuf>,
     /// The planner.
     #[arg(long, value_enum, default_value_t = PlannerArg(PlannerKind::Prada))]
     pub planner: PlannerArg,
@@ -137,20 +148,30 @@ struct Loaded {
     world: Option<RuleSet>,
     start: Vec<Fact>,
     goal: Option<Goal>,
+    /// The actions the planner chooses among (`None`: every grounding).
+    actions: Option<Vec<GroundAtom>>,
 }
 
 fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
+    if let (Some(d), Some(p)) = (&a.domain, &a.problem) {
+        return load_pddl(a, d, p);
+    }
+    let (Some(rules_path), Some(state_path)) = (&a.rules, &a.state) else {
+        return Err(CliError::input(
+            "pass --rules and --state, or --domain and --problem",
+        ));
+    };
     let syntax = a.inputs.format.map(Syntax::from);
-    let mut vocab = a.inputs.vocabulary(&[&a.rules, &a.state])?;
+    let mut vocab = a.inputs.vocabulary(&[rules_path, state_path])?;
     let rules =
-        relkin::rules::io::load_rules(&a.rules, syntax, &mut vocab).map_err(CliError::input)?;
+        relkin::rules::io::load_rules(rules_path, syntax, &mut vocab).map_err(CliError::input)?;
     let world = match &a.true_rules {
         Some(p) => {
             Some(relkin::rules::io::load_rules(p, syntax, &mut vocab).map_err(CliError::input)?)
         }
         None => None,
     };
-    let start = io::load_state(&a.state, syntax, &mut vocab).map_err(CliError::input)?;
+    let start = io::load_state(state_path, syntax, &mut vocab).map_err(CliError::input)?;
     let goal = match &a.goal {
         Some(p) => Some(io::load_goal(p, syntax, &mut vocab).map_err(CliError::input)?),
         None => None,
@@ -161,6 +182,58 @@ fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
         world,
         start,
         goal,
+        actions: None,
+    })
+}
+
+/// `--domain D --problem P`: the problem's initial state, goal and action
+/// space in the domain's vocabulary; rules files are read over their own
+/// vocabulary and moved into the domain's by name.
+fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliError> {
+    let mut domain = relkin::pddl::Domain::load(dpath).map_err(super::pddl::load_error)?;
+    let inst = relkin::pddl::Instance::load(&mut domain, ppath).map_err(super::pddl::load_error)?;
+    let goal = inst.goal.to_engine().ok_or_else(|| {
+        CliError::input(format!(
+            "{}: unsupported: a goal that is not a conjunction of literals (the planners need one)",
+            ppath.display()
+        ))
+    })?;
+    let actions = relkin::pddl::sim::Simulator::new(&domain, &inst).ground_actions();
+    let mut vocab = domain.vocab.clone();
+    let exact = || -> Result<RuleSet, CliError> {
+        domain
+            .rules()
+            .cloned()
+            .map_err(|e| CliError::input(format!("{}: no exact rules: {e}", dpath.display())))
+    };
+    let syntax = a.inputs.format.map(Syntax::from);
+    let mut read = |path: &Path| -> Result<RuleSet, CliError> {
+        let mut own = a.inputs.vocabulary(&[path])?;
+        let rs = relkin::rules::io::load_rules(path, syntax, &mut own).map_err(CliError::input)?;
+        rs.translate(&own, &mut vocab).map_err(|e| {
+            CliError::input(format!(
+                "{}: {e} (the vocabulary of {})",
+                path.display(),
+                dpath.display()
+            ))
+        })
+    };
+    let rules = match &a.rules {
+        Some(p) => read(p)?,
+        None => exact()?,
+    };
+    let world = match (&a.true_rules, a.simulate) {
+        (Some(p), _) => Some(read(p)?),
+        (None, Some(_)) => Some(exact()?),
+        (None, None) => None,
+    };
+    Ok(Loaded {
+        vocab,
+        rules,
+        world,
+        start: inst.init.facts(),
+        goal: Some(goal),
+        actions: Some(actions),
     })
 }
 
@@ -338,7 +411,11 @@ pub fn run(a: &PlanArgs) -> CliResult {
     }
     let l = load(a)?;
     let sem = semantics(a);
-    let domain = Domain::new(&l.vocab, &l.rules, l.goal.as_ref(), sem).map_err(CliError::input)?;
+    let mut domain =
+        Domain::new(&l.vocab, &l.rules, l.goal.as_ref(), sem).map_err(CliError::input)?;
+    if let Some(actions) = &l.actions {
+        domain = domain.with_actions(actions.clone());
+    }
     let mut p = planner(a)?;
     let request = Request::new(&l.start, a.horizon, a.seed);
     let report = p.plan(&domain, &request).map_err(CliError::input)?;
