@@ -238,3 +238,40 @@ fn write_atomic_removes_the_temporary_files_of_killed_writers() {
     assert_eq!(std::fs::read_to_string(&f).unwrap(), "newer");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A native file with its own `symbols:` section read over a vocabulary
+/// that already has symbols: its symbols must extend them (else a located
+/// error, since what was read before would change meaning), and the objects
+/// read before keep their ids.
+#[test]
+fn own_symbols_must_extend_the_vocabulary_read_before() {
+    let head = "symbols:\n  primitive on/2.\n  primitive clear/1.\n  action move/2.\n\n";
+    let state = "objects: c, a.\n\nSYMBOLS\nstate: on(a, c), clear(a).\n";
+    let mut v = read_symbols(head, Syntax::Native, None).unwrap();
+    let b = v.intern_object("b");
+    // The same symbols and one more: read, `b` keeps its id.
+    let more = state.replace(
+        "SYMBOLS\n",
+        &head.replace("action move/2.\n", "action move/2.\n  primitive table/1.\n"),
+    );
+    let facts = read_state(&more, Syntax::Native, &mut v, None).unwrap();
+    assert_eq!(facts.len(), 2);
+    assert_eq!(v.lookup_object("b"), Some(b));
+    assert_eq!(v.object_name(b), "b");
+    assert!(v.lookup("table").is_some());
+    // The same symbols in another order: refused at the header.
+    let swapped = state.replace(
+        "SYMBOLS\n",
+        "symbols:\n  primitive clear/1.\n  primitive on/2.\n  action move/2.\n\n",
+    );
+    let e = read_state(&swapped, Syntax::Native, &mut v, Some(Path::new("s.rk"))).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.starts_with("s.rk:3:1: "), "{msg}");
+    assert!(
+        msg.contains("does not agree with the vocabulary read before this file (symbol 1 is `clear/1` (Primitive) here but `on/2` (Primitive) before)"),
+        "{msg}"
+    );
+    // Without symbols before, any order is read.
+    let mut fresh = Vocabulary::new();
+    assert!(read_state(&swapped, Syntax::Native, &mut fresh, None).is_ok());
+}

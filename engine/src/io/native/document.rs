@@ -56,19 +56,50 @@ pub fn has_symbols_section(text: &str) -> bool {
     }
 }
 
+/// Why the symbols of `new` do not extend those of `old` (each symbol of
+/// `old` the same in `new` under the same id), if they do not: what was
+/// read over `old` would change meaning over `new`.
+fn symbols_conflict(old: &Vocabulary, new: &Vocabulary) -> Option<String> {
+    let show = |s: &crate::vocab::Symbol| format!("`{}/{}` ({:?})", s.name, s.arity, s.kind);
+    for (i, (_, a)) in old.symbols().enumerate() {
+        match new.symbols().nth(i) {
+            None => return Some(format!("it lacks {}", show(a))),
+            Some((_, b)) if a != b => {
+                return Some(format!(
+                    "symbol {} is {} here but {} before",
+                    i + 1,
+                    show(b),
+                    show(a)
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    None
+}
+
 /// Parse a native file. Without a `symbols:` section the vocabulary `base`
 /// is used (an error if there is none and a section needs one); with one,
-/// `base` is ignored. `hook` parses the sections the engine does not know.
+/// the file's symbols must extend `base`'s (the same symbols under the same
+/// ids, more after them), and `base`'s objects keep their ids. `hook` parses the sections the engine does not know.
 pub fn parse_document(
     text: &str,
     base: Option<&Vocabulary>,
     mut hook: Option<&mut dyn SectionHook>,
 ) -> Result<NativeDocument, ParseError> {
     let own = has_symbols_section(text);
-    let start_vocab = if own {
-        Vocabulary::new()
-    } else {
-        base.cloned().unwrap_or_default()
+    let start_vocab = match (own, base) {
+        // The file's own symbols, over the objects read before (so that
+        // they keep their ids; the file's `objects:` interns by name).
+        (true, Some(b)) => {
+            let mut v = Vocabulary::new();
+            for i in 0..b.num_objects() {
+                v.intern_object(b.object_name(crate::ids::ObjectId::from(i)));
+            }
+            v
+        }
+        (true, None) => Vocabulary::new(),
+        (false, b) => b.cloned().unwrap_or_default(),
     };
     let have_vocab = !own && base.is_some();
     let mut p = Parser::new(text, start_vocab)?;
@@ -115,6 +146,11 @@ pub fn parse_document(
                         return Err(p.error_at(&header, "a second `symbols:` section (or one after data): a file has at most one, before its data"));
                     }
                     read_symbols_section(&mut p)?;
+                    if let Some(b) = base
+                        && let Some(why) = symbols_conflict(b, &p.vocab)
+                    {
+                        return Err(p.error_at(&header, format!("this `symbols:` section does not agree with the vocabulary read before this file ({why}); read the files over one symbols file (--symbols), or write them from one vocabulary")));
+                    }
                     symbols_done = true;
                 }
                 "experiences" => {
