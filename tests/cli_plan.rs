@@ -337,6 +337,50 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
     assert_eq!(sim["runs"], 20);
     assert_eq!(sim["success_rate"], 1.0);
 
+    // Without --domain: the problem converted to a state file, its goal
+    // written by hand, and the reordered rules as the simulated world, moved
+    // into the planner's vocabulary by name.
+    let state = dir.join("state.rk");
+    let conv = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(["convert", &p, "--domain", &d, "-o", state.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        conv.status.success(),
+        "{}",
+        String::from_utf8_lossy(&conv.stderr)
+    );
+    let goal = dir.join("goal.rk");
+    std::fs::write(&goal, "goal: vehicle-at(l3).\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(["plan", "--rules", rk.to_str().unwrap()])
+        .args([
+            "--state",
+            state.to_str().unwrap(),
+            "--goal",
+            goal.to_str().unwrap(),
+        ])
+        .args(["--true-rules", moved.to_str().unwrap()])
+        .args([
+            "--planner",
+            "replan",
+            "--horizon",
+            "3",
+            "--simulate",
+            "20",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let files: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(files["plan"], three["plan"]);
+    assert_eq!(files["success_rate"], 1.0);
+
     // A symbol the domain does not have.
     let alien = dir.join("alien.rk");
     std::fs::write(&alien, text.replace("vehicle-at", "car-at")).unwrap();

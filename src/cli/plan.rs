@@ -133,8 +133,9 @@ pub struct PlanArgs {
     /// Steps per simulated run (default: the horizon).
     #[arg(long)]
     pub max_steps: Option<usize>,
-    /// Rules of the simulated world (default: the planner's rules); its noise
-    /// outcome changes nothing.
+    /// Rules of the simulated world (default: the planner's rules; with
+    /// --domain, the domain's exact rules), moved into the planner's
+    /// vocabulary by name; its noise outcome changes nothing.
     #[arg(long)]
     pub true_rules: Option<PathBuf>,
     /// Print one JSON object.
@@ -165,15 +166,13 @@ fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
     let mut vocab = a.inputs.vocabulary(&[rules_path, state_path])?;
     let rules =
         relkin::rules::io::load_rules(rules_path, syntax, &mut vocab).map_err(CliError::input)?;
-    let world = match &a.true_rules {
-        Some(p) => {
-            Some(relkin::rules::io::load_rules(p, syntax, &mut vocab).map_err(CliError::input)?)
-        }
-        None => None,
-    };
     let start = io::load_state(state_path, syntax, &mut vocab).map_err(CliError::input)?;
     let goal = match &a.goal {
         Some(p) => Some(io::load_goal(p, syntax, &mut vocab).map_err(CliError::input)?),
+        None => None,
+    };
+    let world = match &a.true_rules {
+        Some(p) => Some(read_moved(a, p, &mut vocab, rules_path)?),
         None => None,
     };
     Ok(Loaded {
@@ -206,24 +205,12 @@ fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliErro
             .cloned()
             .map_err(|e| CliError::input(format!("{}: no exact rules: {e}", dpath.display())))
     };
-    let syntax = a.inputs.format.map(Syntax::from);
-    let mut read = |path: &Path| -> Result<RuleSet, CliError> {
-        let mut own = a.inputs.vocabulary(&[path])?;
-        let rs = relkin::rules::io::load_rules(path, syntax, &mut own).map_err(CliError::input)?;
-        rs.translate(&own, &mut vocab).map_err(|e| {
-            CliError::input(format!(
-                "{}: {e} (the vocabulary of {})",
-                path.display(),
-                dpath.display()
-            ))
-        })
-    };
     let rules = match &a.rules {
-        Some(p) => read(p)?,
+        Some(p) => read_moved(a, p, &mut vocab, dpath)?,
         None => exact()?,
     };
     let world = match (&a.true_rules, a.simulate) {
-        (Some(p), _) => Some(read(p)?),
+        (Some(p), _) => Some(read_moved(a, p, &mut vocab, dpath)?),
         (None, Some(_)) => Some(exact()?),
         (None, None) => None,
     };
@@ -234,6 +221,27 @@ fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliErro
         start: inst.init.facts(),
         goal: Some(goal),
         actions: Some(actions),
+    })
+}
+
+/// A rules file read over its own vocabulary (`--symbols`, its `symbols:`
+/// section or the symbols file beside it) and moved into `vocab`, the
+/// vocabulary of `base`, by name.
+fn read_moved(
+    a: &PlanArgs,
+    path: &Path,
+    vocab: &mut Vocabulary,
+    base: &Path,
+) -> Result<RuleSet, CliError> {
+    let mut own = a.inputs.vocabulary(&[path])?;
+    let rs = relkin::rules::io::load_rules(path, a.inputs.format.map(Syntax::from), &mut own)
+        .map_err(CliError::input)?;
+    rs.translate(&own, vocab).map_err(|e| {
+        CliError::input(format!(
+            "{}: {e} (the vocabulary of {})",
+            path.display(),
+            base.display()
+        ))
     })
 }
 
