@@ -33,16 +33,33 @@ fn plan(args: &[&str]) -> Output {
         .expect("run relkin")
 }
 
-fn json(args: &[&str]) -> Value {
-    let out = plan(args);
+/// Run relkin with `args`.
+fn relkin<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_relkin"))
+        .args(args)
+        .output()
+        .expect("run relkin")
+}
+
+/// The one JSON object a successful run printed.
+fn one_json(out: Output) -> Value {
+    let text = String::from_utf8(succeeded(out).stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1, "{text}");
+    serde_json::from_str(text.trim()).unwrap()
+}
+
+/// `out`, which must be a successful run.
+fn succeeded(out: Output) -> Output {
     assert!(
         out.status.success(),
         "stderr: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(text.trim().lines().count(), 1, "{text}");
-    serde_json::from_str(text.trim()).unwrap()
+    out
+}
+
+fn json(args: &[&str]) -> Value {
+    one_json(plan(args))
 }
 
 fn num(v: &Value, k: &str) -> f64 {
@@ -219,19 +236,11 @@ fn the_replanners_search_is_chosen_on_the_command_line() {
     let state = file("state.dat", "at(1) start(1) mid(2) target(3) pit(4)\n");
     let goal = file("goal.dat", "1\nat(3)\n");
     let planned = |search: &[&str]| -> Vec<String> {
-        let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
-            .args(["plan", "--symbols", &symbols, "--rules", &rules])
-            .args(["--state", &state, "--goal", &goal])
-            .args(["--planner", "replan", "--horizon", "4", "--json"])
-            .args(search)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let mut args = vec!["plan", "--symbols", &symbols, "--rules", &rules];
+        args.extend(["--state", &state, "--goal", &goal]);
+        args.extend(["--planner", "replan", "--horizon", "4", "--json"]);
+        args.extend_from_slice(search);
+        let v = one_json(relkin(&args));
         v["plan"]
             .as_array()
             .unwrap()
@@ -265,21 +274,11 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
     };
     let (d, p) = (pddl("tire.pddl"), pddl("tire-p1.pddl"));
     let run = |extra: &[&str]| -> Output {
-        Command::new(env!("CARGO_BIN_EXE_relkin"))
-            .args(["plan", "--domain", &d, "--problem", &p])
-            .args(extra)
-            .output()
-            .expect("run relkin")
+        let mut args = vec!["plan", "--domain", &d, "--problem", &p];
+        args.extend_from_slice(extra);
+        relkin(&args)
     };
-    let ok = |extra: &[&str]| -> Value {
-        let out = run(extra);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).expect("JSON")
-    };
+    let ok = |extra: &[&str]| one_json(run(extra));
     let exact = |h: &str, extra: &[&str]| {
         let mut args = vec!["--planner", "expectimax", "--horizon", h, "--json"];
         args.extend_from_slice(extra);
@@ -299,15 +298,7 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
     let dir = std::env::temp_dir().join(format!("relkin-cli-plan-pddl-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let rk = dir.join("tire.rk");
-    let conv = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(["convert", &d, "-o", rk.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        conv.status.success(),
-        "{}",
-        String::from_utf8_lossy(&conv.stderr)
-    );
+    succeeded(relkin(&["convert", &d, "-o", rk.to_str().unwrap()]));
     let text = std::fs::read_to_string(&rk).unwrap();
     let (head, rest) = text.split_once("symbols:\n").unwrap();
     let (decls, tail) = rest.split_once("\n\n").unwrap();
@@ -325,7 +316,7 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
     }
 
     // Online in the exact simulator: the replanner always arrives.
-    let sim = ok(&[
+    const ONLINE: [&str; 7] = [
         "--planner",
         "replan",
         "--horizon",
@@ -333,7 +324,8 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
         "--simulate",
         "20",
         "--json",
-    ]);
+    ];
+    let sim = ok(&ONLINE);
     assert_eq!(sim["runs"], 20);
     assert_eq!(sim["success_rate"], 1.0);
 
@@ -341,43 +333,28 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
     // written by hand, and the reordered rules as the simulated world, moved
     // into the planner's vocabulary by name.
     let state = dir.join("state.rk");
-    let conv = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(["convert", &p, "--domain", &d, "-o", state.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        conv.status.success(),
-        "{}",
-        String::from_utf8_lossy(&conv.stderr)
-    );
+    succeeded(relkin(&[
+        "convert",
+        &p,
+        "--domain",
+        &d,
+        "-o",
+        state.to_str().unwrap(),
+    ]));
     let goal = dir.join("goal.rk");
     std::fs::write(&goal, "goal: vehicle-at(l3).\n").unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(["plan", "--rules", rk.to_str().unwrap()])
-        .args([
-            "--state",
-            state.to_str().unwrap(),
-            "--goal",
-            goal.to_str().unwrap(),
-        ])
-        .args(["--true-rules", moved.to_str().unwrap()])
-        .args([
-            "--planner",
-            "replan",
-            "--horizon",
-            "3",
-            "--simulate",
-            "20",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (rk_s, state_s, goal_s, moved_s) = (
+        rk.to_str().unwrap(),
+        state.to_str().unwrap(),
+        goal.to_str().unwrap(),
+        moved.to_str().unwrap(),
     );
-    let files: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut args = vec![
+        "plan", "--rules", rk_s, "--state", state_s, "--goal", goal_s,
+    ];
+    args.extend(["--true-rules", moved_s]);
+    args.extend(ONLINE);
+    let files = one_json(relkin(&args));
     assert_eq!(files["plan"], three["plan"]);
     assert_eq!(files["success_rate"], 1.0);
 
@@ -393,10 +370,6 @@ fn plans_pddl_problems_with_exact_or_given_rules() {
         "{err}"
     );
     // --problem needs --domain.
-    let out = Command::new(env!("CARGO_BIN_EXE_relkin"))
-        .args(["plan", "--problem", &p])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(relkin(&["plan", "--problem", &p]).status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
