@@ -243,6 +243,21 @@ impl PddlDomain {
         ))
     }
 
+    /// A problem file's action space: each action of the domain on
+    /// pairwise distinct objects of its parameters' types (pddlgym's), as
+    /// strings, by action symbol then arguments; what `relkin plan --domain D --problem P` lets the
+    /// planner choose among (pass it as `relkin.plan(..., actions=...)`).
+    fn ground_actions(&self, py: Python<'_>, path: PathBuf) -> PyResult<Vec<String>> {
+        self.with(|d| {
+            let inst = Instance::load(d, &path).map_err(|e| pddl_load_error(py, e))?;
+            let acts = relkin_pddl::sim::Simulator::new(d, &inst).ground_actions();
+            Ok(acts
+                .iter()
+                .map(|a| relkin_plan::show_step(&d.vocab, &relkin_plan::Step::Act(a.clone())))
+                .collect())
+        })
+    }
+
     /// The relkin state of a pddlgym observation (its literals, plus the
     /// domain's static facts of its objects).
     fn pddlgym_state(&self, py: Python<'_>, obs: &Bound<'_, PyAny>) -> PyResult<State> {

@@ -67,14 +67,17 @@ impl PlanReport {
 /// `cumulative`. With `planner="replan"`, `search` is its search (`astar`,
 /// the default; `astar:W`, weighted A*; `greedy`; `anytime`: greedy's first
 /// plan, then A* within the same budget for a cheaper one) and `max_nodes`
-/// its expanded states per search (default 10000). Runs with the
-/// interpreter released.
+/// its expanded states per search (default 10000). `actions` (strings,
+/// tuples or pddlgym Literals) are the actions the planner chooses among,
+/// e.g. a PDDL problem's `PddlDomain.ground_actions(path)` (None: every
+/// grounding of the rules). Runs with the interpreter released.
 #[pyfunction]
 #[pyo3(
     signature = (vocab, rules, state, goal = None, *, planner = None, horizon = 4, samples = None,
                  time_limit = None, seed = 1, discount = 0.95, noise = None, kappa = 1.0,
-                 objective = None, outcome_rewards = true, search = None, max_nodes = None),
-    text_signature = "(vocab, rules, state, goal=None, *, planner='prada', horizon=4, samples=None, time_limit=None, seed=1, discount=0.95, noise='no-change', kappa=1.0, objective='absorbing', outcome_rewards=True, search=None, max_nodes=None)"
+                 objective = None, outcome_rewards = true, search = None, max_nodes = None,
+                 actions = None),
+    text_signature = "(vocab, rules, state, goal=None, *, planner='prada', horizon=4, samples=None, time_limit=None, seed=1, discount=0.95, noise='no-change', kappa=1.0, objective='absorbing', outcome_rewards=True, search=None, max_nodes=None, actions=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
@@ -95,6 +98,7 @@ pub fn plan(
     outcome_rewards: bool,
     search: Option<String>,
     max_nodes: Option<usize>,
+    actions: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PlanReport> {
     if !rules.vocab.is(&vocab) {
         return Err(value_error("the rules belong to another vocabulary"));
@@ -160,6 +164,22 @@ pub fn plan(
         let mut v = vocab.get().write();
         crate::vocab::facts(py, &mut v, &vocab, state, crate::vocab::Unknown::Refuse)?
     };
+    let allowed = match actions {
+        None => None,
+        Some(xs) => {
+            let mut v = vocab.get().write();
+            let mut out = Vec::new();
+            for x in xs.try_iter()? {
+                out.push(crate::vocab::action(
+                    py,
+                    &mut v,
+                    &x?,
+                    crate::vocab::Unknown::Refuse,
+                )?);
+            }
+            Some(out)
+        }
+    };
     let v = vocab.get().read().clone();
     let r = rules.inner.clone();
     let sem = Semantics {
@@ -169,7 +189,10 @@ pub fn plan(
         outcome_rewards,
     };
     let report = py.detach(|| {
-        let domain = Domain::new(&v, &r, goal.as_ref(), sem)?;
+        let mut domain = Domain::new(&v, &r, goal.as_ref(), sem)?;
+        if let Some(a) = allowed {
+            domain = domain.with_actions(a);
+        }
         let mut p = kind.build(budget);
         p.plan(&domain, &Request::new(&facts, horizon, seed))
     });

@@ -335,6 +335,29 @@ def test_pddl_domains_problems_and_models(cli):
     assert str(e.value) in cli("check", pddl / "bad.pddl", check=False).stderr
 
 
+def test_plans_among_a_pddl_problems_ground_actions(cli_json):
+    pddl = LIBPRADA.parent / "pddl"
+    d = relkin.load_domain(pddl / "tire.pddl")
+    v, problem = d.vocabulary, pddl / "tire-p1.pddl"
+    state, goal = d.load_problem(problem)
+    acts = d.ground_actions(problem)
+    assert len(set(acts)) == len(acts) == 6
+    assert {a.split("(")[0] for a in acts} == {"movecar", "changetire"}
+    p = relkin.plan(v, d.rules, state, goal, planner="expectimax", horizon=3, actions=acts)
+    assert p.exact_goal_probability == pytest.approx(1.0)
+    # The command line plans the same for --domain/--problem.
+    j = cli_json("plan", "--domain", pddl / "tire.pddl", "--problem", problem,
+                 "--planner", "expectimax", "--horizon", "3")
+    assert (p.plan, p.exact_value) == (j["plan"], pytest.approx(j["exact_value"]))
+    # Without changetire the tire stays flat with probability 0.8.
+    moves = [a for a in acts if a.startswith("movecar")]
+    q = relkin.plan(v, d.rules, state, goal, planner="expectimax", horizon=3, actions=moves)
+    assert q.exact_goal_probability == pytest.approx(0.2)
+    assert "changetire(l2)" not in q.plan
+    with pytest.raises(ValueError, match="not an action"):
+        relkin.plan(v, d.rules, state, goal, planner="expectimax", actions=[3])
+
+
 def test_model_explains_the_experiences_it_took_in():
     d, vocab, data = _load("playground")
     m = relkin.Model(vocab, score="pasula", restarts=1)

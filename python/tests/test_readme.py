@@ -31,3 +31,10 @@ def test_the_file_example(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "README.md", "exec"), {})
     assert (tmp_path / "rules.dat").read_text().startswith("#rules")
+
+
+def test_the_pddl_planning_example(capsys):
+    code = _blocks()[2].replace('"tests/fixtures', f'"{ROOT}/tests/fixtures')
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out.strip()
+    assert out == "['movecar(l2)', 'changetire(l2)', 'movecar(l3)'] 1.0", out
