@@ -148,7 +148,7 @@ impl BitPlan {
                 Literal::Distinct(..) => {}
                 _ => return None,
             }
-            for v in l.vars() {
+            for v in l.var_iter() {
                 mentioned[v.index()] = true;
                 if l.is_positive_pred() {
                     positive[v.index()] = true;

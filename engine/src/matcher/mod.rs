@@ -167,7 +167,7 @@ impl Query {
             if matches!(l, Literal::Offset { .. }) {
                 return Err(QueryError::Offset);
             }
-            for v in l.vars() {
+            for v in l.var_iter() {
                 if v.index() >= num_vars {
                     return Err(QueryError::VarOutOfRange { var: v.0, num_vars });
                 }
@@ -185,7 +185,7 @@ impl Query {
         let mut done = vec![false; literals.len()];
         let mut steps = Vec::new();
         let mut binds = Vec::new();
-        let all_bound = |l: &Literal, b: &[bool]| l.vars().iter().all(|v| b[v.index()]);
+        let all_bound = |l: &Literal, b: &[bool]| l.var_iter().all(|v| b[v.index()]);
         loop {
             // 1. Every literal that is fully bound becomes a filter, cheapest first.
             let mut filters: Vec<(u8, usize)> = Vec::new();
@@ -272,8 +272,7 @@ impl Query {
                     // Enumerate the first unbound variable; the loop then turns
                     // literals into filters as they become bound.
                     let v = literals[pending[0]]
-                        .vars()
-                        .into_iter()
+                        .var_iter()
                         .find(|v| !is_bound[v.index()])
                         .expect("pending literal has an unbound variable");
                     is_bound[v.index()] = true;
