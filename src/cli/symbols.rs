@@ -28,13 +28,18 @@ pub fn vocabulary(
     if let Some(s) = symbols {
         return io::load_symbols(s, syntax).map_err(load_error);
     }
-    for f in files {
+    for (i, f) in files.iter().enumerate() {
         // An unreadable file is reported when the command reads it.
         let Ok(text) = std::fs::read_to_string(f) else {
             continue;
         };
         let native = syntax.unwrap_or_else(|| detect_syntax(Some(f), &text)) == Syntax::Native;
         if native && io::native::has_symbols_section(&text) {
+            // The first file read brings its own symbols: start empty
+            // rather than parse it twice.
+            if i == 0 {
+                return Ok(Vocabulary::new());
+            }
             return io::read_symbols(&text, Syntax::Native, Some(f)).map_err(CliError::input);
         }
     }
