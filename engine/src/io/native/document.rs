@@ -61,8 +61,9 @@ pub fn has_symbols_section(text: &str) -> bool {
 /// read over `old` would change meaning over `new`.
 fn symbols_conflict(old: &Vocabulary, new: &Vocabulary) -> Option<String> {
     let show = |s: &crate::vocab::Symbol| format!("`{}/{}` ({:?})", s.name, s.arity, s.kind);
+    let mut theirs = new.symbols();
     for (i, (_, a)) in old.symbols().enumerate() {
-        match new.symbols().nth(i) {
+        match theirs.next() {
             None => return Some(format!("it lacks {}", show(a))),
             Some((_, b)) if a != b => {
                 return Some(format!(
@@ -81,7 +82,8 @@ fn symbols_conflict(old: &Vocabulary, new: &Vocabulary) -> Option<String> {
 /// Parse a native file. Without a `symbols:` section the vocabulary `base`
 /// is used (an error if there is none and a section needs one); with one,
 /// the file's symbols must extend `base`'s (the same symbols under the same
-/// ids, more after them), and `base`'s objects keep their ids. `hook` parses the sections the engine does not know.
+/// ids, more after them), and `base`'s objects keep their ids. `hook`
+/// parses the sections the engine does not know.
 pub fn parse_document(
     text: &str,
     base: Option<&Vocabulary>,
