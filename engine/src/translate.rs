@@ -72,6 +72,12 @@ impl<'a> Translation<'a> {
                 sym.kind, ts.kind
             )));
         }
+        if ts.range != sym.range {
+            return Err(err(format!(
+                "has range {:?} here but {:?} in the target vocabulary",
+                sym.range, ts.range
+            )));
+        }
         if let Some(slot) = self.symbols.get_mut(s.index()) {
             *slot = Some(t);
         }

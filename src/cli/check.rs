@@ -145,12 +145,6 @@ pub struct LoadOptions<'a> {
     pub layout: Option<DataLayout>,
 }
 
-/// The vocabulary for a file that needs one: `--symbols`, else
-/// `symbols.dat` or `symbols.rk` beside it.
-fn vocabulary_for(path: &Path, symbols: Option<&Path>) -> Result<Vocabulary, CliError> {
-    super::symbols::vocabulary(symbols, None, &[path])
-}
-
 /// Load any model file.
 pub fn load(path: &Path, opts: &LoadOptions<'_>) -> Result<Loaded, CliError> {
     let text = read_text(path).map_err(super::symbols::load_error)?;
@@ -166,7 +160,7 @@ pub fn load(path: &Path, opts: &LoadOptions<'_>) -> Result<Loaded, CliError> {
                 && detect_kind(&text, syntax, None) == Some(FileKind::Transitions)
             {
                 // A vocabulary tells a multi-line state from transitions.
-                let v = vocabulary_for(path, opts.symbols).ok();
+                let v = super::symbols::vocabulary(opts.symbols, None, &[path]).ok();
                 let k = detect_kind(&text, syntax, v.as_ref());
                 vocab = v;
                 k
@@ -188,7 +182,7 @@ pub fn load(path: &Path, opts: &LoadOptions<'_>) -> Result<Loaded, CliError> {
         }
         match vocab {
             Some(v) => Ok(v),
-            None => vocabulary_for(path, opts.symbols),
+            None => super::symbols::vocabulary(opts.symbols, None, &[path]),
         }
     };
     let (vocab, model) = match kind {

@@ -172,7 +172,9 @@ fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
         None => None,
     };
     let world = match &a.true_rules {
-        Some(p) => Some(read_moved(a, p, &mut vocab, rules_path)?),
+        Some(p) => {
+            Some(relkin::rules::io::load_rules(p, syntax, &mut vocab).map_err(CliError::input)?)
+        }
         None => None,
     };
     Ok(Loaded {
@@ -186,8 +188,8 @@ fn load(a: &PlanArgs) -> Result<Loaded, CliError> {
 }
 
 /// `--domain D --problem P`: the problem's initial state, goal and action
-/// space in the domain's vocabulary; rules files are read over their own
-/// vocabulary and moved into the domain's by name.
+/// space in the domain's vocabulary, into which rules files are read by
+/// name.
 fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliError> {
     let mut domain = relkin::pddl::Domain::load(dpath).map_err(super::pddl::load_error)?;
     let inst = relkin::pddl::Instance::load(&mut domain, ppath).map_err(super::pddl::load_error)?;
@@ -205,12 +207,17 @@ fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliErro
             .cloned()
             .map_err(|e| CliError::input(format!("{}: no exact rules: {e}", dpath.display())))
     };
+    // Rules files are read into the domain's vocabulary by name
+    // (`load_rules` moves a file's own numbering of the symbols).
+    let syntax = a.inputs.format.map(Syntax::from);
+    let mut read =
+        |p: &Path| relkin::rules::io::load_rules(p, syntax, &mut vocab).map_err(CliError::input);
     let rules = match &a.rules {
-        Some(p) => read_moved(a, p, &mut vocab, dpath)?,
+        Some(p) => read(p)?,
         None => exact()?,
     };
     let world = match (&a.true_rules, a.simulate) {
-        (Some(p), _) => Some(read_moved(a, p, &mut vocab, dpath)?),
+        (Some(p), _) => Some(read(p)?),
         (None, Some(_)) => Some(exact()?),
         (None, None) => None,
     };
@@ -221,27 +228,6 @@ fn load_pddl(a: &PlanArgs, dpath: &Path, ppath: &Path) -> Result<Loaded, CliErro
         start: inst.init.facts(),
         goal: Some(goal),
         actions: Some(actions),
-    })
-}
-
-/// A rules file read over its own vocabulary (`--symbols`, its `symbols:`
-/// section or the symbols file beside it) and moved into `vocab`, the
-/// vocabulary of `base`, by name.
-fn read_moved(
-    a: &PlanArgs,
-    path: &Path,
-    vocab: &mut Vocabulary,
-    base: &Path,
-) -> Result<RuleSet, CliError> {
-    let mut own = a.inputs.vocabulary(&[path])?;
-    let rs = relkin::rules::io::load_rules(path, a.inputs.format.map(Syntax::from), &mut own)
-        .map_err(CliError::input)?;
-    rs.translate(&own, vocab).map_err(|e| {
-        CliError::input(format!(
-            "{}: {e} (the vocabulary of {})",
-            path.display(),
-            base.display()
-        ))
     })
 }
 

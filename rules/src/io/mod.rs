@@ -8,12 +8,17 @@ pub mod libprada;
 pub mod native;
 
 use crate::rule::{Rule, RuleSet};
-use relkin_engine::io::{LoadError, ParseError, Syntax, WriteError, detect_syntax, read_text};
+use relkin_engine::io::{LoadError, ParseError, Pos, Syntax, WriteError, detect_syntax, read_text};
 use relkin_engine::{Literal, SymbolKind, VarId, Vocabulary};
 use std::path::Path;
 
-/// Read a rule set against `vocab`. For a native file with its own
-/// `symbols:` section, `*vocab` is replaced by the file's vocabulary.
+/// Read a rule set against `vocab`. A native file with its own `symbols:`
+/// section is read over that section: into an empty `vocab` it becomes the
+/// vocabulary; into one with symbols the rules are moved by name
+/// ([`RuleSet::translate`]: each symbol must be there with the same arity,
+/// kind and range; objects are interned), so that rules written over another
+/// numbering of the same symbols (a PDDL domain's, another data file's) read
+/// into this one. libPRADA rules name their symbols and are read by name.
 pub fn read_rules(
     text: &str,
     syntax: Syntax,
@@ -22,12 +27,35 @@ pub fn read_rules(
 ) -> Result<RuleSet, ParseError> {
     match syntax {
         Syntax::LibPrada => libprada::read_rules(text, vocab).map_err(|e| e.in_file(file)),
+        Syntax::Native if vocab.num_symbols() > 0 && native_has_symbols(text) => {
+            let (own, rs) = native::read_rules(text, None).map_err(|e| e.in_file(file))?;
+            rs.translate(&own, vocab).map_err(|e| {
+                let (line, column) = symbols_header(text);
+                ParseError::new(Pos::new(line, column), "symbols", e.to_string()).in_file(file)
+            })
+        }
         Syntax::Native => {
             let (v, rs) = native::read_rules(text, Some(vocab)).map_err(|e| e.in_file(file))?;
             *vocab = v;
             Ok(rs)
         }
     }
+}
+
+fn native_has_symbols(text: &str) -> bool {
+    relkin_engine::io::native::has_symbols_section(text)
+}
+
+/// Line and column (1-based) of a native file's `symbols:` header.
+fn symbols_header(text: &str) -> (u32, u32) {
+    text.lines()
+        .enumerate()
+        .find_map(|(i, l)| {
+            let t = l.trim_start();
+            t.starts_with("symbols:")
+                .then(|| (i as u32 + 1, (l.len() - t.len()) as u32 + 1))
+        })
+        .unwrap_or((1, 1))
 }
 
 /// Write a rule set. Native output is self-contained (objects and symbols

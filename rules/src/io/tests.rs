@@ -231,3 +231,59 @@ fn translated_rules_print_the_same_over_a_reordered_vocabulary() {
         assert_eq!(printed, native::write_rules(&to, &moved, false), "{rules}");
     }
 }
+
+/// A native rules file with its own `symbols:` section read into a
+/// vocabulary that numbers the same symbols otherwise is moved by name (the
+/// same printed rules); a symbol the vocabulary lacks is an error at the
+/// file's `symbols:` header.
+#[test]
+fn native_rules_read_into_another_numbering_by_name() {
+    use relkin_engine::{Range, SymbolKind};
+    let (syms, rules, _) = RULES[2];
+    let mut from = load_symbols(&fixture(syms), None).unwrap();
+    let text = std::fs::read_to_string(fixture(rules)).unwrap();
+    let rs = read_rules(&text, Syntax::LibPrada, &mut from, None).unwrap();
+    let native_text = write_rules(&from, &rs, Syntax::Native).unwrap();
+    assert!(native_text.contains("symbols:"));
+    let reordered = |skip: Option<&str>| {
+        let mut to = Vocabulary::new();
+        to.declare("zz_unrelated", 1, SymbolKind::Primitive, Range::Binary)
+            .unwrap();
+        let all: Vec<_> = from.symbols().map(|(_, s)| s.clone()).collect();
+        for s in all.iter().rev().filter(|s| Some(s.name.as_str()) != skip) {
+            to.declare(&s.name, s.arity, s.kind, s.range.clone())
+                .unwrap();
+        }
+        to
+    };
+    let mut to = reordered(None);
+    let read = read_rules(&native_text, Syntax::Native, &mut to, None).unwrap();
+    assert_eq!(
+        to.lookup("zz_unrelated").map(|s| s.index()),
+        Some(0),
+        "kept"
+    );
+    assert_eq!(
+        native::write_rules(&from, &rs, false),
+        native::write_rules(&to, &read, false)
+    );
+    let act = &from.symbol(rs.rules[0].action.symbol).name;
+    let mut lacking = reordered(Some(act));
+    let e = read_rules(
+        &native_text,
+        Syntax::Native,
+        &mut lacking,
+        Some(Path::new("r.rk")),
+    )
+    .unwrap_err()
+    .to_string();
+    let line = native_text
+        .lines()
+        .position(|l| l.starts_with("symbols:"))
+        .unwrap()
+        + 1;
+    assert_eq!(
+        e,
+        format!("r.rk:{line}:1: symbol `{act}` is not in the target vocabulary")
+    );
+}
